@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(d2m VERSION 0.1.0 LANGUAGES CXX)
+
+# d2m: a real-time dance engine. rt/ is the runtime library, offline/ builds on it,
+# viewer/ only consumes poses; one `d2m` executable carries every subcommand.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(D2M_WERROR "Treat warnings as errors" OFF)
+option(D2M_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(D2M_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(D2M_BENCH "Build benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(D2M_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(D2M_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+enable_testing()
+
+add_subdirectory(rt)
+add_subdirectory(offline)
+add_subdirectory(tests)
+if(D2M_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,15 @@
+# offline/: what runs ahead of time, on top of rt/.
+add_library(d2m_offline STATIC
+  bvh_reader.cpp
+  joint_weights.cpp
+  manifest.cpp
+  motion_analysis.cpp
+  motion_db_builder.cpp
+  motion_library.cpp
+  motion_plot.cpp
+  png_canvas.cpp
+  procedural_dancer.cpp
+)
+target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB)
+
+add_subdirectory(cli)

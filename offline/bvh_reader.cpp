@@ -1,0 +1,224 @@
+#include "bvh_reader.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "rt/error.hpp"
+
+namespace d2m {
+namespace {
+
+// Splits the text into whitespace-separated tokens while tracking line numbers.
+class Tokenizer {
+ public:
+  Tokenizer(std::string_view text, const std::string& name) : text_(text), name_(name) {}
+
+  // Next token, or empty at end of input.
+  std::string_view next() {
+    skip_space();
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
+    token_line_ = line_;
+    return text_.substr(start, pos_ - start);
+  }
+  std::string_view expect(const char* what) {
+    auto t = next();
+    if (t.empty()) fail(std::string("unexpected end of file, expected ") + what);
+    return t;
+  }
+  // Rest of the current line (trimmed), for "Frame Time:" style headers and joint names with spaces.
+  std::string_view rest_of_line() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+    const size_t start = pos_;
+    while (pos_ < text_.size() && text_[pos_] != '\n' && text_[pos_] != '\r') ++pos_;
+    size_t end = pos_;
+    while (end > start && is_space(text_[end - 1])) --end;
+    token_line_ = line_;
+    return text_.substr(start, end - start);
+  }
+  // True if no more tokens on the current line.
+  bool line_done() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+    return pos_ >= text_.size() || text_[pos_] == '\n' || text_[pos_] == '\r';
+  }
+  bool at_end() {
+    skip_space();
+    return pos_ >= text_.size();
+  }
+  int line() const { return token_line_; }
+  [[noreturn]] void fail(const std::string& msg) const {
+    throw InputError(name_ + ":" + std::to_string(token_line_) + ": " + msg);
+  }
+  double number(std::string_view t, const char* what) const {
+    double v = 0.0;
+    const char* b = t.data();
+    const char* e = t.data() + t.size();
+    if (b != e && *b == '+') ++b;
+    auto r = std::from_chars(b, e, v);
+    if (r.ec != std::errc() || r.ptr != e) fail(std::string("expected a number for ") + what + ", got '" + std::string(t) + "'");
+    if (!std::isfinite(v)) fail(std::string("non-finite value for ") + what + " ('" + std::string(t) + "')");
+    return v;
+  }
+
+ private:
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+  void skip_space() {
+    while (pos_ < text_.size() && is_space(text_[pos_])) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+  }
+  std::string_view text_;
+  const std::string& name_;
+  size_t pos_ = 0;
+  int line_ = 1;
+  int token_line_ = 1;
+};
+
+bool parse_channel(std::string_view t, Channel& c) {
+  static constexpr std::pair<const char*, Channel> names[] = {
+      {"Xposition", Channel::Xposition}, {"Yposition", Channel::Yposition}, {"Zposition", Channel::Zposition},
+      {"Xrotation", Channel::Xrotation}, {"Yrotation", Channel::Yrotation}, {"Zrotation", Channel::Zrotation}};
+  for (auto& [n, ch] : names)
+    if (t == n) return c = ch, true;
+  return false;
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, const std::string& name, const BvhLimits& limits)
+      : tok_(text, name), limits_(limits) {}
+
+  MotionClip parse() {
+    MotionClip clip;
+    if (tok_.expect("HIERARCHY") != "HIERARCHY") tok_.fail("expected HIERARCHY at the start of the file");
+    auto root = tok_.expect("ROOT");
+    if (root != "ROOT") tok_.fail("expected ROOT, got '" + std::string(root) + "'");
+    joint(clip.skeleton, -1);
+    clip.skeleton.index_channels();
+    auto m = tok_.expect("MOTION");
+    if (m == "ROOT") tok_.fail("more than one ROOT: only one skeleton per file is supported");
+    if (m != "MOTION") tok_.fail("unknown keyword '" + std::string(m) + "' after the hierarchy, expected MOTION");
+    motion(clip);
+    return clip;
+  }
+
+ private:
+  Eigen::Vector3d offset() {
+    if (tok_.expect("OFFSET") != "OFFSET") tok_.fail("expected OFFSET");
+    Eigen::Vector3d o;
+    for (int i = 0; i < 3; ++i) o[i] = tok_.number(tok_.expect("an OFFSET value"), "OFFSET");
+    return o;
+  }
+
+  void joint(Skeleton& s, int parent) {
+    if (static_cast<int>(s.joints.size()) >= limits_.max_joints)
+      tok_.fail("more than " + std::to_string(limits_.max_joints) + " joints: not a skeleton this reader accepts");
+    auto name = tok_.rest_of_line();
+    if (name.empty()) tok_.fail("joint without a name");
+    const int index = static_cast<int>(s.joints.size());
+    s.joints.push_back(Joint{});
+    s.joints.back().name = std::string(name);
+    s.joints.back().parent = parent;
+    if (tok_.expect("{") != "{") tok_.fail("expected '{' after joint " + std::string(name));
+    s.joints[index].offset = offset();
+    if (tok_.expect("CHANNELS") != "CHANNELS") tok_.fail("expected CHANNELS in joint " + std::string(name));
+    const double nc = tok_.number(tok_.expect("a channel count"), "CHANNELS");
+    if (nc != std::floor(nc) || nc < 0 || nc > 6) tok_.fail("channel count must be 0 to 6, got " + std::to_string(nc));
+    for (int i = 0; i < static_cast<int>(nc); ++i) {
+      Channel c;
+      auto t = tok_.expect("a channel name");
+      if (!parse_channel(t, c)) tok_.fail("unknown channel '" + std::string(t) + "'");
+      s.joints[index].channels.push_back(c);
+    }
+    for (;;) {
+      auto t = tok_.expect("JOINT, End Site or '}'");
+      if (t == "}") return;
+      if (t == "JOINT") {
+        joint(s, index);
+      } else if (t == "End") {
+        if (tok_.expect("Site") != "Site") tok_.fail("expected 'End Site'");
+        if (s.joints[index].has_end_site) tok_.fail("joint " + std::string(name) + " has two End Sites");
+        if (tok_.expect("{") != "{") tok_.fail("expected '{' after End Site");
+        s.joints[index].end_site = offset();
+        s.joints[index].has_end_site = true;
+        if (tok_.expect("}") != "}") tok_.fail("expected '}' to close End Site");
+      } else {
+        tok_.fail("unknown keyword '" + std::string(t) + "' in joint " + std::string(name));
+      }
+    }
+  }
+
+  void motion(MotionClip& clip) {
+    if (tok_.expect("Frames:") != "Frames:") tok_.fail("expected 'Frames:'");
+    const double frames = tok_.number(tok_.expect("the frame count"), "Frames");
+    if (frames != std::floor(frames) || frames < 1) tok_.fail("Frames must be a positive whole number");
+    auto ft = tok_.expect("'Frame Time:'");
+    if (ft != "Frame" || tok_.expect("Time:") != "Time:") tok_.fail("expected 'Frame Time:'");
+    clip.frame_time = tok_.number(tok_.expect("the frame time"), "Frame Time");
+    if (clip.frame_time <= 0.0) tok_.fail("Frame Time must be positive");
+    if (clip.frame_time > 10.0) tok_.fail("Frame Time of more than 10 s per frame is not motion capture");
+    const long long nc = clip.skeleton.channel_count;
+    if (nc == 0) tok_.fail("the skeleton has no channels");
+    if (frames * static_cast<double>(nc) > static_cast<double>(limits_.max_values))
+      tok_.fail("Frames x channels exceeds the reader's limit of " + std::to_string(limits_.max_values) + " values");
+    clip.frames = static_cast<int>(frames);
+    clip.values.resize(static_cast<size_t>(clip.frames) * static_cast<size_t>(nc));
+    double* out = clip.values.data();
+    for (int f = 0; f < clip.frames; ++f) {
+      for (long long c = 0; c < nc; ++c) {
+        auto t = tok_.next();
+        if (t.empty())
+          tok_.fail("truncated MOTION: frame " + std::to_string(f + 1) + " of " + std::to_string(clip.frames) + " has " +
+                    std::to_string(c) + " of " + std::to_string(nc) + " values");
+        const int line = tok_.line();
+        if (c == 0) frame_line_ = line;
+        if (line != frame_line_)
+          tok_.fail("frame " + std::to_string(f + 1) + " has " + std::to_string(c) + " values, the skeleton has " +
+                    std::to_string(nc) + " channels");
+        *out++ = tok_.number(t, "a channel value");
+      }
+      if (!tok_.line_done()) {
+        tok_.next();
+        tok_.fail("frame " + std::to_string(f + 1) + " has more values than the skeleton's " + std::to_string(nc) +
+                  " channels");
+      }
+    }
+    if (!tok_.at_end()) {
+      tok_.next();
+      tok_.fail("more frames than the header's Frames: " + std::to_string(clip.frames));
+    }
+  }
+
+  Tokenizer tok_;
+  const BvhLimits& limits_;
+  int frame_line_ = 0;
+};
+
+std::string base_name(const std::string& path) {
+  auto slash = path.find_last_of('/');
+  std::string b = slash == std::string::npos ? path : path.substr(slash + 1);
+  auto dot = b.rfind('.');
+  return dot == std::string::npos ? b : b.substr(0, dot);
+}
+
+}  // namespace
+
+MotionClip read_bvh(std::string_view text, const std::string& source_name, const BvhLimits& limits) {
+  MotionClip clip = Parser(text, source_name, limits).parse();
+  clip.name = base_name(source_name);
+  return clip;
+}
+
+MotionClip read_bvh_file(const std::string& path, const BvhLimits& limits) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  return read_bvh(text, path, limits);
+}
+
+}  // namespace d2m

@@ -1,0 +1,8 @@
+add_executable(d2m
+  main.cpp
+  cmd_builtin.cpp
+  cmd_motion_db.cpp
+  cmd_motion_plot.cpp
+)
+target_link_libraries(d2m PRIVATE d2m_offline CLI11::CLI11)
+set_target_properties(d2m PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

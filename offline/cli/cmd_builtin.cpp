@@ -1,0 +1,64 @@
+// d2m builtin-library and d2m demo: the project's own dancer, so everything runs with no mocap.
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.hpp"
+#include "offline/motion_analysis.hpp"
+#include "offline/motion_db_builder.hpp"
+#include "offline/motion_library.hpp"
+#include "offline/motion_plot.hpp"
+#include "rt/bvh_writer.hpp"
+#include "rt/error.hpp"
+
+namespace d2m::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+void ensure_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create folder: " + ec.message());
+}
+
+// Writes the built-in clips as BVH, their database, and a motion plot of the first clip.
+void write_builtin(const std::string& dir, bool plot) {
+  ensure_dir(dir);
+  const auto clips = builtin_clips();
+  for (const auto& c : clips) write_bvh_file((fs::path(dir) / (c.clip.name + ".bvh")).string(), c.clip);
+  const MotionDatabase db = build_motion_db(clips);
+  const std::string db_path = (fs::path(dir) / "builtin.d2mdb").string();
+  save_motion_db(db_path, db);
+  size_t keys = 0;
+  double seconds = 0;
+  for (const auto& c : db.clips) keys += c.keyframes.size(), seconds += c.frames / c.fps;
+  std::printf("built-in library: %zu clips, %.0f s, %zu keyframes, %zu transitions -> %s\n", db.clips.size(), seconds,
+              keys, db.transitions.size(), db_path.c_str());
+  if (plot) {
+    const auto& first = clips.front().clip;
+    const std::string png = (fs::path(dir) / (first.name + "_motion.png")).string();
+    plot_motion_analysis(analyze_motion(first, first.fps()), first.fps(), first.name, png);
+    std::printf("motion analysis figure -> %s\n", png.c_str());
+  }
+}
+
+}  // namespace
+
+void add_builtin_library(CLI::App& app) {
+  auto* cmd = app.add_subcommand("builtin-library", "Write the built-in dancer's clips (BVH) and their database");
+  static std::string dir = "d2m-builtin";
+  cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
+  cmd->callback([] { write_builtin(dir, false); });
+}
+
+void add_demo(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "The main job on built-in defaults: the built-in song danced by the built-in library");
+  static std::string dir = "d2m-demo";
+  cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
+  cmd->callback([] {
+    // Until music analysis and synthesis land, the demo shows the motion half of the pipeline.
+    write_builtin(dir, true);
+  });
+}
+
+}  // namespace d2m::cli

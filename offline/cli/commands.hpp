@@ -1,0 +1,12 @@
+#pragma once
+// Each subcommand registers itself on the d2m app; its callback throws InputError for bad input.
+#include <CLI/CLI.hpp>
+
+namespace d2m::cli {
+
+void add_motion_db(CLI::App& app);
+void add_motion_plot(CLI::App& app);
+void add_builtin_library(CLI::App& app);
+void add_demo(CLI::App& app);
+
+}  // namespace d2m::cli

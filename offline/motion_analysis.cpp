@@ -1,0 +1,124 @@
+#include "motion_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "joint_weights.hpp"
+#include "rt/rotation.hpp"
+
+namespace d2m {
+
+std::vector<float> joint_angular_speeds(const MotionClip& clip, double fps) {
+  const size_t nj = clip.skeleton.joints.size();
+  const int n = clip.frames;
+  std::vector<float> speeds(static_cast<size_t>(n) * nj, 0.0f);
+  if (n < 2) return speeds;
+  std::vector<Pose> poses(static_cast<size_t>(n));
+  for (int f = 0; f < n; ++f) channels_to_pose(clip.skeleton, clip.frame(f), poses[static_cast<size_t>(f)]);
+  for (int f = 0; f < n; ++f) {
+    const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
+    const double dt = (b - a) / fps;
+    for (size_t j = 0; j < nj; ++j) {
+      const double angle = rotation_angle(poses[static_cast<size_t>(a)].rotation[j], poses[static_cast<size_t>(b)].rotation[j]);
+      speeds[static_cast<size_t>(f) * nj + j] = static_cast<float>(angle / dt);
+    }
+  }
+  return speeds;
+}
+
+std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma) {
+  if (sigma <= 0.0 || x.size() < 2) return x;
+  const int r = static_cast<int>(std::ceil(3.0 * sigma));
+  std::vector<double> k(static_cast<size_t>(2 * r + 1));
+  for (int i = -r; i <= r; ++i) k[static_cast<size_t>(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));
+  const int n = static_cast<int>(x.size());
+  std::vector<double> y(x.size());
+  for (int i = 0; i < n; ++i) {
+    double s = 0.0, ws = 0.0;
+    for (int d = -r; d <= r; ++d) {
+      const int t = i + d;
+      if (t < 0 || t >= n) continue;  // renormalise at the edges instead of padding
+      s += k[static_cast<size_t>(d + r)] * x[static_cast<size_t>(t)];
+      ws += k[static_cast<size_t>(d + r)];
+    }
+    y[static_cast<size_t>(i)] = s / ws;
+  }
+  return y;
+}
+
+std::vector<int> find_minima(const std::vector<double>& w, int min_separation, double min_prominence) {
+  const int n = static_cast<int>(w.size());
+  struct Cand {
+    int frame;
+    double depth;
+  };
+  std::vector<Cand> cands;
+  for (int i = 1; i + 1 < n; ++i) {
+    // A plateau counts once, at its left edge.
+    if (!(w[i] < w[i - 1] && w[i] <= w[i + 1])) continue;
+    int plateau_end = i;
+    while (plateau_end + 1 < n && w[plateau_end + 1] == w[i]) ++plateau_end;
+    if (plateau_end + 1 >= n) continue;  // an edge, not a minimum
+    // Prominence: walk each way until W falls below this minimum; the lower of the two peaks passed
+    // decides how deep the valley is.
+    double left_peak = w[i], right_peak = w[i];
+    for (int t = i - 1; t >= 0 && w[t] >= w[i]; --t) left_peak = std::max(left_peak, w[t]);
+    for (int t = plateau_end + 1; t < n && w[t] >= w[i]; ++t) right_peak = std::max(right_peak, w[t]);
+    const double depth = std::min(left_peak, right_peak) - w[i];
+    if (depth >= min_prominence) cands.push_back({(i + plateau_end) / 2, depth});
+  }
+  // Deepest stops first; shallower ones within the separation of a kept stop are dropped.
+  std::vector<Cand> order = cands;
+  std::sort(order.begin(), order.end(), [](const Cand& a, const Cand& b) { return a.depth > b.depth; });
+  std::vector<int> kept;
+  std::vector<char> taken(static_cast<size_t>(n), 0);
+  for (const auto& c : order) {
+    bool clash = false;
+    for (int d = -min_separation + 1; d < min_separation && !clash; ++d) {
+      const int t = c.frame + d;
+      if (t >= 0 && t < n && taken[static_cast<size_t>(t)]) clash = true;
+    }
+    if (clash) continue;
+    taken[static_cast<size_t>(c.frame)] = 1;
+    kept.push_back(c.frame);
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+MotionAnalysis analyze_motion(const MotionClip& clip, double fps, const MotionAnalysisParams& p) {
+  auto speeds = joint_angular_speeds(clip, fps);
+  auto weights = joint_weights(clip.skeleton, speeds, clip.frames, p.dead_joint_rad_s);
+  return analyze_motion(std::move(speeds), std::move(weights), clip.frames, clip.skeleton.joints.size(), fps, p);
+}
+
+MotionAnalysis analyze_motion(std::vector<float> speeds, std::vector<double> weights, int frames, size_t nj,
+                              double fps, const MotionAnalysisParams& p) {
+  MotionAnalysis a;
+  a.speeds = std::move(speeds);
+  a.weights = std::move(weights);
+  std::vector<double> raw(static_cast<size_t>(frames), 0.0);
+  for (int f = 0; f < frames; ++f) {
+    double s = 0.0;
+    for (size_t j = 0; j < nj; ++j) s += a.weights[j] * a.speeds[static_cast<size_t>(f) * nj + j];
+    raw[static_cast<size_t>(f)] = s;
+  }
+  a.effort = gaussian_smooth(raw, p.smoothing_s * fps);
+  std::vector<double> sorted = a.effort;
+  double median = 0.0;
+  if (!sorted.empty()) {
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    median = sorted[sorted.size() / 2];
+  }
+  const int sep = std::max(1, static_cast<int>(std::lround(p.min_separation_s * fps)));
+  a.keyframes = find_minima(a.effort, sep, std::max(1e-9, p.min_prominence * median));
+  for (size_t k = 0; k + 1 < a.keyframes.size(); ++k) {
+    const auto b = a.effort.begin();
+    const double sum = std::accumulate(b + a.keyframes[k], b + a.keyframes[k + 1], 0.0);
+    a.intensity.push_back(sum / (a.keyframes[k + 1] - a.keyframes[k]));
+  }
+  return a;
+}
+
+}  // namespace d2m

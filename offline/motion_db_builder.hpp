@@ -1,0 +1,37 @@
+#pragma once
+// Builds a motion database from clips: one skeleton, shared joint weights, keyframes and intensity
+// per clip, heading-aligned connectability features per frame, and the table of connectable
+// keyframe-to-keyframe transitions.
+#include <string>
+#include <vector>
+
+#include "motion_analysis.hpp"
+#include "rt/motion_clip.hpp"
+#include "rt/motion_db.hpp"
+
+namespace d2m {
+
+struct ClipInput {
+  MotionClip clip;  // frame_time already set to the true rate
+  std::string style;
+};
+
+struct BuildOptions {
+  MotionAnalysisParams analysis;
+  ConnectabilityThresholds thresholds;
+};
+
+// Throws InputError if the clips do not share one skeleton (naming the first that differs) or if there
+// are none.
+MotionDatabase build_motion_db(const std::vector<ClipInput>& clips, const BuildOptions& options = {});
+
+// Pose and velocity distance between two frames' features (see DbClip::features).
+struct SeamCost {
+  float pose, velocity;
+};
+SeamCost seam_cost(const float* a, const float* b, size_t feature_joints);
+
+// Yaw of a rotation about the vertical (Y) axis, in radians: the heading used to align features.
+double heading_of(const Eigen::Quaterniond& root_rotation);
+
+}  // namespace d2m

@@ -1,0 +1,86 @@
+#include "motion_library.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "bvh_reader.hpp"
+#include "manifest.hpp"
+#include "procedural_dancer.hpp"
+#include "rt/bvh_writer.hpp"
+#include "rt/error.hpp"
+
+namespace d2m {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool is_bvh(const fs::path& p) {
+  auto e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e == ".bvh";
+}
+
+}  // namespace
+
+std::vector<ClipInput> load_clips(const LibrarySources& src) {
+  std::vector<std::string> files;
+  std::vector<std::string> manifests;
+  for (const auto& p : src.paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      for (const auto& e : fs::recursive_directory_iterator(p, ec))
+        if (e.is_regular_file() && is_bvh(e.path())) files.push_back(e.path().string());
+      if (fs::exists(fs::path(p) / "d2m-manifest.json")) manifests.push_back((fs::path(p) / "d2m-manifest.json").string());
+    } else if (fs::is_regular_file(p, ec)) {
+      files.push_back(p);
+      const auto m = fs::path(p).parent_path() / "d2m-manifest.json";
+      if (fs::exists(m)) manifests.push_back(m.string());
+    } else {
+      throw InputError(p + ": no such file or folder");
+    }
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  if (files.empty()) throw InputError("no .bvh files found in the given paths");
+  Manifest manifest;
+  if (src.manifest) manifest = read_manifest(*src.manifest);
+  else
+    for (const auto& m : manifests) {
+      auto more = read_manifest(m);
+      manifest.rules.insert(manifest.rules.end(), more.rules.begin(), more.rules.end());
+    }
+  std::vector<ClipInput> out;
+  for (const auto& f : files) {
+    const std::string name = fs::path(f).stem().string();
+    const ClipSettings s = manifest.settings_for(name);
+    if (s.exclude) continue;
+    ClipInput in{read_bvh_file(f), s.style};
+    if (src.fps) in.clip.frame_time = 1.0 / *src.fps;  // the command line wins over the manifest
+    else if (s.fps) in.clip.frame_time = 1.0 / *s.fps;
+    out.push_back(std::move(in));
+  }
+  if (out.empty()) throw InputError("every clip was excluded by the manifest");
+  return out;
+}
+
+std::vector<ClipInput> builtin_clips() {
+  std::vector<ClipInput> out;
+  for (auto& g : builtin_dance_clips()) {
+    const std::string text = bvh_string(g.clip);
+    out.push_back({read_bvh(text, g.clip.name + ".bvh"), "builtin"});
+  }
+  return out;
+}
+
+MotionDatabase builtin_motion_db() { return build_motion_db(builtin_clips()); }
+
+MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps) {
+  if (spec.empty()) return builtin_motion_db();
+  if (fs::is_regular_file(spec) && fs::path(spec).extension() == ".d2mdb") return load_motion_db(spec);
+  LibrarySources src;
+  src.paths = {spec};
+  src.fps = fps;
+  return build_motion_db(load_clips(src));
+}
+
+}  // namespace d2m
