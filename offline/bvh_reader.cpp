@@ -48,8 +48,9 @@ class Tokenizer {
     return pos_ >= text_.size();
   }
   int line() const { return token_line_; }
-  [[noreturn]] void fail(const std::string& msg) const {
-    throw InputError(name_ + ":" + std::to_string(token_line_) + ": " + msg);
+  [[noreturn]] void fail(const std::string& msg) const { fail_at(token_line_, msg); }
+  [[noreturn]] void fail_at(int line, const std::string& msg) const {
+    throw InputError(name_ + ":" + std::to_string(line) + ": " + msg);
   }
   double number(std::string_view t, const char* what) const {
     double v = 0.0;
@@ -171,12 +172,12 @@ class Parser {
       for (long long c = 0; c < nc; ++c) {
         auto t = tok_.next();
         if (t.empty())
-          tok_.fail("truncated MOTION: frame " + std::to_string(f + 1) + " of " + std::to_string(clip.frames) + " has " +
+          tok_.fail_at(c ? frame_line_ : tok_.line(), "truncated MOTION: frame " + std::to_string(f + 1) + " of " + std::to_string(clip.frames) + " has " +
                     std::to_string(c) + " of " + std::to_string(nc) + " values");
         const int line = tok_.line();
         if (c == 0) frame_line_ = line;
         if (line != frame_line_)
-          tok_.fail("frame " + std::to_string(f + 1) + " has " + std::to_string(c) + " values, the skeleton has " +
+          tok_.fail_at(frame_line_, "frame " + std::to_string(f + 1) + " has " + std::to_string(c) + " values, the skeleton has " +
                     std::to_string(nc) + " channels");
         *out++ = tok_.number(t, "a channel value");
       }

@@ -8,10 +8,12 @@
 namespace d2m {
 
 struct MotionAnalysisParams {
-  double smoothing_s = 0.03;       // Gaussian sigma applied to W; mocap jitter makes raw minima meaningless
+  double vector_smoothing_frames = 1.0;  // Gaussian sigma on angular velocity vectors: averages per-frame jitter out
+  double smoothing_s = 0.03;       // Gaussian sigma applied to W to find stops; mocap jitter makes raw minima meaningless
   double min_separation_s = 0.18;  // two stops closer than this are one stop (no dancer stops 6 times a second)
   double min_prominence = 0.12;    // depth of a minimum below its lower neighbouring peak, as a fraction of median W
   double dead_joint_rad_s = 0.05;  // joints moving less than this (RMS) carry no motion
+  double max_joint_rad_s = 25.0;   // faster is a capture glitch (a T-pose first frame, a flipped joint), not dance
 };
 
 struct MotionAnalysis {
@@ -23,8 +25,10 @@ struct MotionAnalysis {
 };
 
 // Per-frame, per-joint angular speed |theta_dot| in rad/s at `fps`: the angle of the relative rotation
-// between neighbouring frames (central difference), never Euler-angle deltas.
-std::vector<float> joint_angular_speeds(const MotionClip& clip, double fps);
+// between neighbouring frames (central difference), never Euler-angle deltas. With sigma_frames > 0
+// the angular velocity vectors are smoothed before their length is taken.
+std::vector<float> joint_angular_speeds(const MotionClip& clip, double fps, double max_rad_s = 25.0,
+                                       double sigma_frames = 0.0);
 
 std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma_samples);
 

@@ -93,7 +93,8 @@ MotionDatabase build_motion_db(const std::vector<ClipInput>& inputs, const Build
   std::vector<float> all;
   int total = 0;
   for (const auto& in : inputs) {
-    speeds.push_back(joint_angular_speeds(in.clip, in.clip.fps()));
+    speeds.push_back(joint_angular_speeds(in.clip, in.clip.fps(), opt.analysis.max_joint_rad_s,
+                                         opt.analysis.vector_smoothing_frames));
     all.insert(all.end(), speeds.back().begin(), speeds.back().end());
     total += in.clip.frames;
   }

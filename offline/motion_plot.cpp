@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include "png_canvas.hpp"
 
@@ -13,7 +14,10 @@ void plot_motion_analysis(const MotionAnalysis& a, double fps, const std::string
   // Long clips get wider figures so that individual stops stay visible.
   const int width = std::clamp(static_cast<int>(seconds * 60.0), 1200, 4000);
   PngCanvas c(width, 520);
-  const double wmax = std::max(1e-9, *std::max_element(a.effort.begin(), a.effort.end())) * 1.08;
+  // Scale to the 99.5th percentile: one glitch frame should not flatten the whole figure.
+  std::vector<double> sorted = a.effort;
+  std::sort(sorted.begin(), sorted.end());
+  const double wmax = std::max(1e-9, sorted.empty() ? 1.0 : sorted[sorted.size() * 995 / 1000]) * 1.25;
   PlotArea area{90, 60, width - 30, 450, 0.0, std::max(seconds, 1e-3), 0.0, wmax};
   area.draw_axes(c, "time (s)", "W(f) rad/s");
   const Rgb blue{40, 90, 200}, red{210, 40, 40}, green{30, 150, 60};
@@ -22,8 +26,8 @@ void plot_motion_analysis(const MotionAnalysis& a, double fps, const std::string
     c.line(area.px(a.keyframes[k] / fps), y, area.px(a.keyframes[k + 1] / fps), y, green, 3);
   }
   for (int f = 1; f < n; ++f)
-    c.line(area.px((f - 1) / fps), area.py(a.effort[static_cast<size_t>(f - 1)]), area.px(f / fps),
-           area.py(a.effort[static_cast<size_t>(f)]), blue, 2);
+    c.line(area.px((f - 1) / fps), area.py(std::min(wmax, a.effort[static_cast<size_t>(f - 1)])), area.px(f / fps),
+           area.py(std::min(wmax, a.effort[static_cast<size_t>(f)])), blue, 2);
   for (int k : a.keyframes) {
     const double x = area.px(k / fps), y = area.py(a.effort[static_cast<size_t>(k)]);
     c.fill_rect(static_cast<int>(x) - 3, static_cast<int>(y) - 3, static_cast<int>(x) + 3, static_cast<int>(y) + 3, red);

@@ -3,7 +3,6 @@
 #include <zlib.h>
 
 #include <fstream>
-#include <sstream>
 
 #include "atomic_file.hpp"
 #include "binary_io.hpp"
@@ -195,11 +194,14 @@ void save_motion_db(const std::string& path, const MotionDatabase& db) {
 }
 
 MotionDatabase load_motion_db(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return deserialize_motion_db(ss.str(), path);
+  const auto size = static_cast<std::streamoff>(in.tellg());
+  if (size < 0) throw InputError(path + ": cannot read");
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), size)) throw InputError(path + ": read failed");
+  return deserialize_motion_db(bytes, path);
 }
 
 }  // namespace d2m

@@ -1,1 +1,31 @@
+# Unit tests run on data they make themselves; data tests need ../shared/data and live apart.
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+function(d2m_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE d2m_offline GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE D2M_BINARY="$<TARGET_FILE:d2m>" D2M_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} d2m)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()
+
+d2m_test(d2m_unit_tests
+  unit/test_bvh_io.cpp
+  unit/test_rotation.cpp
+  unit/test_motion_analysis.cpp
+  unit/test_motion_db.cpp
+  unit/test_manifest.cpp
+  unit/test_cli.cpp
+)
+d2m_test(d2m_data_tests
+  data/test_mocap_data.cpp
+)
+
+if(D2M_FUZZ)
+  add_executable(fuzz_bvh_reader fuzz/fuzz_bvh_reader.cpp)
+  target_compile_options(fuzz_bvh_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_bvh_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_bvh_reader PRIVATE d2m_offline)
+endif()

@@ -1,0 +1,75 @@
+// The d2m command as a user meets it: subcommands, --help, JSON output and exit codes.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "offline/procedural_dancer.hpp"
+#include "rt/bvh_writer.hpp"
+#include "test_support.hpp"
+
+namespace d2m {
+namespace {
+
+TEST(Cli, HelpOnEverySubcommandAndUsageErrors) {
+  for (const char* sub : {"", "motion-db", "motion-db build", "motion-db info", "motion-plot", "builtin-library", "demo"}) {
+    const auto r = test::run_d2m(std::string(sub) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
+  }
+  EXPECT_EQ(test::run_d2m("").exit_code, 2);
+  EXPECT_EQ(test::run_d2m("no-such-command").exit_code, 2);
+  EXPECT_EQ(test::run_d2m("motion-db build").exit_code, 2);  // missing inputs and -o
+}
+
+TEST(Cli, BuildAndInfoJson) {
+  const auto dir = test::temp_dir("cli-db");
+  for (std::uint32_t s : {1u, 2u}) {
+    auto g = generate_dance_clip({.bpm = 120, .seconds = 10, .fps = 60, .seed = s});
+    write_bvh_file((dir / ("clip" + std::to_string(s) + ".bvh")).string(), g.clip);
+  }
+  const auto lib = (dir / "lib.d2mdb").string();
+  const auto b = test::run_d2m("motion-db build " + dir.string() + " -o " + lib);
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  const auto r = test::run_d2m("motion-db info " + lib + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["clips"].size(), 2u);
+  for (const char* key : {"name", "frames", "fps", "duration_s", "keyframes", "keyframe_rate_hz", "intensity_mean"})
+    EXPECT_TRUE(j["clips"][0].contains(key)) << key;
+  EXPECT_EQ(j["clips"][0]["frames"], 600);
+  EXPECT_NEAR(j["clips"][0]["keyframe_rate_hz"].get<double>(), 2.0, 0.5);  // 120 bpm, one stop a beat, some half-time
+  EXPECT_GT(j["transitions"].get<int>(), 0);
+}
+
+TEST(Cli, BadInputExitsTwoAndWritesNothing) {
+  const auto dir = test::temp_dir("cli-bad");
+  auto g = generate_dance_clip({.bpm = 120, .seconds = 2, .fps = 60, .seed = 1});
+  std::string text = bvh_string(g.clip);
+  test::write_text(dir / "cut.bvh", text.substr(0, text.size() - 300));
+  const auto out = dir / "lib.d2mdb";
+  const auto r = test::run_d2m("motion-db build " + (dir / "cut.bvh").string() + " -o " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("cut.bvh:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("truncated MOTION"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  test::write_text(dir / "junk.d2mdb", "not a database at all, just text");
+  const auto i = test::run_d2m("motion-db info " + (dir / "junk.d2mdb").string());
+  EXPECT_EQ(i.exit_code, 2);
+  EXPECT_NE(i.output.find("bad magic"), std::string::npos) << i.output;
+  EXPECT_EQ(test::run_d2m("motion-plot " + (dir / "nothing.bvh").string() + " -o " + (dir / "x.png").string()).exit_code, 2);
+}
+
+TEST(Cli, MotionPlotWritesAPng) {
+  const auto dir = test::temp_dir("cli-plot");
+  auto g = generate_dance_clip({.bpm = 100, .seconds = 8, .fps = 60, .seed = 2});
+  write_bvh_file((dir / "c.bvh").string(), g.clip);
+  const auto r = test::run_d2m("motion-plot " + (dir / "c.bvh").string() + " -o " + (dir / "c.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string png = test::read_text(dir / "c.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+}  // namespace
+}  // namespace d2m

@@ -1,0 +1,133 @@
+// The motion database: contents, the file format's checks, skeleton mixing, transitions.
+#include <gtest/gtest.h>
+
+#include "offline/bvh_reader.hpp"
+#include "offline/motion_db_builder.hpp"
+#include "offline/motion_library.hpp"
+#include "offline/procedural_dancer.hpp"
+#include "rt/error.hpp"
+#include "test_support.hpp"
+
+namespace d2m {
+namespace {
+
+std::vector<ClipInput> small_library() {
+  std::vector<ClipInput> in;
+  for (std::uint32_t s = 1; s <= 3; ++s)
+    in.push_back({generate_dance_clip({.bpm = 100.0 + 10 * s, .seconds = 12, .fps = 60, .seed = s}).clip, "test"});
+  return in;
+}
+
+const MotionDatabase& small_db() {
+  static const MotionDatabase db = build_motion_db(small_library());
+  return db;
+}
+
+TEST(MotionDb, HoldsKeyframesFeaturesAndTransitions) {
+  const auto& db = small_db();
+  ASSERT_EQ(db.clips.size(), 3u);
+  for (const auto& c : db.clips) {
+    EXPECT_GT(c.keyframes.size(), 15u);
+    EXPECT_EQ(c.intensity.size() + 1, c.keyframes.size());
+    EXPECT_EQ(c.features.size(), static_cast<size_t>(c.frames) * db.feature_stride());
+  }
+  EXPECT_GT(db.feature_joints.size(), 10u);
+  EXPECT_EQ(db.translating_joints, std::vector<std::int32_t>{0});
+  ASSERT_FALSE(db.transitions.empty());
+  for (const auto& t : db.transitions) {
+    EXPECT_LE(t.pose_cost, db.thresholds.max_pose);
+    EXPECT_LE(t.velocity_cost, db.thresholds.max_velocity);
+    // The stored cost is what the features say.
+    const auto c = seam_cost(db.features(t.from_clip, db.clips[t.from_clip].keyframes[t.from_key]),
+                             db.features(t.to_clip, db.clips[t.to_clip].keyframes[t.to_key]), db.feature_joints.size());
+    EXPECT_FLOAT_EQ(c.pose, t.pose_cost);
+  }
+}
+
+TEST(MotionDb, PosesMatchTheSourceClip) {
+  const auto in = small_library();
+  const auto& db = small_db();
+  Pose p;
+  db.pose(1, 100, p);
+  const Pose src = in[1].clip.pose(100);
+  for (size_t j = 0; j < p.rotation.size(); ++j) {
+    EXPECT_LT(p.rotation[j].angularDistance(src.rotation[j]), 1e-5);
+    EXPECT_LT((p.translation[j] - src.translation[j]).norm(), 1e-4);
+  }
+}
+
+TEST(MotionDb, FeaturesIgnoreHeadingAndPosition) {
+  // The same clip turned 90 degrees and moved across the floor has the same features.
+  auto in = small_library();
+  ClipInput turned = in[0];
+  turned.clip.name = "turned";
+  for (int f = 0; f < turned.clip.frames; ++f) {
+    Pose p = turned.clip.pose(f);
+    p.rotation[0] = Eigen::Quaterniond(Eigen::AngleAxisd(1.5707963, Eigen::Vector3d::UnitY())) * p.rotation[0];
+    p.translation[0] = Eigen::AngleAxisd(1.5707963, Eigen::Vector3d::UnitY()) * p.translation[0] + Eigen::Vector3d(300, 0, -50);
+    pose_to_channels(turned.clip.skeleton, p, f ? turned.clip.frame(f - 1) : nullptr, turned.clip.frame(f));
+  }
+  const auto db = build_motion_db({in[0], turned});
+  const float* a = db.features(0, 200);
+  const float* b = db.features(1, 200);
+  for (size_t i = 0; i < db.feature_stride(); ++i) EXPECT_NEAR(a[i], b[i], 1e-3) << i;
+}
+
+TEST(MotionDb, SaveLoadRoundTrip) {
+  const auto dir = test::temp_dir("db");
+  const auto path = (dir / "lib.d2mdb").string();
+  save_motion_db(path, small_db());
+  const auto back = load_motion_db(path);
+  EXPECT_EQ(serialize_motion_db(back), serialize_motion_db(small_db()));
+}
+
+TEST(MotionDb, CorruptTruncatedAndWrongVersionAreClearErrors) {
+  const std::string bytes = serialize_motion_db(small_db());
+  auto expect = [](const std::string& b, const std::string& what) {
+    try {
+      deserialize_motion_db(b, "lib.d2mdb");
+      FAIL() << "accepted: " << what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x40;
+  expect(flipped, "checksum");
+  expect(bytes.substr(0, bytes.size() - 100), "truncated");
+  expect(bytes.substr(0, 10), "bad magic");
+  std::string version = bytes;
+  version[8] = 99;
+  expect(version, "version 99");
+  expect("hello world, not a database", "bad magic");
+}
+
+TEST(MotionDb, RefusesToMixSkeletons) {
+  auto in = small_library();
+  ClipInput other = in[0];
+  other.clip.name = "other_rig";
+  other.clip.skeleton.joints[3].name = "Neck2";
+  in.push_back(other);
+  try {
+    build_motion_db(in);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("other_rig has a different skeleton"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionDb, BuiltinLibraryIsAFewMinutesAtSeveralTempi) {
+  const auto db = builtin_motion_db();
+  double seconds = 0;
+  for (const auto& c : db.clips) seconds += c.frames / c.fps;
+  EXPECT_GE(seconds, 120.0);
+  EXPECT_GE(db.clips.size(), 4u);
+  EXPECT_GT(db.transitions.size(), 100u);
+  // Each source keyframe that has any transition reaches other clips, not only its own.
+  size_t cross = 0;
+  for (const auto& t : db.transitions) cross += t.from_clip != t.to_clip;
+  EXPECT_GT(cross, db.transitions.size() / 4);
+}
+
+}  // namespace
+}  // namespace d2m
