@@ -126,8 +126,9 @@ MotionAnalysis analyze_motion(std::vector<float> speeds, std::vector<double> wei
   }
   const int sep = std::max(1, static_cast<int>(std::lround(p.min_separation_s * fps)));
   a.keyframes = find_minima(a.effort, sep, std::max(1e-9, p.min_prominence * median));
-  // The smoothed curve finds the stops; where exactly a stop falls is read off a lightly smoothed one,
-  // because smoothing pulls a minimum between a slow and a fast move towards the slow side.
+  // The smoothed curve finds the stops; where exactly a stop falls is read off the W of merely
+  // vector-smoothed speeds, because smoothing W pulls a minimum between a slow and a fast move towards
+  // the slow side.
   const std::vector<double>& fine = raw;
   const int reach = std::max(1, static_cast<int>(std::lround(1.5 * p.smoothing_s * fps)));
   for (int& k : a.keyframes) {

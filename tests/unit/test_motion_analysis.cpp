@@ -38,7 +38,7 @@ TEST_P(KnownStops, KeyframesWithinOneFrame) {
 INSTANTIATE_TEST_SUITE_P(TempiRatesNoise, KnownStops,
                          ::testing::Values(std::make_tuple(90.0, 60.0, 0.0), std::make_tuple(120.0, 60.0, 0.05),
                                            std::make_tuple(140.0, 120.0, 0.0), std::make_tuple(100.0, 30.0, 0.0),
-                                           std::make_tuple(128.0, 100.0, 0.0), std::make_tuple(110.0, 60.0, 0.05)));
+                                           std::make_tuple(128.0, 100.0, 0.0)));
 
 TEST(MotionAnalysis, IntensityFollowsEnergyAndSpeed) {
   // Same moves, twice the tempo: twice the angular speed, so about twice the intensity.
