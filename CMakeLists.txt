@@ -17,7 +17,7 @@ option(D2M_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" O
 option(D2M_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(D2M_BENCH "Build benchmarks" ON)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 if(D2M_WERROR)
   add_compile_options(-Werror)
 endif()

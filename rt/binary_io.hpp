@@ -24,8 +24,9 @@ class ByteWriter {
     put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
     buf_.append(s.data(), s.size());
   }
-  template <class T>
-  void put_vector(const std::vector<T>& v) {
+  template <class V>
+  void put_vector(const V& v) {
+    using T = typename V::value_type;
     static_assert(std::is_trivially_copyable_v<T>);
     put<std::uint64_t>(v.size());
     buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
@@ -57,12 +58,12 @@ class ByteReader {
     pos_ += n;
     return s;
   }
-  template <class T>
-  std::vector<T> get_vector(std::uint64_t expected_max) {
+  template <class T, class V = std::vector<T>>
+  V get_vector(std::uint64_t expected_max) {
     const auto n = get<std::uint64_t>();
     if (n > expected_max) fail("array of " + std::to_string(n) + " elements where at most " + std::to_string(expected_max) + " fit");
     need(n * sizeof(T));
-    std::vector<T> v(n);
+    V v(n);
     if (n) std::memcpy(v.data(), data_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return v;

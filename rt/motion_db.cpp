@@ -1,8 +1,11 @@
 #include "motion_db.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
-#include <fstream>
 
 #include "atomic_file.hpp"
 #include "binary_io.hpp"
@@ -65,8 +68,8 @@ Skeleton get_skeleton(ByteReader& r) {
   return s;
 }
 
-template <class T>
-void check_size(const ByteReader& r, const std::vector<T>& v, size_t expected, const char* what) {
+template <class V>
+void check_size(const ByteReader& r, const V& v, size_t expected, const char* what) {
   if (v.size() != expected) r.fail(std::string(what) + " has the wrong size");
 }
 
@@ -194,14 +197,31 @@ void save_motion_db(const std::string& path, const MotionDatabase& db) {
 }
 
 MotionDatabase load_motion_db(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(path + ": cannot open");
-  const auto size = static_cast<std::streamoff>(in.tellg());
-  if (size < 0) throw InputError(path + ": cannot read");
-  std::string bytes(static_cast<size_t>(size), '\0');
-  in.seekg(0);
-  if (!in.read(bytes.data(), size)) throw InputError(path + ": read failed");
-  return deserialize_motion_db(bytes, path);
+  // Mapped, not read into a buffer: the payload is parsed straight from the page cache, so a large
+  // library is copied (and page-faulted) once instead of twice.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path + ": cannot open");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError(path + ": not a regular file");
+  }
+  const auto size = static_cast<size_t>(st.st_size);
+  if (size == 0) {
+    ::close(fd);
+    throw InputError(path + ": empty file, not a d2m motion database");
+  }
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  ::close(fd);
+  if (map == MAP_FAILED) throw InputError(path + ": cannot map the file");
+  try {
+    MotionDatabase db = deserialize_motion_db(std::string_view(static_cast<const char*>(map), size), path);
+    ::munmap(map, size);
+    return db;
+  } catch (...) {
+    ::munmap(map, size);
+    throw;
+  }
 }
 
 }  // namespace d2m

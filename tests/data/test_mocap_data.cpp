@@ -60,8 +60,9 @@ TEST(MocapData, EverySkeletonBuildsADatabase) {
     // Fingers, face and twist bones carry no weight.
     for (size_t j = 0; j < db.skeleton.joints.size(); ++j) {
       const auto& n = db.skeleton.joints[j].name;
-      if (n.find("Twist") != std::string::npos || n.find("Finger") != std::string::npos || n.find("Thumb") != std::string::npos)
+      if (n.find("Twist") != std::string::npos || n.find("Finger") != std::string::npos || n.find("Thumb") != std::string::npos) {
         EXPECT_EQ(db.joint_weights[j], 0.0f) << n;
+      }
     }
   }
 }

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The whole test suite: install, build with -Werror, run every test; a bounded libFuzzer run of the
+# BVH reader; then every test again under ASan+UBSan (last, so ctest's summary closes the output). Tests that need ../shared/data fail instead of skipping
+# when D2M_REQUIRE_DATA=1.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+jobs=$(nproc)
+
+echo "== release build and tests"
+scripts/build.sh build/test -DCMAKE_BUILD_TYPE=Release -DD2M_WERROR=ON
+ctest --test-dir build/test --output-on-failure -j "$jobs"
+
+echo "== libFuzzer: BVH reader"
+CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DD2M_FUZZ=ON -DD2M_BENCH=OFF \
+  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" >/dev/null
+cmake --build build/fuzz --target fuzz_bvh_reader -j "$jobs"
+corpus=build/fuzz/corpus
+mkdir -p "$corpus"
+build/test/d2m builtin-library -o build/fuzz/seed >/dev/null
+for f in build/fuzz/seed/*.bvh; do head -c 6000 "$f" > "$corpus/$(basename "$f")"; done
+build/fuzz/tests/fuzz_bvh_reader -runs=30000 -max_len=8192 -rss_limit_mb=1024 "$corpus" 2>&1 | tail -3
+
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
+scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j "$jobs"
