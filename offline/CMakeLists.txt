@@ -1,5 +1,6 @@
 # offline/: what runs ahead of time, on top of rt/.
 add_library(d2m_offline STATIC
+  beat_tracker.cpp
   bvh_reader.cpp
   joint_weights.cpp
   manifest.cpp

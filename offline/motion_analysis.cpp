@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "joint_weights.hpp"
+#include "rt/smoothing.hpp"
 #include "rt/rotation.hpp"
 
 namespace d2m {
@@ -38,26 +39,6 @@ std::vector<float> joint_angular_speeds(const MotionClip& clip, double fps, doub
     }
   }
   return speeds;
-}
-
-std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma) {
-  if (sigma <= 0.0 || x.size() < 2) return x;
-  const int r = static_cast<int>(std::ceil(3.0 * sigma));
-  std::vector<double> k(static_cast<size_t>(2 * r + 1));
-  for (int i = -r; i <= r; ++i) k[static_cast<size_t>(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));
-  const int n = static_cast<int>(x.size());
-  std::vector<double> y(x.size());
-  for (int i = 0; i < n; ++i) {
-    double s = 0.0, ws = 0.0;
-    for (int d = -r; d <= r; ++d) {
-      const int t = i + d;
-      if (t < 0 || t >= n) continue;  // renormalise at the edges instead of padding
-      s += k[static_cast<size_t>(d + r)] * x[static_cast<size_t>(t)];
-      ws += k[static_cast<size_t>(d + r)];
-    }
-    y[static_cast<size_t>(i)] = s / ws;
-  }
-  return y;
 }
 
 std::vector<int> find_minima(const std::vector<double>& w, int min_separation, double min_prominence) {

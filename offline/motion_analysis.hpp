@@ -30,8 +30,6 @@ struct MotionAnalysis {
 std::vector<float> joint_angular_speeds(const MotionClip& clip, double fps, double max_rad_s = 25.0,
                                        double sigma_frames = 0.0);
 
-std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma_samples);
-
 // Local minima of `w` with the given separation (samples) and prominence (absolute units).
 std::vector<int> find_minima(const std::vector<double>& w, int min_separation, double min_prominence);
 

@@ -18,6 +18,8 @@ d2m_test(d2m_unit_tests
   unit/test_motion_db.cpp
   unit/test_manifest.cpp
   unit/test_cli.cpp
+  unit/test_constant_q.cpp
+  unit/test_beats.cpp
 )
 d2m_test(d2m_data_tests
   data/test_mocap_data.cpp

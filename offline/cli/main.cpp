@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   d2m::cli::add_motion_plot(app);
   d2m::cli::add_builtin_library(app);
   d2m::cli::add_demo(app);
+  d2m::cli::add_beats(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,207 @@
+#include "beat_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "rt/audio_file.hpp"
+#include "rt/onset.hpp"
+#include "rt/smoothing.hpp"
+
+namespace d2m {
+namespace {
+
+template <class Source>
+OnsetCurve run_onsets(Source&& next_block, const ConstantQConfig& cfg) {
+  ConstantQ cq(cfg);
+  OnsetDetector od(cq.bins());
+  OnsetCurve out;
+  out.frame_rate = cfg.sample_rate / cfg.hop;
+  // X frame i (the i-th push) is centred at hop*(i+1) - fft/2 samples. The i-th push returns D for
+  // frame i-1, from X(i-1) and X(i): the onset lies half a hop after frame i-1's centre. Pushes 0 and 1
+  // return nothing, so stored value j belongs to frame j+1.
+  out.time_offset = (2.5 * cfg.hop - cq.latency_samples()) / cfg.sample_rate;
+  std::vector<float> hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(cq.bins()));
+  double ss = 0;
+  size_t total = 0;
+  long pushes = 0;
+  auto push = [&] {
+    cq.process(hop.data(), mags.data());
+    const float d = od.push(mags.data());
+    if (pushes++ >= 2) out.d.push_back(d);
+  };
+  for (;;) {
+    const size_t n = next_block(hop.data(), hop.size());
+    if (n == 0) break;
+    std::fill(hop.begin() + static_cast<long>(n), hop.end(), 0.0f);
+    for (size_t i = 0; i < n; ++i) ss += double(hop[i]) * hop[i];
+    total += n;
+    push();
+  }
+  // Flush with silence until the last real sample has passed the window centre.
+  std::fill(hop.begin(), hop.end(), 0.0f);
+  for (int i = 0; i < cq.latency_samples() / cfg.hop + 1; ++i) push();
+  out.rms = total ? std::sqrt(ss / static_cast<double>(total)) : 0.0;
+  out.duration_s = static_cast<double>(total) / cfg.sample_rate;
+  return out;
+}
+
+// Subtracts a moving average and keeps the positive part: onsets above their surroundings.
+std::vector<double> normalise(const std::vector<float>& d, double frame_rate) {
+  const int n = static_cast<int>(d.size());
+  const int half = std::max(1, static_cast<int>(0.25 * frame_rate));
+  std::vector<double> prefix(static_cast<size_t>(n) + 1, 0.0);
+  for (int i = 0; i < n; ++i) prefix[static_cast<size_t>(i) + 1] = prefix[static_cast<size_t>(i)] + d[static_cast<size_t>(i)];
+  std::vector<double> o(static_cast<size_t>(n));
+  double ss = 0;
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - half), b = std::min(n, i + half + 1);
+    const double mean = (prefix[static_cast<size_t>(b)] - prefix[static_cast<size_t>(a)]) / (b - a);
+    o[static_cast<size_t>(i)] = std::max(0.0, d[static_cast<size_t>(i)] - mean);
+    ss += o[static_cast<size_t>(i)] * o[static_cast<size_t>(i)];
+  }
+  const double sd = std::sqrt(ss / std::max(1, n));
+  if (sd > 0)
+    for (auto& v : o) v /= sd;
+  return o;
+}
+
+}  // namespace
+
+ConstantQConfig beat_cq_config() {
+  ConstantQConfig c;
+  c.min_hz = 65.4064;  // C2
+  c.bins = 6 * 12 + 1;  // to C8: kick drums and hi-hats sit outside C3-C6
+  c.window_scale = 1.0;  // short windows: onset timing matters more than semitone selectivity here
+  return c;
+}
+
+OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& cq) {
+  AudioFileReader r(path, cq.sample_rate);
+  return run_onsets([&](float* out, size_t n) { return r.read(out, n); }, cq);
+}
+
+OnsetCurve onset_curve_of_samples(const std::vector<float>& s, const ConstantQConfig& cq) {
+  size_t pos = 0;
+  return run_onsets(
+      [&](float* out, size_t n) {
+        const size_t k = std::min(n, s.size() - pos);
+        std::copy(s.begin() + static_cast<long>(pos), s.begin() + static_cast<long>(pos + k), out);
+        pos += k;
+        return k;
+      },
+      cq);
+}
+
+BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
+  BeatResult res;
+  const double fr = oc.frame_rate;
+  const int n = static_cast<int>(oc.d.size());
+  double dsum = 0;
+  for (float v : oc.d) dsum += v;
+  if (oc.rms < 1e-4 || n < static_cast<int>(2 * fr) || dsum <= 1e-6) {
+    res.silent = true;
+    return res;
+  }
+  const std::vector<double> o = normalise(oc.d, fr);
+  // For the tempo, a slightly blurred onset curve: a beat period is rarely a whole number of frames,
+  // and sharp peaks would favour whichever multiple of the period happens to fall on a whole frame.
+  const std::vector<double> os = gaussian_smooth(o, 0.02 * fr);
+
+  // Tempo candidates: lags from max_bpm to min_bpm.
+  const int lag_min = std::max(2, static_cast<int>(std::floor(60.0 * fr / p.max_bpm)));
+  const int lag_max = static_cast<int>(std::ceil(60.0 * fr / p.min_bpm));
+  const int nl = lag_max - lag_min + 1;
+  const int win = std::min(n, static_cast<int>(p.window_s * fr));
+  const int hop = std::max(1, static_cast<int>(p.hop_s * fr));
+  std::vector<int> starts;
+  for (int s = 0; s + win <= n; s += hop) starts.push_back(s);
+  if (starts.empty() || starts.back() + win < n) starts.push_back(std::max(0, n - win));
+  const size_t nw = starts.size();
+
+  // Per window: autocorrelation, enhanced by its values at 2x and 3x the lag (a beat period also has
+  // energy at its multiples), times the tempo prior; as log-likelihoods for the Viterbi path.
+  std::vector<std::vector<double>> score(nw, std::vector<double>(static_cast<size_t>(nl)));
+  std::vector<double> ac(static_cast<size_t>(3 * lag_max + 1));
+  for (size_t w = 0; w < nw; ++w) {
+    const int s0 = starts[w];
+    for (int lag = 0; lag <= 3 * lag_max; ++lag) {
+      double acc = 0;
+      for (int t = s0; t + lag < s0 + win; ++t) acc += os[static_cast<size_t>(t)] * os[static_cast<size_t>(t + lag)];
+      ac[static_cast<size_t>(lag)] = acc / std::max(1, win - lag);
+    }
+    for (int l = lag_min; l <= lag_max; ++l) {
+      const double enhanced = ac[static_cast<size_t>(l)] + 0.5 * ac[static_cast<size_t>(2 * l)] + 0.33 * ac[static_cast<size_t>(3 * l)];
+      const double bpm = 60.0 * fr / l;
+      const double oct = std::log2(bpm / p.prior_bpm) / p.prior_octaves;
+      score[w][static_cast<size_t>(l - lag_min)] = std::log(std::max(1e-9, enhanced)) - 0.5 * oct * oct;
+    }
+  }
+  // Viterbi over windows: tempo may change, but each change costs.
+  std::vector<std::vector<int>> back(nw, std::vector<int>(static_cast<size_t>(nl)));
+  std::vector<double> cost = score[0], next(static_cast<size_t>(nl));
+  for (size_t w = 1; w < nw; ++w) {
+    for (int j = 0; j < nl; ++j) {
+      double best = -std::numeric_limits<double>::infinity();
+      int arg = j;
+      for (int i = 0; i < nl; ++i) {
+        const double oct = std::log2(static_cast<double>(lag_min + i) / (lag_min + j));
+        const double c = cost[static_cast<size_t>(i)] - p.tempo_change_penalty * std::abs(oct);
+        if (c > best) best = c, arg = i;
+      }
+      next[static_cast<size_t>(j)] = best + score[w][static_cast<size_t>(j)];
+      back[w][static_cast<size_t>(j)] = arg;
+    }
+    std::swap(cost, next);
+  }
+  std::vector<int> lag_path(nw);
+  lag_path[nw - 1] = static_cast<int>(std::max_element(cost.begin(), cost.end()) - cost.begin());
+  for (size_t w = nw - 1; w > 0; --w) lag_path[w - 1] = back[w][static_cast<size_t>(lag_path[w])];
+  for (auto& l : lag_path) l += lag_min;
+  // Period per frame: from the window whose centre is nearest.
+  std::vector<double> period(static_cast<size_t>(n));
+  for (int t = 0; t < n; ++t) {
+    const double idx = std::clamp((t - win / 2.0) / hop, 0.0, static_cast<double>(nw - 1));
+    const size_t a = static_cast<size_t>(std::floor(idx)), b = std::min(nw - 1, a + 1);
+    const double f = idx - static_cast<double>(a);
+    period[static_cast<size_t>(t)] = (1 - f) * lag_path[a] + f * lag_path[b];
+  }
+  for (int l : lag_path) res.window_bpm.push_back(60.0 * fr / l);
+  std::vector<double> sorted = res.window_bpm;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  res.tempo_bpm = sorted[sorted.size() / 2];
+
+  // Dynamic programming: each beat's score is its onset strength plus the best predecessor's score,
+  // penalised by how far the interval strays (in log terms) from the local period.
+  std::vector<double> c(static_cast<size_t>(n));
+  std::vector<int> prev(static_cast<size_t>(n), -1);
+  for (int t = 0; t < n; ++t) {
+    const double per = period[static_cast<size_t>(t)];
+    double best = 0;
+    int arg = -1;
+    for (int tau = t - static_cast<int>(std::round(2 * per)); tau <= t - static_cast<int>(std::round(per / 2)); ++tau) {
+      if (tau < 0) continue;
+      const double lr = std::log((t - tau) / per);
+      const double v = c[static_cast<size_t>(tau)] - p.tightness * lr * lr * 10.0;
+      if (arg < 0 || v > best) best = v, arg = tau;
+    }
+    c[static_cast<size_t>(t)] = o[static_cast<size_t>(t)] + (arg >= 0 ? std::max(0.0, best) : 0.0);
+    prev[static_cast<size_t>(t)] = arg >= 0 && best > 0 ? arg : -1;
+  }
+  // End on the best score within the last period.
+  const int tail = static_cast<int>(std::round(period[static_cast<size_t>(n - 1)]));
+  int t = n - 1;
+  for (int i = std::max(0, n - 1 - tail); i < n; ++i)
+    if (c[static_cast<size_t>(i)] > c[static_cast<size_t>(t)]) t = i;
+  std::vector<double> beats;
+  while (t >= 0) {
+    beats.push_back(oc.time_offset + t / fr);
+    t = prev[static_cast<size_t>(t)];
+  }
+  std::reverse(beats.begin(), beats.end());
+  res.beats = std::move(beats);
+  return res;
+}
+
+}  // namespace d2m

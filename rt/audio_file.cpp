@@ -1,0 +1,116 @@
+#include "audio_file.hpp"
+
+#include <samplerate.h>
+#include <sndfile.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "error.hpp"
+
+namespace d2m {
+
+namespace {
+constexpr size_t kBlock = 4096;  // source frames per read
+}
+
+AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : path_(path), target_rate_(target_rate) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such audio file");
+  if (std::filesystem::file_size(path, ec) == 0) throw InputError(path + ": empty file, not audio");
+  SF_INFO info{};
+  file_ = sf_open(path.c_str(), SFM_READ, &info);
+  if (!file_) throw InputError(path + ": not a readable audio file (" + sf_strerror(nullptr) + ")");
+  source_rate_ = info.samplerate;
+  channels_ = info.channels;
+  frames_ = info.frames;
+  if (source_rate_ < 8000 || source_rate_ > 192000) {
+    sf_close(file_);
+    throw InputError(path + ": sample rate " + std::to_string(info.samplerate) + " Hz is outside 8 kHz to 192 kHz");
+  }
+  if (channels_ < 1 || channels_ > 64) {
+    sf_close(file_);
+    throw InputError(path + ": implausible channel count " + std::to_string(channels_));
+  }
+  if (frames_ <= 0) {
+    sf_close(file_);
+    throw InputError(path + ": no audio frames (zero length or truncated)");
+  }
+  int err = 0;
+  src_ = src_new(SRC_SINC_FASTEST, 1, &err);
+  if (!src_) {
+    sf_close(file_);
+    throw std::runtime_error(std::string("libsamplerate: ") + src_strerror(err));
+  }
+  interleaved_.resize(kBlock * static_cast<size_t>(channels_));
+  mono_.resize(kBlock);
+}
+
+AudioFileReader::~AudioFileReader() {
+  if (src_) src_delete(src_);
+  if (file_) sf_close(file_);
+}
+
+size_t AudioFileReader::read(float* out, size_t max) {
+  size_t written = 0;
+  const double ratio = target_rate_ / source_rate_;
+  while (written < max) {
+    if (mono_pos_ == mono_len_ && !eof_) {
+      const sf_count_t got = sf_readf_float(file_, interleaved_.data(), static_cast<sf_count_t>(kBlock));
+      if (got <= 0) eof_ = true;
+      mono_len_ = static_cast<size_t>(std::max<sf_count_t>(got, 0));
+      mono_pos_ = 0;
+      for (size_t i = 0; i < mono_len_; ++i) {
+        float s = 0.0f;
+        for (int c = 0; c < channels_; ++c) s += interleaved_[i * static_cast<size_t>(channels_) + static_cast<size_t>(c)];
+        if (!std::isfinite(s)) throw InputError(path_ + ": NaN or infinite sample values");
+        mono_[i] = s / static_cast<float>(channels_);
+      }
+    }
+    SRC_DATA d{};
+    d.data_in = mono_.data() + mono_pos_;
+    d.input_frames = static_cast<long>(mono_len_ - mono_pos_);
+    d.data_out = out + written;
+    d.output_frames = static_cast<long>(max - written);
+    d.src_ratio = ratio;
+    d.end_of_input = eof_ ? 1 : 0;
+    if (const int e = src_process(src_, &d)) throw std::runtime_error(std::string("libsamplerate: ") + src_strerror(e));
+    mono_pos_ += static_cast<size_t>(d.input_frames_used);
+    written += static_cast<size_t>(d.output_frames_gen);
+    if (eof_ && d.output_frames_gen == 0 && mono_pos_ == mono_len_) break;
+  }
+  return written;
+}
+
+std::vector<float> read_audio_mono(const std::string& path, double rate) {
+  AudioFileReader r(path, rate);
+  std::vector<float> all;
+  std::vector<float> buf(8192);
+  while (size_t n = r.read(buf.data(), buf.size())) all.insert(all.end(), buf.begin(), buf.begin() + static_cast<long>(n));
+  return all;
+}
+
+void write_wav_mono(const std::string& path, const std::vector<float>& samples, int rate) {
+  const std::string tmp = path + ".tmp";
+  SF_INFO info{};
+  info.samplerate = rate;
+  info.channels = 1;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+  SNDFILE* f = sf_open(tmp.c_str(), SFM_WRITE, &info);
+  if (!f) throw InputError("cannot write " + path + ": " + sf_strerror(nullptr));
+  const sf_count_t n = sf_writef_float(f, samples.data(), static_cast<sf_count_t>(samples.size()));
+  sf_close(f);
+  if (n != static_cast<sf_count_t>(samples.size())) {
+    std::remove(tmp.c_str());
+    throw InputError("writing " + path + " failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+}  // namespace d2m

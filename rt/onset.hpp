@@ -1,0 +1,25 @@
+#pragma once
+// The onset component of paper eq. 7, frame by frame:
+//   d(t,k) = max(X(t,k), X(t+1,k)) - PrevPow   if min(X(t,k), X(t+1,k)) >= PrevPow, else 0,
+//   PrevPow = max(X(t-1,k), X(t-1,k-1), X(t-1,k+1)),   D(t) = sum_k d(t,k).
+// X is log-compressed CQT magnitude (log(1 + 1000|c|)), so that quiet instruments' onsets count.
+// Needs X(t+1): D(t) is known one frame after X(t) arrives, a latency of one hop.
+#include <vector>
+
+namespace d2m {
+
+class OnsetDetector {
+ public:
+  explicit OnsetDetector(int bins);
+  // Feeds X(t+1) (raw magnitudes); returns D(t) for the previous frame (0 until three frames were seen).
+  float push(const float* magnitudes);
+  void reset();
+  static float compress(float magnitude);
+
+ private:
+  int bins_;
+  std::vector<float> prev_, cur_, next_;  // X(t-1), X(t), X(t+1)
+  int seen_ = 0;
+};
+
+}  // namespace d2m
