@@ -69,15 +69,19 @@ void ConstantQ::reset() {
   write_ = 0;
 }
 
+std::complex<float> ConstantQ::bin_value(size_t k) const {
+  std::complex<float> acc{};
+  for (const Entry& e : kernel_[k]) {
+    if (e.fft_bin >= 0) acc += spectrum_[static_cast<size_t>(e.fft_bin)] * e.weight;
+    else acc += std::conj(spectrum_[static_cast<size_t>(-e.fft_bin)]) * e.weight;
+  }
+  return acc;
+}
+
 void ConstantQ::transform(const float* frame, std::complex<double>* out) {
   kiss_fftr(fft_, frame, reinterpret_cast<kiss_fft_cpx*>(spectrum_.data()));
   for (size_t k = 0; k < kernel_.size(); ++k) {
-    std::complex<float> acc{};
-    for (const Entry& e : kernel_[k]) {
-      if (e.fft_bin >= 0) acc += spectrum_[static_cast<size_t>(e.fft_bin)] * e.weight;
-      else acc += std::conj(spectrum_[static_cast<size_t>(-e.fft_bin)]) * e.weight;
-    }
-    out[k] = acc;
+    out[k] = bin_value(k);
   }
 }
 
@@ -93,12 +97,7 @@ void ConstantQ::process(const float* hop_samples, float* magnitudes) {
   std::copy(ring_.begin(), ring_.begin() + static_cast<long>(write_), window_.begin() + static_cast<long>(n - write_));
   kiss_fftr(fft_, window_.data(), reinterpret_cast<kiss_fft_cpx*>(spectrum_.data()));
   for (size_t k = 0; k < kernel_.size(); ++k) {
-    std::complex<float> acc{};
-    for (const Entry& e : kernel_[k]) {
-      if (e.fft_bin >= 0) acc += spectrum_[static_cast<size_t>(e.fft_bin)] * e.weight;
-      else acc += std::conj(spectrum_[static_cast<size_t>(-e.fft_bin)]) * e.weight;
-    }
-    magnitudes[k] = std::abs(acc);
+    magnitudes[k] = std::abs(bin_value(k));
   }
 }
 

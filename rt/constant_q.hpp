@@ -49,6 +49,9 @@ class ConstantQ {
     int fft_bin;
     std::complex<float> weight;
   };
+  // Applies bin k's sparse kernel to the spectrum of the last FFT.
+  std::complex<float> bin_value(size_t k) const;
+
   ConstantQConfig cfg_;
   int fft_size_ = 0;
   kiss_fftr_state* fft_ = nullptr;
