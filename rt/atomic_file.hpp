@@ -11,4 +11,7 @@ namespace d2m {
 // Throws InputError if the directory is not writable, and removes the temporary on any failure.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+// The same for writers that need a file name (libsndfile, for one): `write` fills the temporary path.
+void write_path_atomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
+
 }  // namespace d2m

@@ -4,9 +4,9 @@
 #include <sndfile.h>
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
+#include "atomic_file.hpp"
 #include "error.hpp"
 
 namespace d2m {
@@ -92,25 +92,17 @@ std::vector<float> read_audio_mono(const std::string& path, double rate) {
 }
 
 void write_wav_mono(const std::string& path, const std::vector<float>& samples, int rate) {
-  const std::string tmp = path + ".tmp";
-  SF_INFO info{};
-  info.samplerate = rate;
-  info.channels = 1;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
-  SNDFILE* f = sf_open(tmp.c_str(), SFM_WRITE, &info);
-  if (!f) throw InputError("cannot write " + path + ": " + sf_strerror(nullptr));
-  const sf_count_t n = sf_writef_float(f, samples.data(), static_cast<sf_count_t>(samples.size()));
-  sf_close(f);
-  if (n != static_cast<sf_count_t>(samples.size())) {
-    std::remove(tmp.c_str());
-    throw InputError("writing " + path + " failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw InputError("cannot rename " + tmp + " to " + path + ": " + ec.message());
-  }
+  write_path_atomically(path, [&](const std::string& tmp) {
+    SF_INFO info{};
+    info.samplerate = rate;
+    info.channels = 1;
+    info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+    SNDFILE* f = sf_open(tmp.c_str(), SFM_WRITE, &info);
+    if (!f) throw InputError("cannot write " + path + ": " + sf_strerror(nullptr));
+    const sf_count_t n = sf_writef_float(f, samples.data(), static_cast<sf_count_t>(samples.size()));
+    sf_close(f);
+    if (n != static_cast<sf_count_t>(samples.size())) throw InputError("writing " + path + " failed (disk full?)");
+  });
 }
 
 }  // namespace d2m
