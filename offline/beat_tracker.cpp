@@ -74,6 +74,7 @@ ConstantQConfig beat_cq_config() {
   c.min_hz = 65.4064;  // C2
   c.bins = 6 * 12 + 1;  // to C8: kick drums and hi-hats sit outside C3-C6
   c.window_scale = 1.0;  // short windows: onset timing matters more than semitone selectivity here
+  c.max_window = 1024;   // 46 ms at most, or bass notes announce their onsets 130 ms early
   return c;
 }
 

@@ -15,7 +15,11 @@ ConstantQ::ConstantQ(const ConstantQConfig& c) : cfg_(c) {
   if (c.bins <= 0 || c.bins_per_octave <= 0 || c.hop <= 0 || c.sample_rate <= 0) throw std::invalid_argument("bad CQT config");
   if (bin_hz(c.bins - 1) >= c.sample_rate / 2) throw std::invalid_argument("CQT top bin above Nyquist");
   const double q = c.window_scale / (std::pow(2.0, 1.0 / c.bins_per_octave) - 1.0);
-  const int longest = static_cast<int>(std::ceil(q * c.sample_rate / c.min_hz));
+  auto window_of = [&](double f) {
+    const int n = static_cast<int>(std::ceil(q * c.sample_rate / f));
+    return c.max_window > 0 ? std::min(n, c.max_window) : n;
+  };
+  const int longest = window_of(c.min_hz);
   fft_size_ = 1;
   while (fft_size_ < std::max(longest, c.hop)) fft_size_ *= 2;
   fft_ = kiss_fftr_alloc(fft_size_, 0, nullptr, nullptr);
@@ -30,7 +34,7 @@ ConstantQ::ConstantQ(const ConstantQConfig& c) : cfg_(c) {
   kernel_.resize(static_cast<size_t>(c.bins));
   for (int k = 0; k < c.bins; ++k) {
     const double f = bin_hz(k);
-    const int n = static_cast<int>(std::ceil(q * c.sample_rate / f));
+    const int n = window_of(f);
     const int start = (fft_size_ - n) / 2;
     std::fill(re.begin(), re.end(), 0.0f);
     std::fill(im.begin(), im.end(), 0.0f);

@@ -21,6 +21,9 @@ struct ConstantQConfig {
   // falls on the neighbouring semitone (neighbours >= 20 dB down); at 1 windows are half as long, for
   // onset timing rather than pitch selectivity.
   double window_scale = 2.0;
+  // If > 0, no window is longer than this many samples. Low bins then lose semitone resolution but stop
+  // smearing onsets over a quarter of a second: for onset detection, not for pitch.
+  int max_window = 0;
 };
 
 class ConstantQ {

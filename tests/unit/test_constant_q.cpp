@@ -1,6 +1,7 @@
 // The constant-Q kernel against a direct sum, tone selectivity, and the sliding call.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <numbers>
@@ -17,7 +18,8 @@ std::complex<double> direct_cq(const std::vector<float>& frame, const ConstantQ&
   const auto& c = cq.config();
   const double q = c.window_scale / (std::pow(2.0, 1.0 / c.bins_per_octave) - 1.0);
   const double f = cq.bin_hz(k);
-  const int n = static_cast<int>(std::ceil(q * c.sample_rate / f));
+  int n = static_cast<int>(std::ceil(q * c.sample_rate / f));
+  if (c.max_window > 0) n = std::min(n, c.max_window);
   const int start = (cq.fft_size() - n) / 2;
   std::complex<double> acc = 0;
   for (int i = 0; i < n; ++i) {
