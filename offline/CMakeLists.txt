@@ -2,6 +2,7 @@
 add_library(d2m_offline STATIC
   beat_tracker.cpp
   bvh_reader.cpp
+  demo_song.cpp
   joint_weights.cpp
   manifest.cpp
   motion_analysis.cpp

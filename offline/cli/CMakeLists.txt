@@ -2,6 +2,7 @@ add_executable(d2m
   main.cpp
   cmd_beats.cpp
   cmd_builtin.cpp
+  cmd_demo_song.cpp
   cmd_motion_db.cpp
   cmd_motion_plot.cpp
 )

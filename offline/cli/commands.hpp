@@ -9,5 +9,6 @@ void add_motion_plot(CLI::App& app);
 void add_builtin_library(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_beats(CLI::App& app);
+void add_demo_song(CLI::App& app);
 
 }  // namespace d2m::cli

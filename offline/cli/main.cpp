@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   d2m::cli::add_builtin_library(app);
   d2m::cli::add_demo(app);
   d2m::cli::add_beats(app);
+  d2m::cli::add_demo_song(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
