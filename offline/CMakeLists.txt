@@ -6,11 +6,14 @@ add_library(d2m_offline STATIC
   joint_weights.cpp
   manifest.cpp
   motion_analysis.cpp
+  music_analysis.cpp
+  music_plot.cpp
   motion_db_builder.cpp
   motion_library.cpp
   motion_plot.cpp
   png_canvas.cpp
   procedural_dancer.cpp
+  structure.cpp
 )
 target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB)
 

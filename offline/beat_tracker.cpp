@@ -10,10 +10,8 @@
 #include "rt/smoothing.hpp"
 
 namespace d2m {
-namespace {
 
-template <class Source>
-OnsetCurve run_onsets(Source&& next_block, const ConstantQConfig& cfg) {
+OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& next_block, const ConstantQConfig& cfg) {
   ConstantQ cq(cfg);
   OnsetDetector od(cq.bins());
   OnsetCurve out;
@@ -46,6 +44,8 @@ OnsetCurve run_onsets(Source&& next_block, const ConstantQConfig& cfg) {
   out.duration_s = static_cast<double>(total) / cfg.sample_rate;
   return out;
 }
+
+namespace {
 
 // Subtracts a moving average and keeps the positive part: onsets above their surroundings.
 std::vector<double> normalise(const std::vector<float>& d, double frame_rate) {
@@ -80,12 +80,12 @@ ConstantQConfig beat_cq_config() {
 
 OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& cq) {
   AudioFileReader r(path, cq.sample_rate);
-  return run_onsets([&](float* out, size_t n) { return r.read(out, n); }, cq);
+  return onset_curve_of_samples_source([&](float* out, size_t n) { return r.read(out, n); }, cq);
 }
 
 OnsetCurve onset_curve_of_samples(const std::vector<float>& s, const ConstantQConfig& cq) {
   size_t pos = 0;
-  return run_onsets(
+  return onset_curve_of_samples_source(
       [&](float* out, size_t n) {
         const size_t k = std::min(n, s.size() - pos);
         std::copy(s.begin() + static_cast<long>(pos), s.begin() + static_cast<long>(pos + k), out);
@@ -201,6 +201,17 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
     t = prev[static_cast<size_t>(t)];
   }
   std::reverse(beats.begin(), beats.end());
+  // No beats where nothing sounds: drop those with no onset energy within a period either side (the DP
+  // otherwise carries the grid on through a silent lead-in or tail).
+  std::vector<double> prefix(static_cast<size_t>(n) + 1, 0.0);
+  for (int i = 0; i < n; ++i) prefix[static_cast<size_t>(i) + 1] = prefix[static_cast<size_t>(i)] + oc.d[static_cast<size_t>(i)];
+  const double floor = 0.02 * prefix.back() / n;  // 2 % of the mean onset strength
+  std::erase_if(beats, [&](double b) {
+    const int f = static_cast<int>(std::lround((b - oc.time_offset) * fr));
+    const int per = static_cast<int>(std::round(period[static_cast<size_t>(std::clamp(f, 0, n - 1))]));
+    const int a = std::clamp(f - per, 0, n), z = std::clamp(f + per + 1, 0, n);
+    return z <= a || (prefix[static_cast<size_t>(z)] - prefix[static_cast<size_t>(a)]) / (z - a) < floor;
+  });
   res.beats = std::move(beats);
   return res;
 }

@@ -3,6 +3,7 @@
 // song; tempo from windowed autocorrelation of D, with the tempo octave chosen by a prior and a smooth
 // tempo path (Viterbi over windows); beat phase by dynamic programming against D, which is the
 // pulse-train cross-correlation of the paper made local, so that drift never accumulates.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ ConstantQConfig beat_cq_config();
 
 // Streams the file through the constant-Q transform and the onset detector.
 OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& cq = beat_cq_config());
+// From any source of samples at cq.sample_rate: `read(buffer, n)` returns how many it wrote, 0 at the end.
+OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& read, const ConstantQConfig& cq);
 OnsetCurve onset_curve_of_samples(const std::vector<float>& samples, const ConstantQConfig& cq = beat_cq_config());
 
 struct BeatTrackerParams {

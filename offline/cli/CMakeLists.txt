@@ -1,5 +1,6 @@
 add_executable(d2m
   main.cpp
+  cmd_analyze.cpp
   cmd_beats.cpp
   cmd_builtin.cpp
   cmd_demo_song.cpp

@@ -10,5 +10,6 @@ void add_builtin_library(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_beats(CLI::App& app);
 void add_demo_song(CLI::App& app);
+void add_analyze(CLI::App& app);
 
 }  // namespace d2m::cli

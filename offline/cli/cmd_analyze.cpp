@@ -1,0 +1,62 @@
+// d2m analyze SONG: beats, downbeats, structure and intensity as JSON, and the paper's figures.
+#include <unistd.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "commands.hpp"
+#include "offline/music_analysis.hpp"
+#include "offline/music_plot.hpp"
+#include "rt/atomic_file.hpp"
+
+namespace d2m::cli {
+
+nlohmann::ordered_json analysis_json(const MusicAnalysis& a) {
+  nlohmann::ordered_json j;
+  j["duration_s"] = a.duration_s;
+  j["sample_rate"] = a.sample_rate;
+  j["tempo_bpm"] = a.tempo_bpm;
+  j["silent"] = a.silent;
+  if (a.silent) j["note"] = "no beats: the signal is silent or has no onsets";
+  j["beats"] = a.beats;
+  j["downbeats"] = a.downbeats;
+  j["segments"] = nlohmann::ordered_json::array();
+  for (const auto& s : a.segments)
+    j["segments"].push_back({{"start_s", s.start_s}, {"end_s", s.end_s}, {"label", s.label}, {"intensity_db", s.intensity_db}});
+  j["intensity_curve"] = {{"hop_s", a.intensity_hop_s}, {"values", a.intensity_curve}};
+  return j;
+}
+
+void add_analyze(CLI::App& app) {
+  auto* cmd = app.add_subcommand("analyze", "Analyse a song: tempo, beats, downbeats, segments, intensity");
+  static std::string song, json_out, plots;
+  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF)")->required();
+  cmd->add_option("--json", json_out, "Write the analysis as JSON here (default: print a summary)");
+  cmd->add_option("--plots", plots, "Write the paper's Fig. 2 and the onset figure into this folder");
+  cmd->callback([] {
+    const bool tty = ::isatty(2);
+    auto progress = [tty](double f) {
+      if (!tty) return;
+      const int w = static_cast<int>(f * 40);
+      std::fprintf(stderr, "\r[%-40s] %3d%%", std::string(static_cast<size_t>(w), '#').c_str(), static_cast<int>(f * 100));
+      if (f >= 1.0) std::fprintf(stderr, "\n");
+    };
+    const MusicAnalysis a = analyze_music(song, progress);
+    if (!json_out.empty()) {
+      const auto j = analysis_json(a);
+      write_file_atomically(json_out, [&](std::ostream& o) { o << j.dump(1) << '\n'; });
+    }
+    if (!plots.empty()) plot_music_analysis(a, plots);
+    if (a.silent) {
+      std::printf("%s: %.1f s, silent: no beats\n", song.c_str(), a.duration_s);
+      return;
+    }
+    std::printf("%s: %.1f s, %.1f bpm, %zu beats, %zu downbeats, segments:", song.c_str(), a.duration_s, a.tempo_bpm,
+                a.beats.size(), a.downbeats.size());
+    for (const auto& s : a.segments) std::printf(" %s[%.1f-%.1f %.0fdB]", s.label.c_str(), s.start_s, s.end_s, s.intensity_db);
+    std::printf("\n");
+  });
+}
+
+}  // namespace d2m::cli

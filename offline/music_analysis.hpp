@@ -1,0 +1,43 @@
+#pragma once
+// Full-song music analysis for the offline mode: beats and tempo, downbeats, repetition structure
+// into labelled segments, and intensity (paper eq. 9) per segment and as a curve. Two streaming passes
+// over the file (onsets, then the analysis CQT accumulated per beat), so memory stays bounded by the
+// number of beats, not samples.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "beat_tracker.hpp"
+#include "structure.hpp"
+
+namespace d2m {
+
+struct MusicSegment {
+  double start_s, end_s;
+  std::string label;
+  double intensity_db;
+};
+
+struct MusicAnalysis {
+  double duration_s = 0;
+  double sample_rate = 0;  // of the source file
+  double tempo_bpm = 0;
+  bool silent = false;
+  std::vector<double> beats, downbeats;
+  std::vector<MusicSegment> segments;
+  double intensity_hop_s = 0;
+  std::vector<double> intensity_curve;  // dB
+  OnsetCurve onsets;                    // for figures
+  StructureResult structure;            // for figures
+};
+
+// Intensity of eq. 9: spectral peaks of a (mean) CQT vector, their level over C4-C6 in dB.
+double peak_level_db(const float* magnitudes, int bins, int first_bin, int last_bin);
+
+// The analysis CQT: C3-C6 semitones, long windows (neighbours 20 dB down), 46 ms hops at 22.05 kHz.
+ConstantQConfig analysis_cq_config();
+
+// `progress` (may be empty) is called with 0..1.
+MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress = {});
+
+}  // namespace d2m

@@ -1,0 +1,179 @@
+#include "structure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace d2m {
+namespace {
+
+// W of eq. 5: low where harmonics of one tone fall (octave 12, octave+fifth 19, two octaves 24,
+// two octaves+fifth... 29 as the paper gives), high elsewhere.
+double lag_weight(int m) {
+  switch (m) {
+    case 0:
+    case 12:
+    case 19:
+    case 24:
+    case 29: return 0.05;
+    default: return 1.0;
+  }
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) { return parent[static_cast<size_t>(x)] == x ? x : parent[static_cast<size_t>(x)] = find(parent[static_cast<size_t>(x)]); }
+  void unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+}  // namespace
+
+double timbre_robust_distance(const float* x, const float* y, int bins) {
+  double nx = 0, ny = 0;
+  for (int n = 0; n < bins; ++n) nx += double(x[n]) * x[n], ny += double(y[n]) * y[n];
+  nx = nx > 0 ? 1.0 / std::sqrt(nx) : 0.0;
+  ny = ny > 0 ? 1.0 / std::sqrt(ny) : 0.0;
+  double dv[256];
+  const int nb = std::min(bins, 256);
+  for (int n = 0; n < nb; ++n) dv[n] = std::abs(x[n] * nx - y[n] * ny);
+  double d = 0;
+  for (int m = 0; m < nb; ++m) {
+    double r = 0;
+    for (int n = 0; n + m < nb; ++n) r += dv[n + m] * dv[n];
+    d += lag_weight(m) * r;
+  }
+  return d;
+}
+
+StructureResult analyze_structure(const std::vector<float>& frames, int bins, const StructureParams& p) {
+  StructureResult res;
+  const int n = bins > 0 ? static_cast<int>(frames.size()) / bins : 0;
+  res.frames = n;
+  if (n == 0) return res;
+  const auto N = static_cast<size_t>(n);
+  std::vector<double> d(N * N, 0.0);
+  double dmax = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < i; ++j) {
+      const double v = timbre_robust_distance(&frames[static_cast<size_t>(i) * bins], &frames[static_cast<size_t>(j) * bins], bins);
+      d[static_cast<size_t>(i) * N + j] = d[static_cast<size_t>(j) * N + i] = v;
+      dmax = std::max(dmax, v);
+    }
+  // S = 1/d (eq. 6), with eps so that identical frames stay finite; scaled to [0, 1].
+  const double eps = std::max(1e-9, 0.02 * dmax);
+  res.similarity.assign(N * N, 0.0f);
+  for (size_t k = 0; k < N * N; ++k) res.similarity[k] = static_cast<float>(eps / (d[k] + eps));
+  // Time-lag matrix: row i, column l holds S(i, i - l).
+  res.time_lag.assign(N * N, 0.0f);
+  for (int i = 0; i < n; ++i)
+    for (int l = 0; l <= i; ++l) res.time_lag[static_cast<size_t>(i) * N + l] = res.similarity[static_cast<size_t>(i) * N + (i - l)];
+  // Erosion then dilation along time (rows) for every lag: short chance matches vanish, held repeats
+  // (horizontal lines in the paper's Fig. 2) survive at their full length.
+  const int half = p.morph_length / 2;
+  std::vector<float> eroded(N * N, 0.0f);
+  res.filtered.assign(N * N, 0.0f);
+  for (int l = 0; l < n; ++l)
+    for (int i = l; i < n; ++i) {
+      float v = 1.0f;
+      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::min(v, res.time_lag[static_cast<size_t>(t) * N + l]);
+      eroded[static_cast<size_t>(i) * N + l] = v;
+    }
+  for (int l = 0; l < n; ++l)
+    for (int i = l; i < n; ++i) {
+      float v = 0.0f;
+      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::max(v, eroded[static_cast<size_t>(t) * N + l]);
+      res.filtered[static_cast<size_t>(i) * N + l] = v;
+    }
+  // Threshold at a quantile of the filtered values at admissible lags.
+  std::vector<float> vals;
+  for (int l = p.min_lag; l < n; ++l)
+    for (int i = l; i < n; ++i) vals.push_back(res.filtered[static_cast<size_t>(i) * N + l]);
+  if (vals.empty()) {
+    res.segments.push_back({0, n, "A"});
+    return res;
+  }
+  const size_t q = std::min(vals.size() - 1, static_cast<size_t>(p.threshold_quantile * static_cast<double>(vals.size())));
+  std::nth_element(vals.begin(), vals.begin() + static_cast<long>(q), vals.end());
+  const float thr = vals[q];
+  for (int l = p.min_lag; l < n; ++l) {
+    if (p.lag_multiple > 0 && l % p.lag_multiple != 0) continue;
+    int run = -1;
+    for (int i = l; i <= n; ++i) {
+      // Above the threshold and a peak across lags: a held chord makes neighbouring lags similar too,
+      // but the repeat is at the lag where the match is best.
+      const auto at = [&](int lag) { return lag >= 0 && lag <= i ? res.filtered[static_cast<size_t>(i) * N + lag] : 0.0f; };
+      const bool on = i < n && at(l) > thr && at(l) >= at(l - 1) && at(l) >= at(l + 1);
+      if (on && run < 0) run = i;
+      if (!on && run >= 0) {
+        if (i - run >= p.min_run) res.repetitions.push_back({run, i, l});
+        run = -1;
+      }
+    }
+  }
+  // Keep the dominant repeats: longest first, dropping runs at nearly the same lag (within min_lag) that
+  // overlap a kept one, which are the smear of one repeat across neighbouring lags. Then grow each kept
+  // run at both ends while the unfiltered time-lag value stays above a lower (median) threshold, since
+  // erosion and the threshold eat the first beats of a repeat whose timbre changed.
+  {
+    std::sort(res.repetitions.begin(), res.repetitions.end(),
+              [](const Repetition& a, const Repetition& b) { return a.end - a.start > b.end - b.start; });
+    std::vector<Repetition> kept;
+    for (const auto& r : res.repetitions) {
+      bool redundant = false;
+      for (const auto& k : kept)
+        if (std::abs(k.lag - r.lag) < p.min_lag && std::min(k.end, r.end) > std::max(k.start, r.start)) redundant = true;
+      if (!redundant) kept.push_back(r);
+    }
+    std::nth_element(vals.begin(), vals.begin() + static_cast<long>(vals.size() / 2), vals.end());
+    const float low = vals[vals.size() / 2];
+    for (auto& r : kept) {
+      while (r.start - 1 >= r.lag && res.time_lag[static_cast<size_t>(r.start - 1) * N + r.lag] > low) --r.start;
+      while (r.end < n && res.time_lag[static_cast<size_t>(r.end) * N + r.lag] > low) ++r.end;
+    }
+    std::sort(kept.begin(), kept.end(), [](const Repetition& a, const Repetition& b) { return a.start < b.start; });
+    res.repetitions = kept;
+  }
+  // Segment boundaries where repetitions start and end (at both ends of the repeat), merged when close.
+  std::vector<int> cuts = {0, n};
+  for (const auto& r : res.repetitions) cuts.insert(cuts.end(), {r.start, r.end, r.start - r.lag, r.end - r.lag});
+  std::sort(cuts.begin(), cuts.end());
+  std::vector<int> merged;
+  for (int c : cuts) {
+    if (c < 0 || c > n) continue;
+    if (merged.empty() || c - merged.back() >= p.min_segment) merged.push_back(c);
+    else if (c == n) merged.back() = n;
+  }
+  if (merged.back() != n) merged.push_back(n);
+  std::vector<std::pair<int, int>> segs;
+  for (size_t k = 0; k + 1 < merged.size(); ++k) segs.emplace_back(merged[k], merged[k + 1]);
+  // Two segments are the same phrase when one repetition maps most of the later one onto the earlier.
+  UnionFind uf(segs.size());
+  for (size_t b = 0; b < segs.size(); ++b)
+    for (size_t a = 0; a < b; ++a) {
+      const int lag = segs[b].first - segs[a].first;
+      const int len = segs[b].second - segs[b].first;
+      if (std::abs((segs[a].second - segs[a].first) - len) > p.min_segment) continue;
+      int covered = 0;
+      for (const auto& r : res.repetitions)
+        if (std::abs(r.lag - lag) <= 1)
+          covered += std::max(0, std::min(r.end, segs[b].second) - std::max(r.start, segs[b].first));
+      if (covered >= p.match_fraction * len) uf.unite(static_cast<int>(a), static_cast<int>(b));
+    }
+  std::vector<int> label_of(segs.size(), -1);
+  int next = 0;
+  for (size_t s = 0; s < segs.size(); ++s) {
+    const int root = uf.find(static_cast<int>(s));
+    if (label_of[static_cast<size_t>(root)] < 0) label_of[static_cast<size_t>(root)] = next++;
+    const int l = label_of[static_cast<size_t>(root)];
+    std::string name(1, static_cast<char>('A' + l % 26));
+    if (l >= 26) name += std::to_string(l / 26);
+    res.segments.push_back({segs[s].first, segs[s].second, name});
+  }
+  return res;
+}
+
+}  // namespace d2m

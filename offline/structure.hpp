@@ -1,0 +1,46 @@
+#pragma once
+// Full-song structure (paper section 3.1, eqs. 3-6), on beat-synchronous constant-Q frames:
+// a timbre-robust distance between two frames (autocorrelation over notes of their absolute difference,
+// weighted low at the harmonic intervals 0, 12, 19, 24 and 29 semitones), the similarity matrix, its
+// time-lag matrix, erosion then dilation along time, a threshold, repeated phrases, and segments
+// labelled by repetition (A, B, A ...).
+#include <string>
+#include <vector>
+
+namespace d2m {
+
+// d_ij = W . R_ij for two frames of `bins` values each (each frame normalised to unit length first).
+double timbre_robust_distance(const float* x, const float* y, int bins);
+
+struct StructureParams {
+  int min_lag = 8;          // beats: a repeat starts at least two bars later
+  int lag_multiple = 4;     // beats: phrases repeat a whole number of bars later (0: any lag)
+  int morph_length = 4;     // beats: erosion/dilation width along time
+  int min_run = 8;          // beats: shortest repeated phrase
+  double threshold_quantile = 0.85;  // of the filtered time-lag matrix
+  int min_segment = 4;      // beats: boundaries closer than this merge
+  double match_fraction = 0.7;  // of a segment's beats a repetition must cover to give it the same label
+};
+
+struct Repetition {
+  int start, end;  // beats [start, end) repeat ...
+  int lag;         // ... the beats lag earlier
+};
+
+struct StructureResult {
+  int frames = 0;
+  std::vector<float> similarity;  // frames x frames, S = 1 / (d + eps), scaled to [0, 1]
+  std::vector<float> time_lag;    // frames x frames: T(i, l) = S(i, i - l) for l <= i
+  std::vector<float> filtered;    // after erosion and dilation
+  std::vector<Repetition> repetitions;
+  struct Segment {
+    int start, end;  // beats
+    std::string label;
+  };
+  std::vector<Segment> segments;
+};
+
+// `frames` is frames x bins, row-major.
+StructureResult analyze_structure(const std::vector<float>& frames, int bins, const StructureParams& params = {});
+
+}  // namespace d2m

@@ -1,0 +1,110 @@
+// Structure, intensity and the analyze command on the generated demo song, whose form is known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "offline/demo_song.hpp"
+#include "offline/music_analysis.hpp"
+#include "offline/structure.hpp"
+#include "rt/audio_file.hpp"
+#include "test_support.hpp"
+
+namespace d2m {
+namespace {
+
+// Harmonic spectrum (in semitone bins) of one note: harmonics at +12, +19, +24, +28 with given weights.
+std::vector<float> note_spectrum(int bins, int root, const std::vector<float>& harmonics) {
+  std::vector<float> v(static_cast<size_t>(bins), 0.0f);
+  const int offsets[] = {0, 12, 19, 24, 28};
+  for (size_t h = 0; h < harmonics.size() && h < 5; ++h)
+    if (root + offsets[h] < bins) v[static_cast<size_t>(root + offsets[h])] += harmonics[h];
+  return v;
+}
+
+TEST(Structure, TimbreRobustDistanceSeesThroughHarmonicWeights) {
+  const auto piano = note_spectrum(37, 5, {1.0f, 0.5f, 0.3f, 0.2f, 0.1f});
+  const auto organ = note_spectrum(37, 5, {0.6f, 1.0f, 0.1f, 0.7f, 0.05f});
+  const auto other_note = note_spectrum(37, 9, {1.0f, 0.5f, 0.3f, 0.2f, 0.1f});
+  const double same_note = timbre_robust_distance(piano.data(), organ.data(), 37);
+  const double different = timbre_robust_distance(piano.data(), other_note.data(), 37);
+  EXPECT_LT(same_note * 3, different);
+  EXPECT_NEAR(timbre_robust_distance(piano.data(), piano.data(), 37), 0.0, 1e-12);
+}
+
+TEST(Intensity, PeakLevelIsInDecibels) {
+  const auto a = note_spectrum(37, 14, {1.0f, 0.5f});
+  auto b = a;
+  for (auto& v : b) v *= 10.0f;
+  EXPECT_NEAR(peak_level_db(b.data(), 37, 12, 36) - peak_level_db(a.data(), 37, 12, 36), 20.0, 1e-6);
+  // Only peaks count: a flat shoulder next to a peak adds nothing.
+  auto c = a;
+  c[13] = 0.5f;
+  EXPECT_NEAR(peak_level_db(c.data(), 37, 12, 36), peak_level_db(a.data(), 37, 12, 36), 1e-9);
+}
+
+class DemoSongStructure : public ::testing::TestWithParam<std::pair<double, std::uint32_t>> {};
+
+// Phrase A on piano, then strings, then organ, with B between: the A's share a label, the B's share
+// another, and every segment boundary falls within a beat of a section boundary.
+TEST_P(DemoSongStructure, RepeatsAcrossTimbresAreLabelledAlike) {
+  const auto [bpm, seed] = GetParam();
+  DemoSongSpec spec;
+  spec.bpm = bpm;
+  spec.seed = seed;
+  const DemoSong song = generate_demo_song(spec);
+  const auto dir = test::temp_dir("structure");
+  const auto wav = (dir / "song.wav").string();
+  write_demo_song(wav, song);
+  const MusicAnalysis a = analyze_music(wav);
+  ASSERT_FALSE(a.silent);
+  ASSERT_EQ(a.segments.size(), song.sections.size());
+  const double beat = 60.0 / bpm;
+  for (size_t i = 0; i < song.sections.size(); ++i) {
+    if (i > 0) {
+      EXPECT_NEAR(a.segments[i].start_s, song.sections[i].start_s, beat) << i;
+    }
+    for (size_t j = 0; j < i; ++j)
+      EXPECT_EQ(a.segments[i].label == a.segments[j].label, song.sections[i].label == song.sections[j].label) << i << " " << j;
+  }
+  EXPECT_NEAR(a.tempo_bpm, bpm, bpm * 0.03);
+  // Downbeats on bar lines (the song's closing bar line included): each within 50 ms of one.
+  ASSERT_GE(a.downbeats.size(), song.beats.size() / 4);
+  for (double d : a.downbeats) {
+    double best = std::abs(song.sections.back().end_s - d);
+    for (size_t k = 0; k < song.beats.size(); ++k)
+      if (song.beat_in_bar[k] == 1) best = std::min(best, std::abs(song.beats[k] - d));
+    EXPECT_LT(best, 0.05) << d;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(TempiSeeds, DemoSongStructure,
+                         ::testing::Values(std::make_pair(120.0, 1u), std::make_pair(100.0, 7u), std::make_pair(135.0, 3u)));
+
+TEST(Analyze, JsonHasEveryFieldAndSilenceIsSaid) {
+  const auto dir = test::temp_dir("analyze");
+  ASSERT_EQ(test::run_d2m("demo-song -o " + (dir / "s.wav").string()).exit_code, 0);
+  const auto r = test::run_d2m("analyze " + (dir / "s.wav").string() + " --json " + (dir / "a.json").string() + " --plots " +
+                               (dir / "plots").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(test::read_text(dir / "a.json"));
+  for (const char* k : {"duration_s", "sample_rate", "tempo_bpm", "beats", "downbeats", "segments", "intensity_curve"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["sample_rate"], 44100);
+  EXPECT_GT(j["beats"].size(), 70u);
+  EXPECT_TRUE(j["segments"][0].contains("intensity_db"));
+  EXPECT_GT(j["intensity_curve"]["values"].size(), 100u);
+  for (const char* png : {"similarity.png", "time_lag.png", "time_lag_filtered.png", "repetitions.png", "onsets.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "plots" / png)) << png;
+
+  write_wav_mono((dir / "silence.wav").string(), std::vector<float>(44100 * 3, 0.0f), 44100);
+  const auto s = test::run_d2m("analyze " + (dir / "silence.wav").string() + " --json " + (dir / "q.json").string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const auto q = nlohmann::json::parse(test::read_text(dir / "q.json"));
+  EXPECT_TRUE(q["silent"].get<bool>());
+  EXPECT_TRUE(q["beats"].empty());
+  EXPECT_NE(s.output.find("no beats"), std::string::npos) << s.output;
+}
+
+}  // namespace
+}  // namespace d2m
