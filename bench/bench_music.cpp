@@ -1,0 +1,72 @@
+// Music analysis speed: one sliding constant-Q hop (the audio-callback cost), one onset push, and the
+// full analysis of a 4-minute song as a multiple of real time.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <random>
+
+#include "offline/beat_tracker.hpp"
+#include "offline/demo_song.hpp"
+#include "offline/music_analysis.hpp"
+#include "rt/onset.hpp"
+
+using namespace d2m;
+
+namespace {
+
+void sliding_hop(benchmark::State& st, ConstantQConfig cfg) {
+  ConstantQ cq(cfg);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(cq.bins()));
+  for (auto& s : hop) s = u(rng);
+  for (auto _ : st) {
+    cq.process(hop.data(), mags.data());
+    benchmark::DoNotOptimize(mags.data());
+  }
+  st.counters["hop_samples"] = cfg.hop;
+  st.counters["latency_samples"] = cq.latency_samples();
+  st.counters["x_realtime"] = benchmark::Counter(cfg.hop / cfg.sample_rate, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_OnsetPush(benchmark::State& st) {
+  OnsetDetector od(73);
+  std::vector<float> mags(73, 0.1f);
+  for (auto _ : st) {
+    mags[static_cast<size_t>(st.iterations() % 73)] += 0.01f;
+    benchmark::DoNotOptimize(od.push(mags.data()));
+  }
+}
+
+const std::string& four_minute_song() {
+  static const std::string path = [] {
+    DemoSongSpec spec;
+    spec.form.clear();
+    for (int i = 0; i < 30; ++i) spec.form.push_back({"ABAC"[i % 4], static_cast<Timbre>(i % 3)});  // 30 x 8 s = 240 s
+    const auto p = (std::filesystem::temp_directory_path() / "d2m-bench-4min.wav").string();
+    write_demo_song(p, generate_demo_song(spec));
+    return p;
+  }();
+  return path;
+}
+
+void BM_AnalyzeFourMinuteSong(benchmark::State& st) {
+  const auto& path = four_minute_song();
+  double seconds = 0;
+  for (auto _ : st) {
+    const auto a = analyze_music(path);
+    seconds = a.duration_s;
+    benchmark::DoNotOptimize(a.beats.data());
+  }
+  st.counters["audio_s"] = seconds;
+  st.counters["x_realtime"] = benchmark::Counter(seconds, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(sliding_hop, beat_cqt, beat_cq_config());
+BENCHMARK_CAPTURE(sliding_hop, analysis_cqt, analysis_cq_config());
+BENCHMARK(BM_OnsetPush);
+BENCHMARK(BM_AnalyzeFourMinuteSong)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+BENCHMARK_MAIN();
