@@ -3,10 +3,13 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "offline/demo_song.hpp"
 #include "offline/motion_analysis.hpp"
 #include "offline/motion_db_builder.hpp"
 #include "offline/motion_library.hpp"
 #include "offline/motion_plot.hpp"
+#include "offline/music_analysis.hpp"
+#include "offline/music_plot.hpp"
 #include "rt/bvh_writer.hpp"
 #include "rt/error.hpp"
 
@@ -56,7 +59,16 @@ void add_demo(CLI::App& app) {
   static std::string dir = "d2m-demo";
   cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
   cmd->callback([] {
-    // Until music analysis and synthesis land, the demo shows the motion half of the pipeline.
+    // The built-in song and its analysis, and the built-in motion library; the dance itself comes with
+    // the synthesis (issue 4).
+    ensure_dir(dir);
+    const std::string song = (fs::path(dir) / "demo-song.wav").string();
+    write_demo_song(song, generate_demo_song({}));
+    const MusicAnalysis a = analyze_music(song);
+    plot_music_analysis(a, (fs::path(dir) / "music-figures").string());
+    std::printf("demo song: %.1f s, %.1f bpm, %zu beats, segments", a.duration_s, a.tempo_bpm, a.beats.size());
+    for (const auto& seg : a.segments) std::printf(" %s", seg.label.c_str());
+    std::printf(" -> %s, figures in %s/music-figures\n", song.c_str(), dir.c_str());
     write_builtin(dir, true);
   });
 }
