@@ -6,3 +6,11 @@ target_compile_definitions(bench_motion_db PRIVATE D2M_SOURCE_DIR="${PROJECT_SOU
 
 add_executable(bench_music bench_music.cpp)
 target_link_libraries(bench_music PRIVATE d2m_offline benchmark::benchmark)
+
+# Peer: the Queen Mary tracker from Debian libqm-dsp-dev.
+find_library(QM_DSP qm-dsp)
+if(QM_DSP)
+  add_executable(qm_beats qm_beats.cpp)
+  target_include_directories(qm_beats SYSTEM PRIVATE /usr/include/qm-dsp)
+  target_link_libraries(qm_beats PRIVATE d2m_rt ${QM_DSP})
+endif()

@@ -1,0 +1,48 @@
+// The Queen Mary beat tracker (Debian libqm-dsp, as in Sonic Visualiser's and Mixxx's bar and beat
+// tracker) run the way its Vamp plugin runs it: complex spectral difference detection function at 512-
+// sample steps of 44.1 kHz audio, TempoTrackV2 beat period and beats. A peer for bench/beat_accuracy.sh.
+// Usage: qm_beats SONG  -> one beat time in seconds per line.
+#include <dsp/onsets/DetectionFunction.h>
+#include <dsp/tempotracking/TempoTrackV2.h>
+
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "rt/audio_file.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: qm_beats SONG\n");
+    return 2;
+  }
+  try {
+    const double rate = 44100.0;
+    const std::vector<float> audio = d2m::read_audio_mono(argv[1], rate);
+    DFConfig cfg{};
+    cfg.stepSize = 512;
+    cfg.frameLength = 1024;
+    cfg.DFType = DF_COMPLEXSD;
+    cfg.dbRise = 3;
+    cfg.adaptiveWhitening = false;
+    cfg.whiteningRelaxCoeff = -1;
+    cfg.whiteningFloor = -1;
+    DetectionFunction df(cfg);
+    std::vector<double> frame(cfg.frameLength), values;
+    for (size_t start = 0; start + cfg.frameLength <= audio.size(); start += cfg.stepSize) {
+      for (size_t i = 0; i < cfg.frameLength; ++i) frame[i] = audio[start + i];
+      values.push_back(df.processTimeDomain(frame.data()));
+    }
+    // As the plugin does: the first two values are start-up silence.
+    std::vector<double> d(values.begin() + std::min<size_t>(2, values.size()), values.end());
+    std::vector<double> period(d.size(), 0.0), tempi, beats;
+    TempoTrackV2 tt(static_cast<float>(rate), cfg.stepSize);
+    tt.calculateBeatPeriod(d, period, tempi);
+    tt.calculateBeats(d, period, beats);
+    for (double b : beats) std::printf("%.3f\n", b * cfg.stepSize / rate);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qm_beats: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
