@@ -2,6 +2,7 @@
 add_library(d2m_offline STATIC
   beat_tracker.cpp
   bvh_reader.cpp
+  dance_synthesis.cpp
   demo_song.cpp
   joint_weights.cpp
   manifest.cpp
@@ -12,6 +13,7 @@ add_library(d2m_offline STATIC
   motion_library.cpp
   motion_plot.cpp
   png_canvas.cpp
+  pose_render.cpp
   procedural_dancer.cpp
   structure.cpp
 )

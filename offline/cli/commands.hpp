@@ -11,5 +11,6 @@ void add_demo(CLI::App& app);
 void add_beats(CLI::App& app);
 void add_demo_song(CLI::App& app);
 void add_analyze(CLI::App& app);
+void add_dance(CLI::App& app);
 
 }  // namespace d2m::cli

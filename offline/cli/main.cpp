@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   d2m::cli::add_beats(app);
   d2m::cli::add_demo_song(app);
   d2m::cli::add_analyze(app);
+  d2m::cli::add_dance(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,59 @@
+// d2m dance SONG -o DANCE.bvh: the offline synthesis of paper section 4.
+#include <cstdio>
+#include <optional>
+#include <filesystem>
+#include <ostream>
+
+#include "commands.hpp"
+#include "offline/dance_synthesis.hpp"
+#include "offline/motion_library.hpp"
+#include "rt/atomic_file.hpp"
+#include "rt/bvh_writer.hpp"
+#include "rt/error.hpp"
+
+namespace d2m::cli {
+
+void add_dance(CLI::App& app) {
+  auto* cmd = app.add_subcommand("dance", "Make a dance for a song: BVH at the library's frame rate, frame 0 at music time 0");
+  static std::string song, out, report, motions, selection = "matched";
+  static DanceOptions opt;
+  static int variations = 1;
+  static std::optional<double> fps;
+  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF)")->required();
+  cmd->add_option("-o,--output", out, "Output BVH (with --variations N: NAME_1.bvh ... NAME_N.bvh)")->required();
+  cmd->add_option("--motions", motions, "Motion library: a .d2mdb file or a folder of BVH clips (default: the built-in library)");
+  cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(CLI::PositiveNumber);
+  cmd->add_option("--report", report, "Write a JSON report of the chosen pieces");
+  cmd->add_option("--seed", opt.seed, "Seed: near-equal choices are drawn with it")->capture_default_str();
+  cmd->add_option("--variations", variations, "Write this many different dances")->check(CLI::Range(1, 100));
+  cmd->add_option("--selection", selection, "matched (the method) or random (the paper's control)")
+      ->check(CLI::IsMember({"matched", "random"}))
+      ->capture_default_str();
+  cmd->callback([] {
+    const MotionDatabase db = open_motion_library(motions, fps);
+    const MusicAnalysis music = analyze_music(song);
+    if (music.silent) std::fprintf(stderr, "d2m: %s has no beats (silent?): the dance will not follow a beat\n", song.c_str());
+    opt.random_selection = selection == "random";
+    const std::uint32_t first_seed = opt.seed;
+    for (int v = 0; v < variations; ++v) {
+      DanceOptions o = opt;
+      o.seed = first_seed + static_cast<std::uint32_t>(v);
+      const Dance dance = synthesize_dance(db, music, o);
+      std::filesystem::path path = out;
+      if (variations > 1) path.replace_filename(path.stem().string() + "_" + std::to_string(v + 1) + path.extension().string());
+      write_bvh_file(path.string(), dance.motion);
+      if (!report.empty()) {
+        std::filesystem::path rp = report;
+        if (variations > 1) rp.replace_filename(rp.stem().string() + "_" + std::to_string(v + 1) + rp.extension().string());
+        const std::string text = dance_report_json(db, music, dance);
+        write_file_atomically(rp.string(), [&](std::ostream& os) { os << text << '\n'; });
+      }
+      size_t locked = 0, seams = 0;
+      for (const auto& st : dance.steps) locked += st.beat_locked, seams += st.seam;
+      std::printf("%s: %.1f s at %.0f fps, %zu pieces (%zu beat-locked, %zu seams)\n", path.string().c_str(),
+                  dance.motion.duration_s(), dance.motion.fps(), dance.steps.size(), locked, seams);
+    }
+  });
+}
+
+}  // namespace d2m::cli
