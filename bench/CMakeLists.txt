@@ -14,3 +14,6 @@ if(QM_DSP)
   target_include_directories(qm_beats SYSTEM PRIVATE /usr/include/qm-dsp)
   target_link_libraries(qm_beats PRIVATE d2m_rt ${QM_DSP})
 endif()
+
+add_executable(dance_metrics dance_metrics.cpp)
+target_link_libraries(dance_metrics PRIVATE d2m_offline)

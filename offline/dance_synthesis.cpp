@@ -8,6 +8,7 @@
 #include <random>
 
 #include "motion_db_builder.hpp"  // heading_of
+#include "rt/rotation.hpp"
 #include "rt/error.hpp"
 
 namespace d2m {
@@ -41,12 +42,15 @@ struct Node {
   DanceStep step;
 };
 
+constexpr int kRecent = 16;  // pieces remembered to keep the dance from looping
+
 struct Hyp {
   int clip, key;  // at keyframe `key` of `clip`, on the current beat
   double score;
   int node;       // last step, -1 before the first
   int segment;
   std::array<int, kBins> hist;
+  std::array<std::int32_t, kRecent> recent;  // clip * 65536 + keyframe of the last pieces, -1 empty
 };
 
 // The pose of clip c at fractional source second `src` (clamped to the clip).
@@ -140,8 +144,9 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
     std::vector<std::vector<Hyp>> at(static_cast<size_t>(n));
     for (int c = 0; c < static_cast<int>(db.clips.size()); ++c)
       for (int k = 0; k + 1 < nkeys(c); ++k) {
-        Hyp h{c, k, opt.jitter * noise(rng), -1, 0, {}};
+        Hyp h{c, k, opt.jitter * noise(rng), -1, 0, {}, {}};
         h.hist.fill(0);
+        h.recent.fill(-1);
         at[0].push_back(h);
       }
     for (int i = 0; i + 1 < n; ++i) {
@@ -188,8 +193,12 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
             mr /= m;
             const double pr = piece_rank(o.clip, o.from);
             score -= opt.intensity_weight * std::abs(pr - mr);
+            const std::int32_t id = o.clip * 65536 + o.from;
+            if (std::find(h.recent.begin(), h.recent.end(), id) != h.recent.end()) score -= opt.repeat_penalty;
             score += opt.jitter * noise(rng);
-            Hyp nh{o.clip, o.to, score, 0, seg, h.hist};
+            Hyp nh{o.clip, o.to, score, 0, seg, h.hist, h.recent};
+            std::rotate(nh.recent.begin(), nh.recent.begin() + 1, nh.recent.end());
+            nh.recent.back() = id;
             const int next_seg = segment_of(B[static_cast<size_t>(i + m)]);
             nh.hist[bin_of(pr)] += 1;
             if (next_seg != seg || i + m == n - 1) {
@@ -296,27 +305,42 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
   m.frame_time = 1.0 / fps;
   m.frames = frames;
   m.values.assign(static_cast<size_t>(frames) * static_cast<size_t>(m.skeleton.channel_count), 0.0);
-  Pose a, b;
+  // Seams by offset blending: at a seam the incoming piece is rotated and moved onto the outgoing pose,
+  // and that offset fades out over the following 2 * blend_s with a quintic (C2) ramp. The pose is
+  // continuous, and since the ramp is flat where it starts, the velocity at the seam is the incoming
+  // piece's own: a stop pose on the beat stays a stop.
+  Pose raw, offset_from;
+  std::vector<Eigen::Quaterniond> off_rot(db.skeleton.joints.size(), Eigen::Quaterniond::Identity());
+  std::vector<Eigen::Vector3d> off_pos(db.skeleton.joints.size(), Eigen::Vector3d::Zero());
+  double off_start = -1e9;
+  const double fade = 2 * opt.blend_s;
+  auto apply_offset = [&](double t, Pose& pose) {
+    const double w = 1.0 - smootherstep((t - off_start) / fade);
+    if (w <= 0) return;
+    for (size_t k = 0; k < pose.rotation.size(); ++k) {
+      pose.rotation[k] = Eigen::Quaterniond::Identity().slerp(w, off_rot[k]) * pose.rotation[k];
+      pose.translation[k] += w * off_pos[k];
+    }
+  };
   size_t j = 0;
   for (int f = 0; f < frames; ++f) {
     const double t = f / fps;
-    while (j + 1 < ns && t >= dance.steps[j + 1].t0) ++j;
-    world_pose(j, t, a);
-    // Cross-fade around the nearest seam: the outgoing step carried on past its end against the incoming
-    // one started early, weighted by a quintic (C2) ramp.
-    const double w = opt.blend_s;
-    auto blend_with = [&](size_t other, double alpha_of_other) {
-      world_pose(other, t, b);
-      for (size_t k = 0; k < a.rotation.size(); ++k) {
-        a.rotation[k] = a.rotation[k].slerp(alpha_of_other, b.rotation[k]);
-        a.translation[k] = (1 - alpha_of_other) * a.translation[k] + alpha_of_other * b.translation[k];
+    while (j + 1 < ns && t >= dance.steps[j + 1].t0) {
+      ++j;
+      if (!dance.steps[j].seam) continue;
+      const double t0 = dance.steps[j].t0;
+      world_pose(j - 1, t0, offset_from);  // the outgoing pose at the seam, with its own offset
+      apply_offset(t0, offset_from);
+      world_pose(j, t0, raw);
+      for (size_t k = 0; k < raw.rotation.size(); ++k) {
+        off_rot[k] = align_hemisphere(offset_from.rotation[k] * raw.rotation[k].conjugate(), Eigen::Quaterniond::Identity());
+        off_pos[k] = offset_from.translation[k] - raw.translation[k];
       }
-    };
-    if (j + 1 < ns && dance.steps[j + 1].seam && t > dance.steps[j + 1].t0 - w)
-      blend_with(j + 1, smootherstep((t - (dance.steps[j + 1].t0 - w)) / (2 * w)));
-    else if (j > 0 && dance.steps[j].seam && t < dance.steps[j].t0 + w)
-      blend_with(j - 1, 1.0 - smootherstep((t - (dance.steps[j].t0 - w)) / (2 * w)));
-    pose_to_channels(m.skeleton, a, f ? m.frame(f - 1) : nullptr, m.frame(f));
+      off_start = t0;
+    }
+    world_pose(j, t, raw);
+    apply_offset(t, raw);
+    pose_to_channels(m.skeleton, raw, f ? m.frame(f - 1) : nullptr, m.frame(f));
   }
   return dance;
 }
