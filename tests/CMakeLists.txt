@@ -21,6 +21,7 @@ d2m_test(d2m_unit_tests
   unit/test_constant_q.cpp
   unit/test_beats.cpp
   unit/test_music_analysis.cpp
+  unit/test_dance.cpp
 )
 d2m_test(d2m_data_tests
   data/test_mocap_data.cpp

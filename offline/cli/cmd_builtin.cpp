@@ -1,8 +1,10 @@
 // d2m builtin-library and d2m demo: the project's own dancer, so everything runs with no mocap.
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 
 #include "commands.hpp"
+#include "offline/dance_synthesis.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/motion_analysis.hpp"
 #include "offline/motion_db_builder.hpp"
@@ -10,6 +12,8 @@
 #include "offline/motion_plot.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
+#include "offline/pose_render.hpp"
+#include "rt/atomic_file.hpp"
 #include "rt/bvh_writer.hpp"
 #include "rt/error.hpp"
 
@@ -59,17 +63,28 @@ void add_demo(CLI::App& app) {
   static std::string dir = "d2m-demo";
   cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
   cmd->callback([] {
-    // The built-in song and its analysis, and the built-in motion library; the dance itself comes with
-    // the synthesis (issue 4).
+    // The built-in song, danced by the built-in library: BVH, report, a filmstrip of the dance and the
+    // analysis figures. (The viewer, when it lands, shows it live.)
     ensure_dir(dir);
-    const std::string song = (fs::path(dir) / "demo-song.wav").string();
+    const fs::path out(dir);
+    const std::string song = (out / "demo-song.wav").string();
     write_demo_song(song, generate_demo_song({}));
     const MusicAnalysis a = analyze_music(song);
-    plot_music_analysis(a, (fs::path(dir) / "music-figures").string());
+    plot_music_analysis(a, (out / "music-figures").string());
     std::printf("demo song: %.1f s, %.1f bpm, %zu beats, segments", a.duration_s, a.tempo_bpm, a.beats.size());
     for (const auto& seg : a.segments) std::printf(" %s", seg.label.c_str());
-    std::printf(" -> %s, figures in %s/music-figures\n", song.c_str(), dir.c_str());
+    std::printf(" -> %s\n", song.c_str());
     write_builtin(dir, true);
+    const MotionDatabase db = load_motion_db((out / "builtin.d2mdb").string());
+    const Dance dance = synthesize_dance(db, a, {});
+    write_bvh_file((out / "demo-dance.bvh").string(), dance.motion);
+    const std::string report = dance_report_json(db, a, dance);
+    write_file_atomically((out / "demo-dance.json").string(), [&](std::ostream& o) { o << report << '\n'; });
+    std::vector<double> times;
+    for (size_t i = 0; i < 8 && i < a.beats.size(); ++i) times.push_back(a.beats[std::min(a.beats.size() - 1, 8 + 2 * i)] - (i % 2 ? 0.25 : 0.0));
+    render_filmstrip(dance.motion, times, (out / "demo-dance.png").string());
+    std::printf("dance: %s (%zu pieces), report %s, filmstrip %s\n", (out / "demo-dance.bvh").c_str(), dance.steps.size(),
+                (out / "demo-dance.json").c_str(), (out / "demo-dance.png").c_str());
   });
 }
 

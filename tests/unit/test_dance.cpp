@@ -1,0 +1,127 @@
+// Offline synthesis on the demo song with the built-in library: keyframes on the beats, the random
+// control far worse, seeds that differ, unusable libraries refused, and the command's outputs.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "offline/bvh_reader.hpp"
+#include "offline/dance_synthesis.hpp"
+#include "offline/demo_song.hpp"
+#include "offline/motion_analysis.hpp"
+#include "offline/motion_library.hpp"
+#include "rt/error.hpp"
+#include "test_support.hpp"
+
+namespace d2m {
+namespace {
+
+struct Fixture {
+  DemoSong song;
+  MusicAnalysis music;
+  MotionDatabase db;
+  std::string wav;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.song = generate_demo_song({});
+    x.wav = (test::temp_dir("dance-fixture") / "song.wav").string();
+    write_demo_song(x.wav, x.song);
+    x.music = analyze_music(x.wav);
+    x.db = builtin_motion_db();
+    return x;
+  }();
+  return f;
+}
+
+// Share of the song's true beats that have a keyframe of the dance (found by the motion analysis,
+// not taken from the planner) within 50 ms.
+double beats_with_keyframe(const MotionClip& m, const std::vector<double>& beats) {
+  const auto a = analyze_motion(m, m.fps());
+  int hit = 0;
+  for (double b : beats)
+    for (int k : a.keyframes)
+      if (std::abs(k / m.fps() - b) <= 0.05) {
+        ++hit;
+        break;
+      }
+  return static_cast<double>(hit) / static_cast<double>(beats.size());
+}
+
+TEST(Dance, KeyframesLandOnTheBeats) {
+  const auto& fx = fixture();
+  const Dance d = synthesize_dance(fx.db, fx.music, {});
+  EXPECT_EQ(d.motion.frames, static_cast<int>(std::ceil(fx.music.duration_s * 60.0)));
+  EXPECT_NEAR(d.motion.fps(), 60.0, 1e-9);
+  EXPECT_GE(beats_with_keyframe(d.motion, fx.song.beats), 0.85);
+  size_t locked = 0;
+  for (const auto& s : d.steps) locked += s.beat_locked;
+  EXPECT_GE(locked, d.steps.size() * 9 / 10);
+  for (double bc : d.segment_bhattacharyya) EXPECT_GT(bc, 0.3);
+}
+
+TEST(Dance, RandomControlIsNotOnTheBeat) {
+  const auto& fx = fixture();
+  DanceOptions random;
+  random.random_selection = true;
+  const Dance matched = synthesize_dance(fx.db, fx.music, {});
+  const Dance control = synthesize_dance(fx.db, fx.music, random);
+  EXPECT_GT(beats_with_keyframe(matched.motion, fx.song.beats), 2.0 * beats_with_keyframe(control.motion, fx.song.beats));
+}
+
+TEST(Dance, SeedsGiveDifferentDancesAndTheSameSeedTheSameDance) {
+  const auto& fx = fixture();
+  DanceOptions a, b;
+  a.seed = 1;
+  b.seed = 2;
+  const Dance d1 = synthesize_dance(fx.db, fx.music, a), d1again = synthesize_dance(fx.db, fx.music, a);
+  const Dance d2 = synthesize_dance(fx.db, fx.music, b);
+  EXPECT_EQ(d1.motion.values, d1again.motion.values);
+  EXPECT_NE(d1.motion.values, d2.motion.values);
+}
+
+TEST(Dance, SeamsDoNotJump) {
+  // Frame-to-frame root displacement at a seam stays within what the library itself does.
+  const auto& fx = fixture();
+  const Dance d = synthesize_dance(fx.db, fx.music, {});
+  double worst = 0;
+  for (int f = 1; f < d.motion.frames; ++f) {
+    const auto p0 = d.motion.pose(f - 1), p1 = d.motion.pose(f);
+    worst = std::max(worst, (p1.translation[0] - p0.translation[0]).norm());
+    for (size_t j = 0; j < p0.rotation.size(); ++j) EXPECT_LT(p0.rotation[j].angularDistance(p1.rotation[j]), 0.35) << f << " " << j;
+  }
+  EXPECT_LT(worst, 3.0);  // centimetres per frame at 60 fps: under 1.8 m/s
+}
+
+TEST(Dance, UnusableLibraryIsAClearError) {
+  const auto& fx = fixture();
+  MotionDatabase one = fx.db;
+  one.clips.resize(1);
+  one.transitions.clear();
+  EXPECT_THROW(synthesize_dance(one, fx.music, {}), InputError);
+}
+
+TEST(Dance, CommandWritesBvhAndReportAndFailsCleanly) {
+  const auto& fx = fixture();
+  const auto dir = test::temp_dir("dance-cli");
+  const auto r = test::run_d2m("dance " + fx.wav + " -o " + (dir / "d.bvh").string() + " --report " + (dir / "r.json").string() +
+                               " --variations 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const MotionClip a = read_bvh_file((dir / "d_1.bvh").string()), b = read_bvh_file((dir / "d_2.bvh").string());
+  EXPECT_EQ(a.skeleton.signature(), fx.db.skeleton.signature());
+  EXPECT_NE(a.values, b.values);
+  const auto j = nlohmann::json::parse(test::read_text(dir / "r_1.json"));
+  ASSERT_FALSE(j["segments"].empty());
+  const auto& piece = j["segments"][0]["pieces"][0];
+  for (const char* k : {"clip", "source_frames", "scale", "seam_pose_cost", "keyframe_s"}) EXPECT_TRUE(piece.contains(k)) << k;
+  EXPECT_FALSE(j["beats"].empty());
+
+  test::write_text(dir / "bad.wav", "RIFF....WAVEfmt this is not really audio");
+  const auto bad = test::run_d2m("dance " + (dir / "bad.wav").string() + " -o " + (dir / "x.bvh").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.bvh"));
+}
+
+}  // namespace
+}  // namespace d2m
