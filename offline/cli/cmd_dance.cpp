@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <optional>
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 
 #include "commands.hpp"
@@ -19,10 +20,13 @@ void add_dance(CLI::App& app) {
   static DanceOptions opt;
   static int variations = 1;
   static std::optional<double> fps;
+  static std::string beats_file;
   cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF)")->required();
   cmd->add_option("-o,--output", out, "Output BVH (with --variations N: NAME_1.bvh ... NAME_N.bvh)")->required();
   cmd->add_option("--motions", motions, "Motion library: a .d2mdb file or a folder of BVH clips (default: the built-in library)");
   cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(CLI::PositiveNumber);
+  cmd->add_option("--beats", beats_file, "Dance to these beat times (seconds, first column of each line) instead of the tracked ones")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--report", report, "Write a JSON report of the chosen pieces");
   cmd->add_option("--seed", opt.seed, "Seed: near-equal choices are drawn with it")->capture_default_str();
   cmd->add_option("--variations", variations, "Write this many different dances")->check(CLI::Range(1, 100));
@@ -31,7 +35,27 @@ void add_dance(CLI::App& app) {
       ->capture_default_str();
   cmd->callback([] {
     const MotionDatabase db = open_motion_library(motions, fps);
-    const MusicAnalysis music = analyze_music(song);
+    MusicAnalysis music = analyze_music(song);
+    if (!beats_file.empty()) {
+      std::ifstream in(beats_file);
+      std::vector<double> beats;
+      std::string line;
+      int number = 0;
+      while (std::getline(in, line)) {
+        ++number;
+        if (line.empty() || line[0] == '#') continue;
+        try {
+          beats.push_back(std::stod(line));
+        } catch (const std::exception&) {
+          throw InputError(beats_file + ":" + std::to_string(number) + ": not a time in seconds");
+        }
+        if (beats.size() > 1 && beats.back() <= beats[beats.size() - 2])
+          throw InputError(beats_file + ":" + std::to_string(number) + ": beat times must increase");
+      }
+      if (beats.size() < 4) throw InputError(beats_file + ": fewer than 4 beats");
+      music.beats = beats;
+      music.silent = false;
+    }
     if (music.silent) std::fprintf(stderr, "d2m: %s has no beats (silent?): the dance will not follow a beat\n", song.c_str());
     opt.random_selection = selection == "random";
     const std::uint32_t first_seed = opt.seed;
