@@ -184,7 +184,7 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
             const double mus = B[static_cast<size_t>(i + m)] - B[static_cast<size_t>(i)];
             const double s = src / mus;
             const bool in_range = s >= opt.min_scale && s <= opt.max_scale;
-            double score = h.score - 4.0 * std::abs(std::log(s)) - (in_range ? 0.0 : 3.0) - (m == 2 ? 0.6 : 0.0);
+            double score = h.score - 4.0 * std::abs(std::log(s)) - (in_range ? 0.0 : 3.0) - (m == 2 ? opt.two_beat_penalty : 0.0);
             const bool jump = o.clip != h.clip || o.from != h.key;
             if (o.via) score -= opt.seam_weight * 0.5 * (o.via->pose_cost / db.thresholds.max_pose + o.via->velocity_cost / db.thresholds.max_velocity);
             else if (jump) score -= 10.0;

@@ -22,6 +22,7 @@ struct DanceOptions {
   double seam_weight = 4.0;       // per unit of normalised seam cost
   double intensity_weight = 2.0;  // per unit of rank difference between music and motion intensity
   double bhattacharyya_weight = 4.0;  // per segment
+  double two_beat_penalty = 8.0;  // for a piece that spans two beats (one beat without a stop)
   double repeat_penalty = 3.0;    // for a piece used among the last 16: no looping between two poses
   double jitter = 0.05;           // seeded noise on scores: near-equal choices differ between seeds
   double blend_s = 0.15;          // half-width of a seam's cross-fade
