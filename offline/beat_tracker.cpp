@@ -69,14 +69,7 @@ std::vector<double> normalise(const std::vector<float>& d, double frame_rate) {
 
 }  // namespace
 
-ConstantQConfig beat_cq_config() {
-  ConstantQConfig c;
-  c.min_hz = 65.4064;  // C2
-  c.bins = 6 * 12 + 1;  // to C8: kick drums and hi-hats sit outside C3-C6
-  c.window_scale = 1.0;  // short windows: onset timing matters more than semitone selectivity here
-  c.max_window = 1024;   // 46 ms at most, or bass notes announce their onsets 130 ms early
-  return c;
-}
+ConstantQConfig beat_cq_config() { return onset_cq_config(); }
 
 OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& cq) {
   AudioFileReader r(path, cq.sample_rate);

@@ -19,8 +19,7 @@ struct OnsetCurve {
   double duration_s = 0;
 };
 
-// The CQT used for beats: semitone bins C2-C8 (wider than the paper's C3-C6, which misses kick drums and
-// hi-hats) with short windows, at 22.05 kHz and 256-sample hops (11.6 ms).
+// The CQT used for beats: rt's onset_cq_config() (C2-C8, short windows, 22.05 kHz, 256-sample hops).
 ConstantQConfig beat_cq_config();
 
 // Streams the file through the constant-Q transform and the onset detector.

@@ -10,6 +10,7 @@ add_library(d2m_rt STATIC
   constant_q.cpp
   motion_db.cpp
   onset.cpp
+  online_beat_tracker.cpp
   pose.cpp
   rotation.cpp
   skeleton.cpp

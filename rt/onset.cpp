@@ -5,6 +5,17 @@
 
 namespace d2m {
 
+ConstantQConfig onset_cq_config(double sample_rate, int hop) {
+  ConstantQConfig c;
+  c.sample_rate = sample_rate;
+  c.hop = hop;
+  c.min_hz = 65.4064;   // C2
+  c.bins = 6 * 12 + 1;  // to C8
+  c.window_scale = 1.0;
+  c.max_window = static_cast<int>(std::lround(1024.0 * sample_rate / 22050.0));
+  return c;
+}
+
 OnsetDetector::OnsetDetector(int bins)
     : bins_(bins), prev_(static_cast<size_t>(bins)), cur_(static_cast<size_t>(bins)), next_(static_cast<size_t>(bins)) {}
 

@@ -8,7 +8,14 @@
 // Needs X(t+1): D(t) is known one frame after X(t) arrives, a latency of one hop.
 #include <vector>
 
+#include "constant_q.hpp"
+
 namespace d2m {
+
+// The constant-Q transform onsets are computed on: semitone bins C2-C8 (wider than the paper's C3-C6,
+// which misses kick drums and hi-hats), short windows (at most 46 ms at 22.05 kHz, or bass notes
+// announce their onsets 130 ms early), 256-sample hops. Offline and live use the same one.
+ConstantQConfig onset_cq_config(double sample_rate = 22050.0, int hop = 256);
 
 class OnsetDetector {
  public:

@@ -22,6 +22,10 @@ d2m_test(d2m_unit_tests
   unit/test_beats.cpp
   unit/test_music_analysis.cpp
   unit/test_dance.cpp
+  unit/test_online_beats.cpp
+)
+d2m_test(d2m_audio_thread_tests
+  unit/test_audio_thread_alloc.cpp
 )
 d2m_test(d2m_data_tests
   data/test_mocap_data.cpp

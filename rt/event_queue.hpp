@@ -1,0 +1,39 @@
+#pragma once
+// Events from the audio callback to the planner: a Boost.Lockfree single-producer single-consumer
+// queue of fixed capacity. A full queue drops the event and counts it; it never blocks the callback.
+#include <boost/lockfree/spsc_queue.hpp>
+
+#include <atomic>
+#include <cstdint>
+
+namespace d2m {
+
+struct MusicEvent {
+  enum class Kind : std::uint8_t { Beat, Tempo, Intensity, Downbeat };
+  Kind kind = Kind::Beat;
+  std::int64_t frame = 0;   // audio frame (sample index) at which the event was emitted
+  double time_s = 0;        // audio time it refers to (for a beat: the predicted beat time)
+  double bpm = 0;
+  float confidence = 0;
+  float value = 0;          // intensity in dB for Intensity events
+};
+
+template <std::size_t Capacity = 1024>
+class EventQueue {
+ public:
+  // Audio thread: wait-free; false (and one more drop counted) when full.
+  bool push(const MusicEvent& e) {
+    if (queue_.push(e)) return true;
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  // Consumer thread.
+  bool pop(MusicEvent& e) { return queue_.pop(e); }
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  boost::lockfree::spsc_queue<MusicEvent, boost::lockfree::capacity<Capacity>> queue_;
+  std::atomic<std::uint64_t> dropped_{0};
+};
+
+}  // namespace d2m

@@ -1,0 +1,122 @@
+#include "online_beat_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace d2m {
+
+OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
+    : cfg_(c), cq_(onset_cq_config(c.sample_rate, c.hop)), od_(cq_.bins()), mags_(static_cast<size_t>(cq_.bins())) {
+  const double fr = c.sample_rate / c.hop;
+  ring_ = std::max(64, static_cast<int>(c.window_s * fr));
+  onset_.assign(static_cast<size_t>(ring_), 0.0);
+  score_.assign(static_cast<size_t>(ring_), 0.0);
+  ac_.assign(static_cast<size_t>(ring_), 0.0);
+  tempo_every_ = std::max(1, static_cast<int>(c.tempo_every_s * fr));
+}
+
+int OnlineBeatTracker::latency_samples() const { return cq_.latency_samples() + cfg_.hop; }
+
+double OnlineBeatTracker::bpm() const { return period_ > 0 ? 60.0 * cfg_.sample_rate / cfg_.hop / period_ : 0.0; }
+
+double OnlineBeatTracker::onset_time(std::int64_t f) const {
+  // As offline: onset frame j is centred half a hop after CQT frame j + 1.
+  return ((2.5 + static_cast<double>(f)) * cfg_.hop - cq_.latency_samples()) / cfg_.sample_rate;
+}
+
+void OnlineBeatTracker::estimate_tempo() {
+  const double fr = cfg_.sample_rate / cfg_.hop;
+  const int have = static_cast<int>(std::min<std::int64_t>(frame_ + 1, ring_));
+  const int lmin = std::max(2, static_cast<int>(std::floor(60.0 * fr / cfg_.max_bpm)));
+  const int lmax_full = static_cast<int>(std::ceil(60.0 * fr / cfg_.min_bpm));
+  const int lmax = std::min(have / 3, lmax_full);
+  if (lmax <= lmin) return;
+  auto at = [&](std::int64_t f) { return onset_[static_cast<size_t>(f % ring_)]; };
+  for (int l = lmin; l <= 2 * lmax + 1 && l < have; ++l) {
+    double s = 0;
+    for (std::int64_t f = frame_ - have + 1 + l; f <= frame_; ++f) s += at(f) * at(f - l);
+    ac_[static_cast<size_t>(l)] = s / (have - l);
+  }
+  double best = -1e300;
+  int arg = -1;
+  for (int l = lmin; l <= lmax; ++l) {
+    const double e = ac_[static_cast<size_t>(l)] + 0.5 * ac_[static_cast<size_t>(2 * l)];
+    const double oct = std::log2(60.0 * fr / l / cfg_.prior_bpm) / cfg_.prior_octaves;
+    double v = std::log(std::max(1e-9, e)) - 0.5 * oct * oct;
+    // Tempo changes, but not on a whim; until the history covers every candidate lag three times, the
+    // early guesses (made from the faster lags only) stay free to move.
+    if (period_ > 0 && lmax == lmax_full) v -= 2.0 * std::abs(std::log2(l / period_));
+    if (v > best) best = v, arg = l;
+  }
+  if (arg < 0) return;
+  // Sub-frame period from a parabola through the autocorrelation around the peak.
+  double p = arg;
+  if (arg > lmin && arg < lmax) {
+    const double a = ac_[static_cast<size_t>(arg - 1)], b = ac_[static_cast<size_t>(arg)], c = ac_[static_cast<size_t>(arg + 1)];
+    const double den = a - 2 * b + c;
+    if (den < 0) p += std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+  }
+  period_ = p;
+}
+
+bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
+  samples_ += cfg_.hop;
+  cq_.process(hop, mags_.data());
+  const float d = od_.push(mags_.data());
+  if (samples_ < 3 * static_cast<std::int64_t>(cfg_.hop)) return false;
+  ++frame_;
+  // Onsets above their running mean, in units of their running spread (~0.5 s memory).
+  const double a = 1.0 / (0.5 * cfg_.sample_rate / cfg_.hop);
+  mean_ += a * (d - mean_);
+  const double o = std::max(0.0, d - mean_);
+  var_ += a * (o * o - var_);
+  const double on = var_ > 1e-12 ? o / std::sqrt(var_) : 0.0;
+  const auto slot = static_cast<size_t>(frame_ % ring_);
+  onset_[slot] = on;
+  // Forward DP: the best chain of beats ending here.
+  double sc = on;
+  if (period_ > 0) {
+    double best = 0;
+    const auto lo = std::max<std::int64_t>(frame_ - ring_ + 1, frame_ - static_cast<std::int64_t>(std::round(2 * period_)));
+    const auto hi = frame_ - static_cast<std::int64_t>(std::round(period_ / 2));
+    for (std::int64_t t = lo; t <= hi; ++t) {
+      if (t < 0) continue;
+      const double lr = std::log((frame_ - t) / period_);
+      best = std::max(best, score_[static_cast<size_t>(t % ring_)] - cfg_.tightness * lr * lr);
+    }
+    sc += best;
+  }
+  score_[slot] = sc;
+  if (++since_tempo_ >= tempo_every_) {
+    since_tempo_ = 0;
+    estimate_tempo();
+  }
+  if (period_ <= 0 || frame_ < static_cast<std::int64_t>(2 * period_)) return false;
+  // The latest beat is the best-scoring frame of the last period; the next one is a period later.
+  std::int64_t last = frame_;
+  for (std::int64_t t = frame_ - static_cast<std::int64_t>(std::round(period_)) + 1; t <= frame_; ++t)
+    if (score_[static_cast<size_t>(t % ring_)] > score_[static_cast<size_t>(last % ring_)]) last = t;
+  const double period_s = period_ * cfg_.hop / cfg_.sample_rate;
+  double next = onset_time(last) + period_s;
+  const double now = static_cast<double>(samples_) / cfg_.sample_rate;
+  const double hop_s = cfg_.hop / cfg_.sample_rate;
+  while (next < now - 0.5 * hop_s) next += period_s;
+  // Commit when the beat falls before the next hop ends, once per beat.
+  if (next <= now + hop_s && next - last_emitted_s_ > 0.5 * period_s) {
+    last_emitted_s_ = std::max(next, now);
+    if (beat) {
+      beat->kind = MusicEvent::Kind::Beat;
+      beat->frame = samples_;
+      beat->time_s = last_emitted_s_;
+      beat->bpm = bpm();
+      double mean = 0;
+      for (double v : score_) mean += v;
+      mean /= ring_;
+      beat->confidence = static_cast<float>(std::clamp(score_[static_cast<size_t>(last % ring_)] / (4 * mean + 1e-9), 0.0, 1.0));
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace d2m

@@ -1,0 +1,57 @@
+#pragma once
+// The causal beat tracker of the audio callback: per hop, the sliding constant-Q transform, the onset
+// component (eq. 7), a forward dynamic-programming score over a ring of recent onsets, and the tempo from
+// their autocorrelation every half second. It predicts the next beat and commits to it before it
+// happens. Everything is allocated at construction; process() allocates nothing, takes no lock, makes
+// no system call, and does a bounded amount of work.
+#include <cstdint>
+#include <vector>
+
+#include "constant_q.hpp"
+#include "event_queue.hpp"
+#include "onset.hpp"
+
+namespace d2m {
+
+struct OnlineBeatConfig {
+  double sample_rate = 22050.0;
+  int hop = 256;
+  double min_bpm = 50, max_bpm = 220;
+  double prior_bpm = 120, prior_octaves = 1.0;
+  double window_s = 8.0;       // onset history used for tempo and phase
+  double tempo_every_s = 0.5;  // how often the tempo is re-estimated
+  double tightness = 60.0;     // DP penalty per squared log-interval deviation
+};
+
+class OnlineBeatTracker {
+ public:
+  explicit OnlineBeatTracker(const OnlineBeatConfig& config = {});
+
+  // One hop of `hop` samples at sample_rate. Returns true and fills `beat` when a beat is committed in
+  // this hop: beat->time_s is the predicted beat time (not earlier than the end of this hop minus a hop).
+  bool process(const float* hop_samples, MusicEvent* beat);
+  // From the newest sample to the time the newest onset value describes.
+  int latency_samples() const;
+  double bpm() const;
+  std::int64_t samples_seen() const { return samples_; }
+
+ private:
+  void estimate_tempo();
+  double onset_time(std::int64_t frame) const;  // seconds of onset frame index
+
+  OnlineBeatConfig cfg_;
+  ConstantQ cq_;
+  OnsetDetector od_;
+  std::vector<float> mags_;
+  int ring_ = 0;                           // frames in the history rings
+  std::vector<double> onset_, score_;      // normalised onset and DP score, per frame, ring
+  std::vector<double> ac_;                 // autocorrelation scratch
+  std::int64_t frame_ = -1;                // index of the newest onset frame
+  std::int64_t samples_ = 0;
+  double mean_ = 0, var_ = 1;              // running statistics of D for normalisation
+  double period_ = 0;                      // frames
+  int since_tempo_ = 0, tempo_every_ = 0;
+  double next_beat_s_ = -1, last_emitted_s_ = -1e9;
+};
+
+}  // namespace d2m

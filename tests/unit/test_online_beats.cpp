@@ -1,0 +1,66 @@
+// The live tracker: causal beats on a click track, committed before they happen, and the event queue.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "rt/event_queue.hpp"
+#include "rt/online_beat_tracker.hpp"
+
+namespace d2m {
+namespace {
+
+std::vector<float> click_track(double bpm, double seconds, double first, int rate = 22050) {
+  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
+  for (double t = first; t < seconds; t += 60.0 / bpm) {
+    const auto a = static_cast<size_t>(t * rate);
+    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && a + i < s.size(); ++i)
+      s[a + i] += static_cast<float>(0.5 * std::exp(-static_cast<double>(i) / (0.012 * rate)) *
+                                     (std::sin(2 * std::numbers::pi * 880 * i / rate) + std::sin(2 * std::numbers::pi * 110 * i / rate)));
+  }
+  return s;
+}
+
+class OnlineClicks : public ::testing::TestWithParam<double> {};
+
+TEST_P(OnlineClicks, LocksWithinThreeSecondsAndCommitsAhead) {
+  const double bpm = GetParam(), first = 0.3, period = 60.0 / bpm;
+  const auto s = click_track(bpm, 20, first);
+  OnlineBeatTracker tr;
+  MusicEvent e;
+  std::vector<double> beats;
+  for (size_t i = 0; i + 256 <= s.size(); i += 256) {
+    if (!tr.process(&s[i], &e)) continue;
+    const double emitted = static_cast<double>(e.frame) / 22050.0;
+    EXPECT_GE(e.time_s, emitted - 1e-9) << "a beat committed after it happened";
+    beats.push_back(e.time_s);
+  }
+  EXPECT_NEAR(tr.bpm(), bpm, bpm * 0.03);
+  // After 3 s every beat is within 40 ms of a click, and every click has one.
+  int on = 0, total = 0;
+  for (double b : beats) {
+    if (b < 3.0) continue;
+    ++total;
+    const double ph = std::fmod(b - first + 100 * period, period);
+    on += std::min(ph, period - ph) < 0.04;
+  }
+  EXPECT_GE(on, total - 1);
+  EXPECT_GE(total, static_cast<int>((20 - 3.5) / period) - 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tempi, OnlineClicks, ::testing::Values(90.0, 120.0, 140.0));
+
+TEST(EventQueue, FullQueueDropsAndCounts) {
+  EventQueue<8> q;
+  MusicEvent e;
+  int pushed = 0;
+  for (int i = 0; i < 20; ++i) pushed += q.push(e);
+  EXPECT_LT(pushed, 20);
+  EXPECT_EQ(q.dropped(), static_cast<std::uint64_t>(20 - pushed));
+  int popped = 0;
+  while (q.pop(e)) ++popped;
+  EXPECT_EQ(popped, pushed);
+}
+
+}  // namespace
+}  // namespace d2m
