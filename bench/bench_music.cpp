@@ -8,6 +8,7 @@
 #include "offline/beat_tracker.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
+#include "rt/online_beat_tracker.hpp"
 #include "rt/onset.hpp"
 
 using namespace d2m;
@@ -36,6 +37,22 @@ void BM_OnsetPush(benchmark::State& st) {
     mags[static_cast<size_t>(st.iterations() % 73)] += 0.01f;
     benchmark::DoNotOptimize(od.push(mags.data()));
   }
+}
+
+// The live tracker's work per audio hop (256 samples at 22.05 kHz), on music: what the callback costs.
+void BM_OnlineTrackerHop(benchmark::State& st) {
+  DemoSongSpec spec;
+  spec.rate = 22050;
+  const DemoSong song = generate_demo_song(spec);
+  OnlineBeatTracker tracker;
+  MusicEvent e;
+  size_t pos = 0;
+  for (auto _ : st) {
+    if (pos + 256 > song.samples.size()) pos = 0;
+    benchmark::DoNotOptimize(tracker.process(&song.samples[pos], &e));
+    pos += 256;
+  }
+  st.counters["x_realtime"] = benchmark::Counter(256 / 22050.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 const std::string& four_minute_song() {
@@ -67,6 +84,7 @@ void BM_AnalyzeFourMinuteSong(benchmark::State& st) {
 BENCHMARK_CAPTURE(sliding_hop, beat_cqt, beat_cq_config());
 BENCHMARK_CAPTURE(sliding_hop, analysis_cqt, analysis_cq_config());
 BENCHMARK(BM_OnsetPush);
+BENCHMARK(BM_OnlineTrackerHop);
 BENCHMARK(BM_AnalyzeFourMinuteSong)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 BENCHMARK_MAIN();
