@@ -1,8 +1,10 @@
 // Measures a generated dance against the music: BAS (the AIST++/Bailando beat-alignment score), the share
 // of music beats with a motion keyframe within 50 ms, joint acceleration at seams against the source
-// clips, and the Spearman correlation of segment intensities. Prints one JSON object.
+// clips, foot skating against the source clips, and the Spearman correlation of segment intensities. Prints
+// one JSON object.
 // Usage: dance_metrics DANCE.bvh BEATS REPORT.json [SOURCE_DIR_OR_DB [FPS]]
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -32,6 +34,33 @@ std::vector<double> accelerations(const std::vector<std::vector<Eigen::Vector3d>
   for (size_t j = 0; j < p[0].size(); ++j)
     a.push_back(((p[f + 1][j] - 2 * p[f][j] + p[f - 1][j]) * fps * fps / size).norm());
   return a;
+}
+
+// Foot skating: mean horizontal speed (skeleton sizes per second) of foot joints while in contact, contact
+// meaning within 2 % of the skeleton's size of the lowest point the foot reaches in the clip and moving
+// vertically slower than 0.2 sizes per second.
+double foot_skating(const MotionClip& m, const std::vector<std::vector<Eigen::Vector3d>>& p, double size) {
+  std::vector<size_t> feet;
+  for (size_t j = 0; j < m.skeleton.joints.size(); ++j) {
+    std::string n = m.skeleton.joints[j].name;
+    for (auto& ch : n) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (n.find("foot") != std::string::npos || n.find("toe") != std::string::npos) feet.push_back(j);
+  }
+  double sum = 0;
+  long count = 0;
+  const double fps = m.fps();
+  for (size_t j : feet) {
+    double floor_y = 1e300;
+    for (const auto& frame : p) floor_y = std::min(floor_y, frame[j].y());
+    for (size_t f = 1; f < p.size(); ++f) {
+      const Eigen::Vector3d v = (p[f][j] - p[f - 1][j]) * fps / size;
+      if ((p[f][j].y() - floor_y) / size < 0.02 && std::abs(v.y()) < 0.2) {
+        sum += std::hypot(v.x(), v.z());
+        ++count;
+      }
+    }
+  }
+  return count ? sum / static_cast<double>(count) : 0.0;
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -138,26 +167,32 @@ int main(int argc, char** argv) {
       if (b > a) seg_music.push_back(seg["intensity_db"].get<double>()), seg_motion.push_back(w / (b - a));
     }
   }
-  double source_p99 = 0;
+  double source_p99 = 0, source_skating = 0;
   if (argc >= 5) {
     LibrarySources src;
     src.paths = {argv[4]};
     if (argc >= 6) src.fps = std::atof(argv[5]);
     std::vector<double> acc;
+    int clips = 0;
     for (const auto& in : load_clips(src)) {
       const auto p = positions_of(in.clip);
+      source_skating += foot_skating(in.clip, p, size);
+      ++clips;
       for (int f = 0; f < in.clip.frames; f += 3) {
         const auto a = accelerations(p, in.clip.fps(), size, f);
         acc.insert(acc.end(), a.begin(), a.end());
       }
     }
     source_p99 = percentile(acc, 0.99);
+    source_skating /= std::max(1, clips);
   }
   nlohmann::ordered_json out = {{"bas", bas},
                                 {"beats_with_keyframe_50ms", share},
                                 {"seam_accel_p99", percentile(seam_acc, 0.99)},
                                 {"source_accel_p99", source_p99},
                                 {"intensity_spearman", spearman(seg_music, seg_motion)},
+                                {"foot_skating", foot_skating(dance, pos, size)},
+                                {"source_foot_skating", source_skating},
                                 {"segments", seg_music.size()}};
   std::printf("%s\n", out.dump().c_str());
   return 0;
