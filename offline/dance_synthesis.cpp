@@ -7,7 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "motion_db_builder.hpp"  // heading_of
+#include "motion_db_builder.hpp"
+#include "rt/rotation.hpp"
 #include "rt/rotation.hpp"
 #include "rt/error.hpp"
 

@@ -1,4 +1,5 @@
 #include "motion_db_builder.hpp"
+#include "rt/rotation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,17 +43,6 @@ std::vector<float> clip_features(const MotionClip& clip, double fps, const std::
 }
 
 }  // namespace
-
-double heading_of(const Eigen::Quaterniond& q) {
-  // Rotate the forward axis and project it on the floor; fall back to the side axis when the forward
-  // axis points straight up or down (the root pitched by 90 degrees).
-  Eigen::Vector3d f = q * Eigen::Vector3d::UnitZ();
-  if (f.x() * f.x() + f.z() * f.z() < 1e-6) {
-    const Eigen::Vector3d s = q * Eigen::Vector3d::UnitX();
-    return std::atan2(-s.z(), s.x());
-  }
-  return std::atan2(f.x(), f.z());
-}
 
 SeamCost seam_cost(const float* a, const float* b, size_t nf) {
   double dp = 0.0, dv = 0.0;

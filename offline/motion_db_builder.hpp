@@ -31,7 +31,5 @@ struct SeamCost {
 };
 SeamCost seam_cost(const float* a, const float* b, size_t feature_joints);
 
-// Yaw of a rotation about the vertical (Y) axis, in radians: the heading used to align features.
-double heading_of(const Eigen::Quaterniond& root_rotation);
 
 }  // namespace d2m

@@ -2,15 +2,26 @@
 pkg_check_modules(KISSFFT REQUIRED IMPORTED_TARGET kissfft-float)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+pkg_check_modules(JACK REQUIRED IMPORTED_TARGET jack)
+pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 
 add_library(d2m_rt STATIC
   atomic_file.cpp
   audio_file.cpp
+  bvh_recorder.cpp
   bvh_writer.cpp
   constant_q.cpp
+  event_log.cpp
+  file_source.cpp
+  jack_source.cpp
+  live_analyzer.cpp
+  live_engine.cpp
   motion_db.cpp
+  motion_sequencer.cpp
   onset.cpp
   online_beat_tracker.cpp
+  planner.cpp
+  portaudio_source.cpp
   pose.cpp
   rotation.cpp
   skeleton.cpp
@@ -18,4 +29,4 @@ add_library(d2m_rt STATIC
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
-  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE)
+  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO)

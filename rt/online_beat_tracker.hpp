@@ -34,6 +34,9 @@ class OnlineBeatTracker {
   int latency_samples() const;
   double bpm() const;
   std::int64_t samples_seen() const { return samples_; }
+  // The constant-Q magnitudes of the latest hop (onset_cq_config(): semitones from C2), for live intensity.
+  const float* magnitudes() const { return mags_.data(); }
+  int bins() const { return cq_.bins(); }
 
  private:
   void estimate_tempo();

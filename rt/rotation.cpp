@@ -70,4 +70,15 @@ Eigen::Quaterniond align_hemisphere(const Eigen::Quaterniond& q, const Eigen::Qu
   return q;
 }
 
+double heading_of(const Eigen::Quaterniond& q) {
+  // Rotate the forward axis and project it on the floor; fall back to the side axis when the forward
+  // axis points straight up or down (the root pitched by 90 degrees).
+  Eigen::Vector3d f = q * Eigen::Vector3d::UnitZ();
+  if (f.x() * f.x() + f.z() * f.z() < 1e-6) {
+    const Eigen::Vector3d s = q * Eigen::Vector3d::UnitX();
+    return std::atan2(-s.z(), s.x());
+  }
+  return std::atan2(f.x(), f.z());
+}
+
 }  // namespace d2m

@@ -24,4 +24,8 @@ double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 // Keeps q in the hemisphere of ref, so that interpolation takes the short way.
 Eigen::Quaterniond align_hemisphere(const Eigen::Quaterniond& q, const Eigen::Quaterniond& ref);
 
+// Yaw of a rotation about the vertical (Y) axis, in radians: the heading used to align features
+// and to carry the dancer's facing across seams.
+double heading_of(const Eigen::Quaterniond& root_rotation);
+
 }  // namespace d2m

@@ -4,6 +4,7 @@ add_executable(d2m
   cmd_beats.cpp
   cmd_builtin.cpp
   cmd_dance.cpp
+  cmd_live.cpp
   cmd_demo_song.cpp
   cmd_motion_db.cpp
   cmd_motion_plot.cpp

@@ -12,5 +12,8 @@ void add_beats(CLI::App& app);
 void add_demo_song(CLI::App& app);
 void add_analyze(CLI::App& app);
 void add_dance(CLI::App& app);
+void add_live(CLI::App& app);
+void add_play(CLI::App& app);
+void add_devices(CLI::App& app);
 
 }  // namespace d2m::cli

@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
   d2m::cli::add_demo_song(app);
   d2m::cli::add_analyze(app);
   d2m::cli::add_dance(app);
+  d2m::cli::add_live(app);
+  d2m::cli::add_play(app);
+  d2m::cli::add_devices(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

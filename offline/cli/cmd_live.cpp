@@ -1,0 +1,177 @@
+// d2m live: the real-time engine on a JACK port, a PortAudio device or a file; d2m play --jack: a JACK
+// player for tests and rehearsals; d2m devices: the audio devices PortAudio sees.
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "commands.hpp"
+#include "offline/motion_library.hpp"
+#include "rt/error.hpp"
+#include "rt/file_source.hpp"
+#include "rt/jack_source.hpp"
+#include "rt/live_engine.hpp"
+#include "rt/portaudio_source.hpp"
+
+namespace d2m::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+}  // namespace
+
+void add_live(CLI::App& app) {
+  auto* cmd = app.add_subcommand("live", "Dance live to a JACK port, an audio device or a file played in real time");
+  static bool jack = false, freewheel = false, headless = false, quiet = false;
+  static std::string connect, device, file, motions, events, record, client = "d2m-live";
+  static std::optional<double> fps;
+  static double output_latency_ms = 0, duration = 0, rate = 48000;
+  static int period = 256;
+  static std::uint32_t seed = 1;
+  cmd->add_flag("--jack", jack, "Listen on a JACK input port (the server must be running)");
+  cmd->add_option("--connect", connect, "With --jack: connect the input to this port (\"system\" for the first capture port)");
+  cmd->add_option("--client-name", client, "With --jack: the JACK client name")->capture_default_str();
+  cmd->add_option("--device", device, "Listen on a PortAudio input device: index, name (or part) or \"default\"");
+  cmd->add_option("--file", file, "Play this song file to the engine in real time")->check(CLI::ExistingFile);
+  cmd->add_flag("--freewheel", freewheel, "With --file: as fast as the CPU allows (tests, benchmarks)");
+  cmd->add_option("--rate", rate, "With --file or --device: the sample rate")->capture_default_str();
+  cmd->add_option("--period", period, "With --file or --device: frames per period")->check(CLI::Range(16, 4096))->capture_default_str();
+  cmd->add_option("--motions", motions, "Motion library: a .d2mdb file or a folder of BVH clips (default: the built-in library)");
+  cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(CLI::PositiveNumber);
+  cmd->add_option("--events", events, "Log beats and keyframes shown as JSON lines");
+  cmd->add_option("--record", record, "Record the 100 Hz pose stream as BVH");
+  cmd->add_option("--output-latency", output_latency_ms, "Show poses this many ms early, to pay a projector's delay")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--duration", duration, "Stop after this many seconds of audio time (0: until the input ends or Ctrl-C)");
+  cmd->add_option("--seed", seed, "Seed of the planner's near-equal choices")->capture_default_str();
+  cmd->add_flag("--headless", headless, "No window");
+  cmd->add_flag("-q,--quiet", quiet, "No status lines");
+  cmd->callback([] {
+    const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
+    if (sources != 1) throw InputError("d2m live needs exactly one input: --jack, --device NAME or --file SONG");
+    if (freewheel && file.empty()) throw InputError("--freewheel needs --file");
+    const MotionDatabase db = open_motion_library(motions, fps);
+    std::unique_ptr<AudioSource> src;
+    std::unique_ptr<LiveEngine> engine;
+    LiveEngineConfig cfg;
+    cfg.output_latency_s = output_latency_ms / 1000.0;
+    cfg.freewheel = freewheel;
+    cfg.events_path = events;
+    cfg.record_path = record;
+    cfg.planner.seed = seed;
+    cfg.verbose = !quiet;
+    if (jack) {
+      src = std::make_unique<JackSource>(client, connect);
+    } else if (!device.empty()) {
+      src = std::make_unique<PortAudioSource>(device, rate, period);
+    } else {
+      src = std::make_unique<FileSource>(file, rate, period, freewheel, [&engine] { engine->wait_caught_up(); });
+    }
+    cfg.input_rate = src->sample_rate();
+    cfg.max_period = std::max(4096, src->period_frames());
+    engine = std::make_unique<LiveEngine>(db, cfg);
+    LiveEngine* eng = engine.get();
+    const AudioCallback cb = [eng](const float* const* ch, int n, int frames) { eng->audio(ch, n, frames); };
+    if (!quiet)
+      std::fprintf(stderr, "d2m live: %s; %zu clips; detection latency %d samples; output latency %.0f ms\n", src->describe().c_str(),
+                   db.clips.size(), engine->latency_samples(), output_latency_ms);
+    g_stop = 0;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    engine->start();
+    src->start(cb);
+    bool origin_set = false;
+    std::int64_t frames_at_connect = 0;
+    auto last_try = std::chrono::steady_clock::now();
+    bool was_alive = true;
+    while (!g_stop) {
+      sleep_ms(jack ? 20 : 50);
+      if (!origin_set && src && src->frame_origin() != 0) {
+        engine->set_frame_origin(src->frame_origin() - frames_at_connect);
+        origin_set = true;
+      }
+      if (duration > 0 && engine->audio_time() >= duration) break;
+      if (src && src->alive()) continue;
+      if (!file.empty()) {
+        auto* fs = static_cast<FileSource*>(src.get());
+        if (fs->failed()) throw InputError(fs->error());
+        break;  // the song has ended
+      }
+      if (was_alive) {
+        std::fprintf(stderr, "d2m live: the audio input went away (%s); holding over, trying to reconnect\n",
+                     jack ? "JACK server stopped" : "device stopped");
+        was_alive = false;
+        src.reset();
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_try < std::chrono::milliseconds(500)) continue;
+      last_try = now;
+      try {
+        std::unique_ptr<AudioSource> again;
+        if (jack) again = std::make_unique<JackSource>(client, connect);
+        else again = std::make_unique<PortAudioSource>(device, rate, period);
+        if (again->sample_rate() != cfg.input_rate) {
+          std::fprintf(stderr, "d2m live: the input came back at %.0f Hz, not %.0f Hz; waiting\n", again->sample_rate(), cfg.input_rate);
+          continue;
+        }
+        frames_at_connect = static_cast<std::int64_t>(engine->audio_time() * cfg.input_rate);
+        origin_set = false;
+        again->start(cb);
+        src = std::move(again);
+        was_alive = true;
+        std::fprintf(stderr, "d2m live: reconnected: %s\n", src->describe().c_str());
+      } catch (const InputError&) {
+        // not back yet
+      }
+    }
+    if (src) src->stop();
+    engine->stop();
+    const LiveStats s = engine->stats();
+    if (!quiet)
+      std::fprintf(stderr,
+                   "d2m live: %.1f s of audio, %llu beats, %llu keyframes (%llu on a beat), %llu poses, %llu events dropped, %llu xruns, "
+                   "look-ahead at least %.2f s, %llu replans, %llu holdovers\n",
+                   engine->audio_time(), static_cast<unsigned long long>(s.beats), static_cast<unsigned long long>(s.keyframes),
+                   static_cast<unsigned long long>(s.locked_keyframes), static_cast<unsigned long long>(s.poses),
+                   static_cast<unsigned long long>(s.dropped_events), static_cast<unsigned long long>(src ? src->xruns() : 0),
+                   s.min_planned_ahead_s, static_cast<unsigned long long>(s.replans), static_cast<unsigned long long>(s.holdovers));
+    (void)headless;
+  });
+}
+
+void add_play(CLI::App& app) {
+  auto* cmd = app.add_subcommand("play", "Play a song into JACK in real time (a player client for tests and rehearsals)");
+  static bool jack = false;
+  static std::string song, connect, client = "d2m-play";
+  cmd->add_option("song", song, "Audio file")->required()->check(CLI::ExistingFile);
+  cmd->add_flag("--jack", jack, "Play into JACK (the only output for now)")->required();
+  cmd->add_option("--connect", connect, "Connect the output to this port (\"system\" for the first playback port)");
+  cmd->add_option("--client-name", client, "JACK client name")->capture_default_str();
+  cmd->callback([] {
+    JackPlayer player(client, song, connect);
+    player.start();
+    while (!player.finished()) sleep_ms(10);
+    if (!player.server_alive()) throw InputError("the JACK server stopped during playback");
+    std::printf("first_frame %lld rate %.0f\n", static_cast<long long>(player.first_frame()), player.sample_rate());
+    std::fflush(stdout);
+    sleep_ms(200);  // let the last period drain
+  });
+}
+
+void add_devices(CLI::App& app) {
+  auto* cmd = app.add_subcommand("devices", "List the audio devices and host APIs PortAudio sees");
+  cmd->callback([] {
+    const auto devices = list_audio_devices();
+    if (devices.empty()) std::printf("no audio devices (a machine without a sound card; use --jack or --file)\n");
+    for (const auto& d : devices)
+      std::printf("%3d  %-40s  %-10s  in %2d  out %2d  %6.0f Hz%s%s\n", d.index, d.name.c_str(), d.host_api.c_str(), d.max_input_channels,
+                  d.max_output_channels, d.default_rate, d.default_input ? "  default input" : "", d.default_output ? "  default output" : "");
+  });
+}
+
+}  // namespace d2m::cli

@@ -1,0 +1,28 @@
+#pragma once
+// What every audio input (JACK, PortAudio, a file played in real time or freewheeling) gives the engine:
+// a rate, a callback per period with non-interleaved float channels, and whether it is still alive.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace d2m {
+
+// Called on the source's audio thread: channels[c][i], `frames` frames. It must not allocate or block.
+using AudioCallback = std::function<void(const float* const* channels, int channel_count, int frames)>;
+
+class AudioSource {
+ public:
+  virtual ~AudioSource() = default;
+  virtual double sample_rate() const = 0;
+  virtual int period_frames() const = 0;
+  virtual void start(AudioCallback callback) = 0;
+  virtual void stop() = 0;
+  // False once the device or server went away (the engine then holds over) or a file has ended.
+  virtual bool alive() const = 0;
+  virtual std::string describe() const = 0;
+  virtual std::uint64_t xruns() const { return 0; }
+  // The source's own frame clock at the first callback (JACK frame time); 0 where there is none.
+  virtual std::int64_t frame_origin() const { return 0; }
+};
+
+}  // namespace d2m

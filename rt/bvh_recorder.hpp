@@ -1,0 +1,35 @@
+#pragma once
+// Records a pose stream of any length as BVH in bounded memory: frames go to a temporary file as they
+// come, and finish() writes the header (which must state the frame count) and the frames to the target
+// atomically. Destroyed without finish(), it leaves nothing behind.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "pose.hpp"
+#include "skeleton.hpp"
+
+namespace d2m {
+
+class BvhRecorder {
+ public:
+  BvhRecorder(const std::string& path, const Skeleton& skeleton, double frame_time);
+  ~BvhRecorder();
+  BvhRecorder(const BvhRecorder&) = delete;
+  BvhRecorder& operator=(const BvhRecorder&) = delete;
+
+  void add(const Pose& pose);
+  long frames() const { return frames_; }
+  void finish();
+
+ private:
+  std::string path_, tmp_;
+  Skeleton skeleton_;
+  double frame_time_;
+  std::FILE* motion_ = nullptr;
+  long frames_ = 0;
+  std::vector<double> prev_, cur_;
+  std::string line_;
+};
+
+}  // namespace d2m

@@ -1,0 +1,35 @@
+#include "event_log.hpp"
+
+#include <unistd.h>
+
+#include "error.hpp"
+
+namespace d2m {
+
+EventLog::EventLog(const std::string& path) : path_(path), tmp_(path + "." + std::to_string(::getpid()) + ".tmp") {
+  f_ = std::fopen(tmp_.c_str(), "wb");
+  if (!f_) throw InputError("cannot write " + path + ": its directory is not writable");
+}
+
+EventLog::~EventLog() {
+  if (f_) std::fclose(f_), std::remove(tmp_.c_str());
+}
+
+void EventLog::line(const std::string& json) {
+  if (!f_) return;
+  std::fwrite(json.data(), 1, json.size(), f_);
+  std::fputc('\n', f_);
+}
+
+void EventLog::finish() {
+  if (!f_) return;
+  const bool ok = std::fflush(f_) == 0 && ::fsync(::fileno(f_)) == 0;
+  std::fclose(f_);
+  f_ = nullptr;
+  if (!ok || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    std::remove(tmp_.c_str());
+    throw InputError("cannot write " + path_);
+  }
+}
+
+}  // namespace d2m

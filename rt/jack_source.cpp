@@ -1,0 +1,140 @@
+#include "jack_source.hpp"
+
+#include <jack/jack.h>
+
+#include <cstring>
+
+#include "audio_file.hpp"
+#include "error.hpp"
+
+namespace d2m {
+namespace {
+
+jack_client_t* open_client(const std::string& name) {
+  jack_status_t status{};
+  jack_client_t* c = jack_client_open(name.c_str(), JackNoStartServer, &status);
+  if (!c) throw InputError("cannot reach a JACK server (is jackd running?), status 0x" + std::to_string(static_cast<unsigned>(status)));
+  return c;
+}
+
+// "system" (or "system:capture") means the first physical capture port.
+std::string resolve_source_port(jack_client_t* c, const std::string& want, unsigned long flags) {
+  if (want != "system") return want;
+  const char** ports = jack_get_ports(c, nullptr, JACK_DEFAULT_AUDIO_TYPE, JackPortIsPhysical | flags);
+  if (!ports || !ports[0]) {
+    if (ports) jack_free(ports);
+    throw InputError("JACK has no physical ports to connect to");
+  }
+  std::string p = ports[0];
+  jack_free(ports);
+  return p;
+}
+
+}  // namespace
+
+JackSource::JackSource(const std::string& name, const std::string& connect) : name_(name), connect_(connect) {
+  client_ = open_client(name);
+  rate_ = jack_get_sample_rate(client_);
+  period_ = static_cast<int>(jack_get_buffer_size(client_));
+  port_ = jack_port_register(client_, "in", JACK_DEFAULT_AUDIO_TYPE, JackPortIsInput, 0);
+  if (!port_) {
+    jack_client_close(client_);
+    client_ = nullptr;
+    throw InputError("cannot register a JACK input port");
+  }
+  jack_set_process_callback(client_, &JackSource::on_process, this);
+  jack_set_xrun_callback(client_, &JackSource::on_xrun, this);
+  jack_on_info_shutdown(client_, [](jack_status_t, const char*, void* a) { static_cast<JackSource*>(a)->alive_ = false; }, this);
+}
+
+JackSource::~JackSource() { stop(); }
+
+void JackSource::start(AudioCallback cb) {
+  callback_ = std::move(cb);
+  alive_ = true;
+  if (jack_activate(client_) != 0) throw InputError("cannot activate the JACK client");
+  if (!connect_.empty()) {
+    const std::string src = resolve_source_port(client_, connect_, JackPortIsOutput);
+    const int r = jack_connect(client_, src.c_str(), jack_port_name(port_));
+    if (r != 0 && r != EEXIST) throw InputError("cannot connect JACK port " + src + " to " + jack_port_name(port_));
+  }
+}
+
+void JackSource::stop() {
+  if (!client_) return;
+  // After the server died the client must still be closed, from a normal thread.
+  if (alive_) jack_deactivate(client_);
+  jack_client_close(client_);
+  client_ = nullptr;
+  alive_ = false;
+}
+
+std::string JackSource::describe() const {
+  return "JACK client " + name_ + " at " + std::to_string(static_cast<int>(rate_)) + " Hz, " + std::to_string(period_) + " frames";
+}
+
+int JackSource::on_process(unsigned nframes, void* arg) {
+  auto* self = static_cast<JackSource*>(arg);
+  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(jack_last_frame_time(self->client_));
+  const float* buf = static_cast<const float*>(jack_port_get_buffer(self->port_, nframes));
+  if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes));
+  return 0;
+}
+
+int JackSource::on_xrun(void* arg) {
+  static_cast<JackSource*>(arg)->xruns_.fetch_add(1);
+  return 0;
+}
+
+
+JackPlayer::JackPlayer(const std::string& name, const std::string& path, const std::string& connect, double max_seconds)
+    : connect_(connect) {
+  {
+    AudioFileReader probe(path, 48000.0);  // opens and validates the file before we touch JACK
+    if (probe.duration_s() > max_seconds)
+      throw InputError(path + ": " + std::to_string(static_cast<long>(probe.duration_s())) + " s is longer than the player's limit of " +
+                       std::to_string(static_cast<long>(max_seconds)) + " s");
+  }
+  client_ = open_client(name);
+  rate_ = jack_get_sample_rate(client_);
+  samples_ = read_audio_mono(path, rate_);
+  port_ = jack_port_register(client_, "out", JACK_DEFAULT_AUDIO_TYPE, JackPortIsOutput, 0);
+  if (!port_) throw InputError("cannot register a JACK output port");
+  jack_set_process_callback(client_, &JackPlayer::on_process, this);
+  jack_on_info_shutdown(client_, [](jack_status_t, const char*, void* a) { static_cast<JackPlayer*>(a)->alive_ = false; }, this);
+}
+
+JackPlayer::~JackPlayer() {
+  if (client_) {
+    if (alive_) jack_deactivate(client_);
+    jack_client_close(client_);
+  }
+}
+
+void JackPlayer::start() {
+  if (jack_activate(client_) != 0) throw InputError("cannot activate the JACK client");
+  if (!connect_.empty()) {
+    const std::string dst = resolve_source_port(client_, connect_, JackPortIsInput);
+    const int r = jack_connect(client_, jack_port_name(port_), dst.c_str());
+    if (r != 0 && r != EEXIST) throw InputError("cannot connect " + std::string(jack_port_name(port_)) + " to JACK port " + dst);
+  }
+  playing_ = true;  // from the next cycle on: no sample is lost before the connection exists
+}
+
+int JackPlayer::on_process(unsigned nframes, void* arg) {
+  auto* self = static_cast<JackPlayer*>(arg);
+  auto* out = static_cast<float*>(jack_port_get_buffer(self->port_, nframes));
+  if (!self->playing_.load(std::memory_order_acquire)) {
+    std::memset(out, 0, nframes * sizeof(float));
+    return 0;
+  }
+  size_t pos = self->pos_.load(std::memory_order_relaxed);
+  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(jack_last_frame_time(self->client_));
+  const size_t n = self->samples_.size();
+  for (unsigned i = 0; i < nframes; ++i) out[i] = pos < n ? self->samples_[pos++] : 0.0f;
+  self->pos_.store(pos, std::memory_order_relaxed);
+  return 0;
+}
+
+
+}  // namespace d2m

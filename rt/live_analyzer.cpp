@@ -1,0 +1,146 @@
+#include "live_analyzer.hpp"
+
+#include <samplerate.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "error.hpp"
+
+namespace d2m {
+namespace {
+
+// The resampler's group delay in seconds, measured once: an impulse in, the output's peak out.
+double measure_delay(int converter, double ratio, double input_rate) {
+  int err = 0;
+  SRC_STATE* s = src_new(converter, 1, &err);
+  if (!s) return 0.0;
+  const int n = 8192, at = 2000;
+  std::vector<float> in(n, 0.0f), out(static_cast<size_t>(n * ratio) + 64, 0.0f);
+  in[at] = 1.0f;
+  SRC_DATA d{};
+  d.data_in = in.data();
+  d.input_frames = n;
+  d.data_out = out.data();
+  d.output_frames = static_cast<long>(out.size());
+  d.src_ratio = ratio;
+  src_process(s, &d);
+  src_delete(s);
+  long peak = 0;
+  for (long i = 0; i < d.output_frames_gen; ++i)
+    if (std::abs(out[static_cast<size_t>(i)]) > std::abs(out[static_cast<size_t>(peak)])) peak = i;
+  return peak / (input_rate * ratio) - at / input_rate;
+}
+
+}  // namespace
+
+LiveAnalyzer::LiveAnalyzer(const LiveAnalyzerConfig& c, LiveEventQueue& out)
+    : cfg_(c), out_(out), tracker_(c.tracker) {
+  if (c.input_rate < 8000 || c.input_rate > 384000) throw InputError("unsupported input sample rate " + std::to_string(c.input_rate));
+  ratio_ = c.tracker.sample_rate / c.input_rate;
+  mono_.assign(static_cast<size_t>(c.max_period), 0.0f);
+  resampled_.assign(static_cast<size_t>(std::ceil(c.max_period * ratio_)) + 64, 0.0f);
+  hop_.assign(static_cast<size_t>(c.tracker.hop), 0.0f);
+  if (std::abs(ratio_ - 1.0) > 1e-9) {
+    int err = 0;
+    src_ = src_new(SRC_SINC_FASTEST, 1, &err);
+    if (!src_) throw InputError(std::string("cannot create the resampler: ") + src_strerror(err));
+    resampler_delay_s_ = measure_delay(SRC_SINC_FASTEST, ratio_, c.input_rate);
+  }
+  const double hop_s = c.tracker.hop / c.tracker.sample_rate;
+  intensity_every_ = std::max(1, static_cast<int>(std::lround(c.intensity_every_s / hop_s)));
+  tempo_every_ = std::max(1, static_cast<int>(std::lround(c.tempo_every_s / hop_s)));
+  // Semitone bins from C2: C4 is bin 24, C6 bin 48 (the paper's intensity range).
+  c4_ = std::min(24, tracker_.bins() - 1);
+  c6_ = std::min(48, tracker_.bins() - 1);
+}
+
+LiveAnalyzer::~LiveAnalyzer() {
+  if (src_) src_delete(src_);
+}
+
+int LiveAnalyzer::latency_samples() const {
+  const double tracker_s = tracker_.latency_samples() / cfg_.tracker.sample_rate;
+  return static_cast<int>(std::lround((tracker_s + resampler_delay_s_) * cfg_.input_rate));
+}
+
+void LiveAnalyzer::process(const float* const* ch, int nch, int frames) {
+  frames = std::clamp(frames, 0, cfg_.max_period);
+  const float g = nch > 0 ? 1.0f / static_cast<float>(nch) : 0.0f;
+  const double a = 1.0 / cfg_.input_rate;  // ~1 s memory for the input level
+  for (int i = 0; i < frames; ++i) {
+    float s = 0;
+    for (int c = 0; c < nch; ++c) s += ch[c][i];
+    s *= g;
+    if (!std::isfinite(s)) s = 0.0f;  // a broken driver must not poison the tracker
+    mono_[static_cast<size_t>(i)] = s;
+    power_ += a * (static_cast<double>(s) * s - power_);
+  }
+  level_db_ = 10.0 * std::log10(power_ + 1e-12);
+  frames_ += frames;
+  const float* in = mono_.data();
+  long n_in = frames;
+  while (n_in > 0) {
+    long produced = n_in;
+    const float* res = in;
+    if (src_) {
+      SRC_DATA d{};
+      d.data_in = in;
+      d.input_frames = n_in;
+      d.data_out = resampled_.data();
+      d.output_frames = static_cast<long>(resampled_.size());
+      d.src_ratio = ratio_;
+      if (src_process(src_, &d) != 0) return;
+      in += d.input_frames_used;
+      n_in -= d.input_frames_used;
+      produced = d.output_frames_gen;
+      res = resampled_.data();
+      if (d.input_frames_used == 0 && produced == 0) break;
+    } else {
+      n_in = 0;
+    }
+    for (long i = 0; i < produced; ++i) {
+      hop_[hop_fill_++] = res[i];
+      if (hop_fill_ == hop_.size()) run_hop(), hop_fill_ = 0;
+    }
+  }
+}
+
+void LiveAnalyzer::run_hop() {
+  MusicEvent e;
+  const bool beat = tracker_.process(hop_.data(), &e);
+  const double to_input_s = -resampler_delay_s_;
+  if (beat && level_db_ > cfg_.silence_dbfs) {
+    e.frame = frames_;
+    e.time_s += to_input_s;
+    out_.push(e);
+  }
+  // Live intensity: the constant-Q level over C4-C6 (paper eq. 9's range), smoothed over ~0.5 s.
+  double m = 0;
+  const float* mags = tracker_.magnitudes();
+  for (int k = c4_; k <= c6_; ++k) m += static_cast<double>(mags[k]) * mags[k];
+  m /= (c6_ - c4_ + 1);
+  const double hop_s = cfg_.tracker.hop / cfg_.tracker.sample_rate;
+  intensity_ += (hop_s / 0.5) * (m - intensity_);
+  if (++hops_to_intensity_ >= intensity_every_) {
+    hops_to_intensity_ = 0;
+    MusicEvent ie;
+    ie.kind = MusicEvent::Kind::Intensity;
+    ie.frame = frames_;
+    ie.time_s = static_cast<double>(tracker_.samples_seen()) / cfg_.tracker.sample_rate + to_input_s;
+    ie.value = static_cast<float>(10.0 * std::log10(intensity_ + 1e-12));
+    ie.bpm = tracker_.bpm();
+    out_.push(ie);
+  }
+  if (++hops_to_tempo_ >= tempo_every_ && tracker_.bpm() > 0) {
+    hops_to_tempo_ = 0;
+    MusicEvent te;
+    te.kind = MusicEvent::Kind::Tempo;
+    te.frame = frames_;
+    te.time_s = static_cast<double>(tracker_.samples_seen()) / cfg_.tracker.sample_rate + to_input_s;
+    te.bpm = tracker_.bpm();
+    out_.push(te);
+  }
+}
+
+}  // namespace d2m

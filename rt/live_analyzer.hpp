@@ -1,0 +1,67 @@
+#pragma once
+// Everything the audio callback does, in one object: mix the period's channels to mono, resample to the
+// tracker's rate (libsamplerate, when the device rate differs), run the causal beat tracker hop by hop,
+// measure live intensity, and push beat, tempo and intensity events to the lock-free queue.
+//
+// Everything is allocated at construction. process() allocates nothing, takes no lock, makes no system
+// call, and its work per period is bounded by the period's length (at most max_period frames).
+#include <cstdint>
+#include <vector>
+
+#include "event_queue.hpp"
+#include "online_beat_tracker.hpp"
+
+typedef struct SRC_STATE_tag SRC_STATE;
+
+namespace d2m {
+
+using LiveEventQueue = EventQueue<4096>;
+
+struct LiveAnalyzerConfig {
+  double input_rate = 48000.0;
+  int max_period = 4096;           // frames per callback, at most
+  double silence_dbfs = -55.0;     // below this (RMS over ~1 s), beats are not reported: nobody dances to silence
+  double intensity_every_s = 0.1;
+  double tempo_every_s = 1.0;
+  OnlineBeatConfig tracker;        // its sample_rate is the analysis rate (22050 by default)
+};
+
+class LiveAnalyzer {
+ public:
+  LiveAnalyzer(const LiveAnalyzerConfig& config, LiveEventQueue& out);
+  ~LiveAnalyzer();
+  LiveAnalyzer(const LiveAnalyzer&) = delete;
+  LiveAnalyzer& operator=(const LiveAnalyzer&) = delete;
+
+  // One period of `frames` frames; channels[c][i]. Event frames and times are in input frames and
+  // seconds since the first process() call.
+  void process(const float* const* channels, int channel_count, int frames);
+  // Input samples from a sound entering to the event that reports it, at the input rate: the resampler's
+  // delay plus the tracker's. (A beat is *predicted*, so beat events come before the beat itself.)
+  int latency_samples() const;
+  std::int64_t frames_seen() const { return frames_; }
+  double input_rate() const { return cfg_.input_rate; }
+  double bpm() const { return tracker_.bpm(); }
+  double level_dbfs() const { return level_db_; }
+
+ private:
+  void run_hop();
+
+  LiveAnalyzerConfig cfg_;
+  LiveEventQueue& out_;
+  OnlineBeatTracker tracker_;
+  SRC_STATE* src_ = nullptr;
+  double ratio_ = 1.0;
+  double resampler_delay_s_ = 0;
+  std::vector<float> mono_, resampled_, hop_;
+  size_t hop_fill_ = 0;
+  std::int64_t frames_ = 0;
+  double power_ = 0;       // running mean square of the input (about 1 s)
+  double level_db_ = -120;
+  double intensity_ = 0;   // smoothed C4-C6 constant-Q level
+  int hops_to_intensity_ = 0, intensity_every_ = 1;
+  int hops_to_tempo_ = 0, tempo_every_ = 1;
+  int c4_ = 24, c6_ = 48;
+};
+
+}  // namespace d2m

@@ -1,0 +1,196 @@
+#include "live_engine.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace d2m {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+LiveAnalyzerConfig analyzer_config(const LiveEngineConfig& c) {
+  LiveAnalyzerConfig a;
+  a.input_rate = c.input_rate;
+  a.max_period = c.max_period;
+  return a;
+}
+
+std::string fmt(const char* f, double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+}  // namespace
+
+LiveEngine::LiveEngine(const MotionDatabase& db, const LiveEngineConfig& c)
+    : db_(db), cfg_(c), analyzer_(analyzer_config(c), queue_), planner_(db, c.planner) {
+  const size_t nj = db.skeleton.joints.size();
+  bus_ = std::make_unique<PoseBus>(nj);
+  pose_.resize(nj);
+  packed_.assign(nj * 7, 0.0f);
+  shown_.reserve(16);
+  if (!c.events_path.empty()) log_ = std::make_unique<EventLog>(c.events_path);
+  if (!c.record_path.empty()) recorder_ = std::make_unique<BvhRecorder>(c.record_path, db.skeleton, 1.0 / c.pose_hz);
+}
+
+LiveEngine::~LiveEngine() {
+  running_ = false;
+  if (thread_.joinable()) thread_.join();
+}
+
+void LiveEngine::audio(const float* const* ch, int nch, int frames) {
+  analyzer_.process(ch, nch, frames);
+  frames_.store(analyzer_.frames_seen(), std::memory_order_release);
+}
+
+void LiveEngine::start() {
+  running_ = true;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LiveEngine::stop() {
+  if (!running_.exchange(false)) return;
+  thread_.join();
+  if (log_) log_->finish();
+  if (recorder_) recorder_->finish();
+}
+
+void LiveEngine::wait_caught_up() const {
+  const std::int64_t f = frames_.load(std::memory_order_acquire);
+  while (running_.load(std::memory_order_relaxed) && handled_frames_.load(std::memory_order_acquire) < f) std::this_thread::yield();
+}
+
+double LiveEngine::audio_time() const { return frames_.load(std::memory_order_relaxed) / cfg_.input_rate; }
+
+LiveStats LiveEngine::stats() const {
+  LiveStats s;
+  s.beats = beats_, s.keyframes = keyframes_, s.locked_keyframes = locked_keyframes_, s.poses = poses_;
+  s.dropped_events = queue_.dropped(), s.replans = replans_, s.min_planned_ahead_s = min_ahead_, s.bpm = bpm_;
+  s.holdover = in_holdover_, s.holdovers = holdovers_;
+  return s;
+}
+
+void LiveEngine::handle_events(double holdover) {
+  MusicEvent e;
+  const double rate = cfg_.input_rate;
+  const std::int64_t origin = frame_origin_.load(std::memory_order_relaxed);
+  while (queue_.pop(e)) {
+    const double t = e.time_s + holdover;
+    const double emitted = e.frame / rate + holdover;
+    switch (e.kind) {
+      case MusicEvent::Kind::Beat:
+        planner_.on_beat(t, e.bpm, e.confidence);
+        upcoming_beats_.push_back(t);
+        ++beats_;
+        bpm_ = e.bpm;
+        if (log_)
+          log_->line("{\"type\":\"beat\",\"t\":" + fmt("%.4f", t) + ",\"emitted_t\":" + fmt("%.4f", emitted) +
+                     ",\"bpm\":" + fmt("%.2f", e.bpm) + ",\"confidence\":" + fmt("%.3f", e.confidence) +
+                     ",\"frame\":" + std::to_string(origin + static_cast<std::int64_t>(std::llround(e.time_s * rate))) +
+                     ",\"emitted_frame\":" + std::to_string(origin + e.frame) + "}");
+        break;
+      case MusicEvent::Kind::Intensity:
+        planner_.on_intensity(t, e.value);
+        if (log_) log_->line("{\"type\":\"intensity\",\"t\":" + fmt("%.4f", t) + ",\"db\":" + fmt("%.2f", e.value) + "}");
+        break;
+      case MusicEvent::Kind::Tempo:
+        if (log_) log_->line("{\"type\":\"tempo\",\"t\":" + fmt("%.4f", t) + ",\"bpm\":" + fmt("%.2f", e.bpm) + "}");
+        break;
+      case MusicEvent::Kind::Downbeat:
+        if (log_) log_->line("{\"type\":\"downbeat\",\"t\":" + fmt("%.4f", t) + "}");
+        break;
+    }
+  }
+}
+
+void LiveEngine::publish(double t) {
+  shown_.clear();
+  planner_.sequencer().sample(t, pose_, &shown_);
+  for (const ShownKeyframe& k : shown_) {
+    ++keyframes_;
+    if (k.beat_locked) ++locked_keyframes_;
+    if (log_)
+      log_->line("{\"type\":\"keyframe\",\"t\":" + fmt("%.4f", k.t) + ",\"beat_locked\":" + (k.beat_locked ? "true" : "false") +
+                 ",\"warp_fallback\":" + (k.warp_fallback ? "true" : "false") + ",\"scale\":" + fmt("%.3f", k.scale) +
+                 ",\"clip\":\"" + db_.clips[static_cast<size_t>(k.clip)].name + "\",\"frame\":" + std::to_string(k.frame) + "}");
+  }
+  for (size_t j = 0; j < pose_.rotation.size(); ++j) {
+    float* p = packed_.data() + j * 7;
+    p[0] = static_cast<float>(pose_.translation[j].x()), p[1] = static_cast<float>(pose_.translation[j].y());
+    p[2] = static_cast<float>(pose_.translation[j].z());
+    p[3] = static_cast<float>(pose_.rotation[j].w()), p[4] = static_cast<float>(pose_.rotation[j].x());
+    p[5] = static_cast<float>(pose_.rotation[j].y()), p[6] = static_cast<float>(pose_.rotation[j].z());
+  }
+  const double half = 0.5 / cfg_.pose_hz;
+  bool beat = false;
+  while (!upcoming_beats_.empty() && upcoming_beats_.front() < t + half) {
+    beat = beat || upcoming_beats_.front() >= t - half - 0.05;
+    upcoming_beats_.erase(upcoming_beats_.begin());
+  }
+  const bool locked = planner_.locked(t);
+  bus_->publish(t, locked ? planner_.bpm() : 0.0, beat, locked, ' ', packed_.data());
+  if (recorder_) recorder_->add(pose_);
+  ++poses_;
+  const double ahead = planner_.planned_ahead(t);
+  if (ahead < min_ahead_) min_ahead_ = ahead;
+}
+
+void LiveEngine::run() {
+  const double rate = cfg_.input_rate, tick = 1.0 / cfg_.pose_hz, lat = cfg_.output_latency_s;
+  std::int64_t seen = -1;
+  auto seen_wall = Clock::now();
+  double t = 0;  // engine time: audio time plus any holdover, never decreasing
+  bool hold = false;
+  while (running_.load(std::memory_order_relaxed)) {
+    const std::int64_t f = frames_.load(std::memory_order_acquire);
+    const auto wall = Clock::now();
+    if (f != seen) {
+      if (seen < 0 && !cfg_.freewheel) holdover_s_ = t - f / rate;  // the first period: the clock takes over from idle
+      if (hold) {
+        // Audio is back: the clock follows it again, from where the holdover had taken it.
+        hold = false;
+        in_holdover_ = false;
+        holdover_s_ = t - f / rate;
+        if (cfg_.verbose) std::fprintf(stderr, "d2m live: audio is back at %.2f s; following it again\n", t);
+        if (log_) log_->line("{\"type\":\"audio_resumed\",\"t\":" + fmt("%.4f", t) + "}");
+      }
+      seen = f, seen_wall = wall;
+    }
+    const double since = seconds_between(seen_wall, wall);
+    if (!cfg_.freewheel && !hold && since > cfg_.stall_s && seen >= 0) {
+      hold = true;
+      in_holdover_ = true;
+      ++holdovers_;
+      if (cfg_.verbose) std::fprintf(stderr, "d2m live: no audio for %.2f s; the dancer carries on the last tempo\n", since);
+      if (log_) log_->line("{\"type\":\"holdover\",\"t\":" + fmt("%.4f", t) + "}");
+    }
+    double now = seen / rate + holdover_s_;
+    if (!cfg_.freewheel) now += hold ? since : std::min(since, 0.02);  // interpolate between callbacks
+    if (seen < 0) now = cfg_.freewheel ? 0.0 : std::max(0.0, since - 0.5);  // idle while waiting for the first period
+    t = std::max(t, now);
+    handle_events(holdover_s_);
+    planner_.update(t + lat);
+    replans_ = planner_.replans();
+    bool produced = false;
+    while (static_cast<double>(next_tick_) * tick <= t + lat) {
+      publish(static_cast<double>(next_tick_) * tick);
+      ++next_tick_;
+      produced = true;
+    }
+    handled_frames_.store(seen, std::memory_order_release);
+    if (cfg_.freewheel) {
+      if (!produced) std::this_thread::yield();
+    } else {
+      // Sleep until the next tick is due, at most 1 ms, so publication follows the audio clock closely.
+      const double due = static_cast<double>(next_tick_) * tick - lat - t;
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::clamp(due, 0.0002, 0.001)));
+    }
+  }
+}
+
+}  // namespace d2m

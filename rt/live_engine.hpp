@@ -1,0 +1,101 @@
+#pragma once
+// The live engine: the audio callback's analyzer, the event queue, the look-ahead planner and the 100 Hz
+// pose clock, wired together. Any audio source (JACK, PortAudio, a file) calls audio() from its callback;
+// the engine's own thread drains the events, keeps the plan ahead, and publishes poses on the PoseBus.
+//
+// Clock: poses are stamped in audio time (frames the callback has seen, divided by the rate), never the
+// wall clock; between callbacks the engine thread interpolates, so publication is smooth. The pose for
+// audio time t is published when the audio clock reaches t - output_latency: a projector's delay is
+// paid in advance and accents are seen on the beat.
+//
+// Holdover: when the callback stops (the JACK server died, a device vanished) the clock carries on from
+// the wall clock, the dancer continues on the last tempo and then eases to idle; when audio returns the
+// clock follows it again.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "bvh_recorder.hpp"
+#include "event_log.hpp"
+#include "live_analyzer.hpp"
+#include "motion_db.hpp"
+#include "planner.hpp"
+#include "pose_bus.hpp"
+
+namespace d2m {
+
+struct LiveEngineConfig {
+  double input_rate = 48000.0;
+  int max_period = 4096;
+  double output_latency_s = 0.0;
+  double pose_hz = 100.0;
+  bool freewheel = false;     // the source runs as fast as it can and waits for the engine between periods
+  double stall_s = 0.25;      // no audio for this long: holdover on the wall clock
+  PlannerConfig planner;
+  std::string events_path;    // --events JSONL, empty for none
+  std::string record_path;    // --record BVH, empty for none
+  bool verbose = true;        // state changes on stderr
+};
+
+struct LiveStats {
+  std::uint64_t beats = 0, keyframes = 0, locked_keyframes = 0, poses = 0, dropped_events = 0, replans = 0;
+  double min_planned_ahead_s = 1e9;  // the least look-ahead seen when a pose was published
+  double bpm = 0;
+  bool holdover = false;
+  std::uint64_t holdovers = 0;
+};
+
+class LiveEngine {
+ public:
+  LiveEngine(const MotionDatabase& db, const LiveEngineConfig& config);
+  ~LiveEngine();
+  LiveEngine(const LiveEngine&) = delete;
+  LiveEngine& operator=(const LiveEngine&) = delete;
+
+  // Audio thread: one period. No allocation, no lock, no system call.
+  void audio(const float* const* channels, int channel_count, int frames);
+  // The audio source's label for the log (e.g. JACK frame time of the first callback).
+  void set_frame_origin(std::int64_t origin) { frame_origin_.store(origin, std::memory_order_relaxed); }
+
+  void start();
+  // Stops the engine thread and writes the event log and the recording.
+  void stop();
+  // Freewheel sources call this between periods: returns when the engine has handled all audio so far.
+  void wait_caught_up() const;
+
+  const PoseBus& poses() const { return *bus_; }
+  LiveStats stats() const;
+  int latency_samples() const { return analyzer_.latency_samples(); }
+  double audio_time() const;
+
+ private:
+  void run();
+  void handle_events(double holdover);
+  void publish(double t);
+
+  const MotionDatabase& db_;
+  LiveEngineConfig cfg_;
+  LiveEventQueue queue_;
+  LiveAnalyzer analyzer_;
+  Planner planner_;
+  std::unique_ptr<PoseBus> bus_;
+  std::unique_ptr<EventLog> log_;
+  std::unique_ptr<BvhRecorder> recorder_;
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::int64_t> frames_{0}, handled_frames_{-1}, frame_origin_{0};
+  // Engine-thread state.
+  Pose pose_;
+  std::vector<float> packed_;
+  std::vector<ShownKeyframe> shown_;
+  std::uint64_t next_tick_ = 0;
+  double holdover_s_ = 0;
+  std::vector<double> upcoming_beats_;
+  mutable std::atomic<std::uint64_t> beats_{0}, keyframes_{0}, locked_keyframes_{0}, poses_{0}, replans_{0}, holdovers_{0};
+  std::atomic<double> min_ahead_{1e9}, bpm_{0};
+  std::atomic<bool> in_holdover_{false};
+};
+
+}  // namespace d2m
