@@ -41,6 +41,7 @@ LiveAnalyzer::LiveAnalyzer(const LiveAnalyzerConfig& c, LiveEventQueue& out)
   mono_.assign(static_cast<size_t>(c.max_period), 0.0f);
   resampled_.assign(static_cast<size_t>(std::ceil(c.max_period * ratio_)) + 64, 0.0f);
   hop_.assign(static_cast<size_t>(c.tracker.hop), 0.0f);
+  hop_power_.assign(static_cast<size_t>(std::max(1.0, 1.5 * c.tracker.sample_rate / c.tracker.hop)), 0.0);
   if (std::abs(ratio_ - 1.0) > 1e-9) {
     int err = 0;
     src_ = src_new(SRC_SINC_FASTEST, 1, &err);
@@ -67,16 +68,13 @@ int LiveAnalyzer::latency_samples() const {
 void LiveAnalyzer::process(const float* const* ch, int nch, int frames) {
   frames = std::clamp(frames, 0, cfg_.max_period);
   const float g = nch > 0 ? 1.0f / static_cast<float>(nch) : 0.0f;
-  const double a = 1.0 / cfg_.input_rate;  // ~1 s memory for the input level
   for (int i = 0; i < frames; ++i) {
     float s = 0;
     for (int c = 0; c < nch; ++c) s += ch[c][i];
     s *= g;
     if (!std::isfinite(s)) s = 0.0f;  // a broken driver must not poison the tracker
     mono_[static_cast<size_t>(i)] = s;
-    power_ += a * (static_cast<double>(s) * s - power_);
   }
-  level_db_ = 10.0 * std::log10(power_ + 1e-12);
   frames_ += frames;
   const float* in = mono_.data();
   long n_in = frames;
@@ -107,6 +105,13 @@ void LiveAnalyzer::process(const float* const* ch, int nch, int frames) {
 }
 
 void LiveAnalyzer::run_hop() {
+  // Input level: the loudest hop of the last ~1.5 s, so that the quiet between sparse beats still
+  // counts as music but a second of real silence does not.
+  double p = 0;
+  for (float v : hop_) p += static_cast<double>(v) * v;
+  hop_power_[hop_power_at_] = p / static_cast<double>(hop_.size());
+  hop_power_at_ = (hop_power_at_ + 1) % hop_power_.size();
+  level_db_ = 10.0 * std::log10(*std::max_element(hop_power_.begin(), hop_power_.end()) + 1e-12);
   MusicEvent e;
   const bool beat = tracker_.process(hop_.data(), &e);
   const double to_input_s = -resampler_delay_s_;

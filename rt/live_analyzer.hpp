@@ -20,7 +20,7 @@ using LiveEventQueue = EventQueue<4096>;
 struct LiveAnalyzerConfig {
   double input_rate = 48000.0;
   int max_period = 4096;           // frames per callback, at most
-  double silence_dbfs = -55.0;     // below this (RMS over ~1 s), beats are not reported: nobody dances to silence
+  double silence_dbfs = -55.0;     // below this (the loudest hop of the last 1.5 s), beats are not reported: nobody dances to silence
   double intensity_every_s = 0.1;
   double tempo_every_s = 1.0;
   OnlineBeatConfig tracker;        // its sample_rate is the analysis rate (22050 by default)
@@ -56,7 +56,8 @@ class LiveAnalyzer {
   std::vector<float> mono_, resampled_, hop_;
   size_t hop_fill_ = 0;
   std::int64_t frames_ = 0;
-  double power_ = 0;       // running mean square of the input (about 1 s)
+  std::vector<double> hop_power_;  // mean square per hop, ring
+  size_t hop_power_at_ = 0;
   double level_db_ = -120;
   double intensity_ = 0;   // smoothed C4-C6 constant-Q level
   int hops_to_intensity_ = 0, intensity_every_ = 1;

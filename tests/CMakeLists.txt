@@ -4,7 +4,7 @@ include(GoogleTest)
 
 function(d2m_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE d2m_offline GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE d2m_offline nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE D2M_BINARY="$<TARGET_FILE:d2m>" D2M_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} d2m)
@@ -23,10 +23,17 @@ d2m_test(d2m_unit_tests
   unit/test_music_analysis.cpp
   unit/test_dance.cpp
   unit/test_online_beats.cpp
+  unit/test_live_engine.cpp
 )
 d2m_test(d2m_audio_thread_tests
   unit/test_audio_thread_alloc.cpp
 )
+# Tests that start real services: a JACK server with the dummy driver (and, for the viewer, Xvfb).
+d2m_test(d2m_service_tests
+  integration/test_jack.cpp
+)
+pkg_check_modules(JACK_T REQUIRED IMPORTED_TARGET jack)
+target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T)
 d2m_test(d2m_data_tests
   data/test_mocap_data.cpp
 )

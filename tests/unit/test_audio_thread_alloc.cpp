@@ -1,5 +1,7 @@
-// The audio-callback discipline, checked: over a whole song, OnlineBeatTracker::process() allocates
-// nothing. Every operator new in this program is counted while the flag is up.
+// The audio-callback discipline, checked: over a whole song, OnlineBeatTracker::process() and the live
+// engine's callback (mixing, libsamplerate, tracker, intensity, event queue) allocate nothing. Every
+// operator new in this program is counted while the flag is up, and so is every malloc, calloc and
+// realloc (C libraries such as libsamplerate allocate with those) unless a sanitizer owns malloc.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -7,16 +9,51 @@
 #include <new>
 
 #include "offline/demo_song.hpp"
+#include "offline/motion_library.hpp"
+#include "rt/live_engine.hpp"
 #include "rt/online_beat_tracker.hpp"
 
 namespace {
-std::atomic<bool> g_counting{false};
+// Per thread: only the thread that plays the audio callback counts (the engine thread may allocate).
+thread_local bool g_counting = false;
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__has_feature)
+#define D2M_COUNT_MALLOC 1
+#elif defined(__has_feature)
+#if !__has_feature(address_sanitizer)
+#define D2M_COUNT_MALLOC 1
+#endif
+#endif
+
+#ifdef D2M_COUNT_MALLOC
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t n) {
+  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t m) {
+  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, m);
+}
+void* realloc(void* p, std::size_t n) {
+  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+}
+#endif
+
 void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
+  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const bool was = g_counting;
+  g_counting = false;  // count the new, not the malloc beneath it
+  void* p = std::malloc(n ? n : 1);
+  g_counting = was;
+  if (p) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) { return operator new(n); }
@@ -43,11 +80,54 @@ TEST(AudioThread, OnlineTrackerProcessAllocatesNothing) {
   EXPECT_GT(beats, 50);  // and it did its work
   // The counter does count: one allocation while the flag is up is seen.
   g_counting = true;
-  auto* probe = new int(3);
+  void* probe = ::operator new(sizeof(int));  // a call, not a new-expression: it cannot be elided
   g_counting = false;
-  delete probe;
+  ::operator delete(probe);
   EXPECT_EQ(g_allocations.load(), 1);
 }
+
+class EngineCallback : public ::testing::TestWithParam<int> {};
+
+// The whole callback of the live engine at 48 kHz, for a song's length, at 64, 128 and 256 frames.
+TEST_P(EngineCallback, AllocatesNothing) {
+  const int period = GetParam();
+  DemoSongSpec spec;
+  spec.rate = 48000;
+  const DemoSong song = generate_demo_song(spec);
+  const MotionDatabase db = builtin_motion_db();
+  LiveEngineConfig cfg;
+  cfg.input_rate = 48000;
+  cfg.freewheel = true;
+  cfg.verbose = false;
+  LiveEngine engine(db, cfg);
+  engine.start();
+  long during = 0;
+  for (size_t i = 0; i + static_cast<size_t>(period) <= song.samples.size(); i += static_cast<size_t>(period)) {
+    const float* ch = &song.samples[i];
+    g_allocations = 0;
+    g_counting = true;
+    engine.audio(&ch, 1, period);
+    g_counting = false;
+    during += g_allocations.load();
+    engine.wait_caught_up();  // the engine thread allocates as it likes, but not while we count
+  }
+  engine.stop();
+  EXPECT_EQ(during, 0);
+  EXPECT_GT(engine.stats().beats, 20u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Periods, EngineCallback, ::testing::Values(64, 128, 256));
+
+#ifdef D2M_COUNT_MALLOC
+TEST(AudioThread, MallocIsCountedToo) {
+  g_allocations = 0;
+  g_counting = true;
+  void* p = std::malloc(100);
+  g_counting = false;
+  std::free(p);
+  EXPECT_EQ(g_allocations.load(), 1);
+}
+#endif
 
 }  // namespace
 }  // namespace d2m

@@ -1,0 +1,167 @@
+// The live engine against a real JACK server (jackd with the dummy driver, started and stopped here):
+// beat events in JACK frames for a click track played by d2m's own player client, and the server dying
+// mid-run and coming back.
+#include <gtest/gtest.h>
+#include <jack/jack.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "process.hpp"
+#include "rt/audio_file.hpp"
+#include "synth_audio.hpp"
+#include "test_support.hpp"
+
+namespace d2m {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// A private JACK server per test, named so that parallel runs do not meet.
+class JackServer {
+ public:
+  explicit JackServer(const fs::path& dir, int n = 0)
+      : name_("d2m-test-" + std::to_string(::getpid()) + "-" + std::to_string(n)), log_((dir / ("jackd-" + name_ + ".log")).string()) {
+    ::setenv("JACK_DEFAULT_SERVER", name_.c_str(), 1);
+    ::setenv("JACK_NO_AUDIO_RESERVATION", "1", 1);
+  }
+  bool start() {
+    proc_ = std::make_unique<test::Process>("jackd --no-realtime -n " + name_ + " -d dummy -r 48000 -p 256", log_);
+    for (int i = 0; i < 100; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      jack_status_t st{};
+      if (jack_client_t* c = jack_client_open("probe", JackNoStartServer, &st)) {
+        jack_client_close(c);
+        return true;
+      }
+      if (!proc_->running()) return false;
+    }
+    return false;
+  }
+  void stop() {
+    if (!proc_) return;
+    proc_->signal(SIGTERM);
+    if (proc_->wait(5) < 0) proc_->signal(SIGKILL), proc_->wait(5);
+    proc_.reset();
+  }
+  ~JackServer() { stop(); }
+  std::string log() const { return test::read_text(log_); }
+
+ private:
+  std::string name_, log_;
+  std::unique_ptr<test::Process> proc_;
+};
+
+bool wait_for_port(const std::string& port, double timeout_s) {
+  jack_status_t st{};
+  jack_client_t* c = jack_client_open("probe-port", JackNoStartServer, &st);
+  if (!c) return false;
+  bool found = false;
+  for (int i = 0; i < timeout_s * 20 && !found; ++i) {
+    found = jack_port_by_name(c, port.c_str()) != nullptr;
+    if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  jack_client_close(c);
+  return found;
+}
+
+std::vector<json> read_events(const fs::path& p) {
+  std::vector<json> out;
+  std::istringstream in(test::read_text(p));
+  std::string line;
+  while (std::getline(in, line)) out.push_back(json::parse(line));
+  return out;
+}
+
+const std::string d2m_bin = D2M_BINARY;
+
+void quiet(const char*) {}
+const bool g_quiet = (jack_set_error_function(quiet), jack_set_info_function(quiet), true);
+
+TEST(Jack, BeatEventsArriveWithTheRightJackFrames) {
+  const auto dir = test::temp_dir("jack-beats");
+  JackServer server(dir);
+  ASSERT_TRUE(server.start()) << server.log();
+  std::vector<double> clicks;
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 14, 0.5, 48000, &clicks), 48000);
+  test::Process live(d2m_bin + " live --jack --headless --duration 16 --events " + (dir / "ev.jsonl").string(), (dir / "live.log").string());
+  ASSERT_TRUE(wait_for_port("d2m-live:in", 10)) << test::read_text(dir / "live.log");
+  const auto play = test::run_d2m("play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in");
+  ASSERT_EQ(play.exit_code, 0) << play.output;
+  long long first = -1;
+  double rate = 0;
+  std::istringstream(play.output.substr(play.output.find("first_frame"))).ignore(12) >> first;
+  ASSERT_NE(play.output.find("rate 48000"), std::string::npos) << play.output;
+  rate = 48000;
+  ASSERT_EQ(live.wait(30), 0) << test::read_text(dir / "live.log");
+  const std::string log = test::read_text(dir / "live.log");
+  std::cout << "[ live ] " << log.substr(log.rfind("d2m live:")) << std::flush;  // beats, xruns (counted, not asserted)
+  int beats = 0, on = 0;
+  for (const auto& e : read_events(dir / "ev.jsonl")) {
+    if (e["type"] != "beat") continue;
+    // The beat's JACK frame, as a time in the click file.
+    const double t = (e["frame"].get<long long>() - first) / rate;
+    if (t < 4.0 || t > 13.5) continue;
+    ++beats;
+    double best = 1e9;
+    for (double c : clicks) best = std::min(best, std::abs(c - t));
+    on += best < 0.03;
+  }
+  EXPECT_GE(beats, 16) << "about 19 beats in 4-13.5 s at 120 bpm";
+  EXPECT_GE(on, beats - 1) << on << " of " << beats << " beat events within 30 ms of a click, in JACK frames";
+  fs::remove_all(dir);
+}
+
+TEST(Jack, ServerStopsMidRunAndComesBack) {
+  const auto dir = test::temp_dir("jack-fault");
+  JackServer server(dir, 1);
+  ASSERT_TRUE(server.start()) << server.log();
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 30, 0.5, 48000), 48000);
+  test::Process live(d2m_bin + " live --jack --headless --events " + (dir / "ev.jsonl").string() + " --record " + (dir / "rec.bvh").string(),
+                     (dir / "live.log").string());
+  ASSERT_TRUE(wait_for_port("d2m-live:in", 10)) << test::read_text(dir / "live.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  test::Process player(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play1.log").string());
+  std::this_thread::sleep_for(std::chrono::seconds(7));
+  server.stop();  // mid-song
+  EXPECT_NE(player.wait(10), 0) << "the player says the server went away";
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_TRUE(live.running()) << "the engine survives the server's death\n" << test::read_text(dir / "live.log");
+  ASSERT_TRUE(server.start()) << server.log();
+  // The engine reconnects by itself.
+  ASSERT_TRUE(wait_for_port("d2m-live:in", 10)) << test::read_text(dir / "live.log");
+  test::Process player2(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play2.log").string());
+  std::this_thread::sleep_for(std::chrono::seconds(7));
+  live.signal(SIGINT);
+  EXPECT_EQ(live.wait(10), 0) << test::read_text(dir / "live.log");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string log = test::read_text(dir / "live.log");
+  EXPECT_NE(log.find("went away"), std::string::npos) << log;
+  EXPECT_NE(log.find("reconnected"), std::string::npos) << log;
+  const auto events = read_events(dir / "ev.jsonl");
+  double hold_t = -1, resume_t = -1;
+  int beats_before = 0, beats_after = 0, kf_during = 0;
+  for (const auto& e : events)
+    if (e["type"] == "holdover" && hold_t < 0) hold_t = e["t"];
+    else if (e["type"] == "audio_resumed") resume_t = e["t"];
+  ASSERT_GT(hold_t, 0);
+  ASSERT_GT(resume_t, hold_t + 1.0);
+  for (const auto& e : events) {
+    const double t = e["t"];
+    if (e["type"] == "beat") (t < hold_t ? beats_before : beats_after) += t > resume_t || t < hold_t;
+    if (e["type"] == "keyframe" && t > hold_t && t < resume_t) ++kf_during;
+  }
+  EXPECT_GT(beats_before, 5);
+  EXPECT_GT(beats_after, 5) << "beats again after the reconnection";
+  EXPECT_GT(kf_during, 1) << "the dancer kept dancing through the outage";
+  // The pose stream never stopped: about 100 poses per wall-clock second, outage included.
+  const std::string bvh = test::read_text(dir / "rec.bvh");
+  const long frames = std::stol(bvh.substr(bvh.find("Frames: ") + 8));
+  EXPECT_GT(frames, static_cast<long>(0.85 * 100 * wall)) << frames << " poses in " << wall << " s";
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace d2m
