@@ -38,6 +38,7 @@ enable_testing()
 
 add_subdirectory(rt)
 add_subdirectory(offline)
+add_subdirectory(viewer)
 add_subdirectory(tests)
 if(D2M_BENCH)
   add_subdirectory(bench)

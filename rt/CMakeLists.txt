@@ -8,6 +8,7 @@ pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 add_library(d2m_rt STATIC
   atomic_file.cpp
   audio_file.cpp
+  audio_player.cpp
   bvh_recorder.cpp
   bvh_writer.cpp
   constant_q.cpp

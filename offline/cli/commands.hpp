@@ -15,5 +15,6 @@ void add_dance(CLI::App& app);
 void add_live(CLI::App& app);
 void add_play(CLI::App& app);
 void add_devices(CLI::App& app);
+void add_view(CLI::App& app);
 
 }  // namespace d2m::cli

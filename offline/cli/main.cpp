@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   d2m::cli::add_live(app);
   d2m::cli::add_play(app);
   d2m::cli::add_devices(app);
+  d2m::cli::add_view(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,130 @@
+// d2m view DANCE.bvh: watch a dance, in sync with its song (the audio clock is the master), or render it
+// headless to a screenshot or a folder of frames.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "commands.hpp"
+#include "offline/bvh_reader.hpp"
+#include "rt/audio_file.hpp"
+#include "rt/audio_player.hpp"
+#include "rt/error.hpp"
+#include "viewer/clip_sampler.hpp"
+#include "viewer/viewer_window.hpp"
+
+namespace d2m::cli {
+
+void add_view(CLI::App& app) {
+  auto* cmd = app.add_subcommand("view", "Watch a BVH dance (with its song), or render it to PNG without a screen");
+  static std::string bvh, audio, screenshot, frames_dir;
+  static double at = 0, fps = 30, motion_fps = 0, duration = 0;
+  static bool fullscreen = false, no_hud = false;
+  static int monitor = 0, width = 1280, height = 720;
+  cmd->add_option("bvh", bvh, "BVH file")->required();
+  cmd->add_option("--audio", audio, "Play this song with the dance; its clock drives the picture");
+  cmd->add_option("--screenshot", screenshot, "Render one frame to this PNG and exit (no screen needed, a display server is)");
+  cmd->add_option("--at", at, "With --screenshot: the time in seconds")->capture_default_str();
+  cmd->add_option("--frames", frames_dir, "Render every frame to DIR/frame_000000.png ... and exit");
+  cmd->add_option("--fps", fps, "With --frames: frames per second")->check(CLI::Range(1.0, 240.0))->capture_default_str();
+  cmd->add_option("--duration", duration, "With --frames: seconds to render (default: the whole dance)");
+  cmd->add_option("--motion-fps", motion_fps, "The BVH's true frame rate, if its header is wrong")->check(CLI::PositiveNumber);
+  cmd->add_flag("--fullscreen", fullscreen, "Full screen");
+  cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
+  cmd->add_option("--width", width, "Image width")->check(CLI::Range(64, 7680))->capture_default_str();
+  cmd->add_option("--height", height, "Image height")->check(CLI::Range(64, 4320))->capture_default_str();
+  cmd->add_flag("--no-hud", no_hud, "Hide the HUD (h toggles it)");
+  cmd->callback([] {
+    MotionClip clip = read_bvh_file(bvh);
+    if (motion_fps > 0) clip.frame_time = 1.0 / motion_fps;
+    viewer::ClipSampler sampler(clip);
+    const bool headless = !screenshot.empty() || !frames_dir.empty();
+    std::unique_ptr<AudioPlayer> player;
+    if (!audio.empty()) {
+      if (headless) {
+        AudioFileReader check(audio, 22050.0);  // a song that does not open is an error even without sound
+      } else {
+        try {
+          player = std::make_unique<AudioPlayer>(audio);
+        } catch (const InputError& e) {
+          const std::string what = e.what();
+          if (what.find("audio output") == std::string::npos && what.find("PortAudio") == std::string::npos) throw;
+          std::fprintf(stderr, "d2m view: %s; playing without sound, on the wall clock\n", e.what());
+        }
+      }
+    }
+    viewer::WindowOptions wo;
+    wo.visible = !headless;
+    wo.fullscreen = fullscreen;
+    wo.monitor = monitor;
+    wo.width = width, wo.height = height;
+    wo.hud = !no_hud;
+    wo.title = "d2m - " + std::filesystem::path(bvh).filename().string();
+    viewer::ViewerWindow win(clip.skeleton, wo);
+    win.set_floor(sampler.floor_y());
+    Pose pose;
+    viewer::HudInfo hud;
+    hud.title = std::filesystem::path(bvh).filename().string();
+    if (!screenshot.empty()) {
+      sampler.pose_at(at, pose);
+      hud.time_s = at;
+      win.frame(pose, hud, 0);
+      win.save_png(screenshot);
+      std::fprintf(stderr, "d2m view: %s at %.2f s -> %s (%dx%d)\n", bvh.c_str(), at, screenshot.c_str(), win.width(), win.height());
+      return;
+    }
+    if (!frames_dir.empty()) {
+      std::filesystem::create_directories(frames_dir);
+      const double len = duration > 0 ? std::min(duration, clip.duration_s()) : clip.duration_s();
+      const int n = static_cast<int>(len * fps);
+      for (int i = 0; i < n; ++i) {
+        const double t = i / fps;
+        sampler.pose_at(t, pose);
+        hud.time_s = t;
+        win.frame(pose, hud, i ? 1.0 / fps : 0.0);
+        char name[64];
+        std::snprintf(name, sizeof name, "frame_%06d.png", i);
+        win.save_png((std::filesystem::path(frames_dir) / name).string());
+      }
+      std::fprintf(stderr, "d2m view: %d frames at %.0f fps in %s; make a video with:\n  ffmpeg -framerate %.0f -i %s/frame_%%06d.png -pix_fmt yuv420p dance.mp4\n",
+                   n, fps, frames_dir.c_str(), fps, frames_dir.c_str());
+      return;
+    }
+    // Interactive playback: the audio clock when there is sound, the wall clock otherwise.
+    using Clock = std::chrono::steady_clock;
+    auto wall0 = Clock::now();
+    double wall_offset = 0, last = -1;
+    bool paused = false;
+    if (player) player->start();
+    for (;;) {
+      double t;
+      if (player) {
+        t = player->time_s();
+      } else {
+        t = paused ? wall_offset : wall_offset + std::chrono::duration<double>(Clock::now() - wall0).count();
+      }
+      sampler.pose_at(t, pose);
+      hud.time_s = t;
+      hud.paused = paused;
+      const viewer::InputState in = win.frame(pose, hud, last < 0 ? 0.0 : std::max(0.0, t - last));
+      last = t;
+      if (in.quit) break;
+      if (in.paused != paused) {
+        paused = in.paused;
+        if (player) player->set_paused(paused);
+        else if (paused) wall_offset = t;
+        else wall0 = Clock::now();
+      }
+      if (in.seek_s != 0) {
+        const double to = std::clamp(t + in.seek_s, 0.0, clip.duration_s());
+        if (player) player->seek(to);
+        else wall_offset = to, wall0 = Clock::now();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(4));
+    }
+  });
+}
+
+}  // namespace d2m::cli

@@ -1,0 +1,14 @@
+# viewer/: draws poses (GLFW + OpenGL 3.3 core). It consumes poses only: a BVH clip or the live pose bus.
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+find_package(OpenGL REQUIRED)
+pkg_check_modules(STB_VIEWER REQUIRED IMPORTED_TARGET stb)
+
+add_library(d2m_viewer STATIC
+  camera.cpp
+  clip_sampler.cpp
+  pose_feed.cpp
+  renderer.cpp
+  viewer_window.cpp
+)
+target_include_directories(d2m_viewer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(d2m_viewer PUBLIC d2m_rt PRIVATE PkgConfig::GLFW OpenGL::GL PkgConfig::STB_VIEWER)

@@ -1,0 +1,71 @@
+#pragma once
+// The viewer's window (GLFW, OpenGL 3.3 core): draws into an offscreen framebuffer, so that a hidden
+// window (headless screenshots and frame dumps under Xvfb) renders exactly like a visible one, then
+// shows it. Keys: space pause, f full screen, h HUD, c camera preset, left/right seek, q or Esc quit.
+// Mouse: drag to orbit, wheel to zoom.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "camera.hpp"
+#include "renderer.hpp"
+#include "rt/pose.hpp"
+#include "rt/skeleton.hpp"
+
+struct GLFWwindow;
+
+namespace d2m::viewer {
+
+struct WindowOptions {
+  int width = 1280, height = 720;
+  bool visible = true;
+  bool fullscreen = false;
+  int monitor = 0;
+  bool hud = true;
+  std::string title = "d2m";
+};
+
+struct InputState {
+  bool quit = false;
+  bool paused = false;
+  double seek_s = 0;  // requested seek since the last frame (left/right arrows: -5 / +5 s)
+};
+
+class ViewerWindow {
+ public:
+  // Throws InputError when there is no display (or no OpenGL 3.3).
+  ViewerWindow(const Skeleton& skeleton, const WindowOptions& options);
+  ~ViewerWindow();
+  ViewerWindow(const ViewerWindow&) = delete;
+  ViewerWindow& operator=(const ViewerWindow&) = delete;
+
+  // Draws `pose` (camera following it; `dt` seconds since the last frame, 0 to jump) and, if the
+  // window is visible, shows it. Returns the input since the last call.
+  InputState frame(const Pose& pose, const HudInfo& hud, double dt);
+  bool closed() const;
+  // The last frame drawn, as a PNG (atomic write).
+  void save_png(const std::string& path) const;
+  // RGB pixels of the last frame, top row first.
+  std::vector<unsigned char> pixels() const;
+  int width() const { return w_; }
+  int height() const { return h_; }
+  OrbitCamera& camera() { return camera_; }
+  void set_floor(double y) { renderer_->set_floor(y); }
+
+ private:
+  void toggle_fullscreen();
+  GLFWwindow* win_ = nullptr;
+  WindowOptions opt_;
+  int w_ = 0, h_ = 0;
+  unsigned fbo_ = 0, color_ = 0, depth_ = 0;
+  std::unique_ptr<Renderer> renderer_;
+  OrbitCamera camera_;
+  InputState input_;
+  bool hud_on_ = true, full_ = false;
+  int saved_x_ = 0, saved_y_ = 0, saved_w_ = 0, saved_h_ = 0;
+  double last_x_ = 0, last_y_ = 0;
+  bool dragging_ = false;
+  friend struct WindowCallbacks;
+};
+
+}  // namespace d2m::viewer
