@@ -4,6 +4,7 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 pkg_check_modules(JACK REQUIRED IMPORTED_TARGET jack)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 
 add_library(d2m_rt STATIC
   atomic_file.cpp
@@ -13,7 +14,10 @@ add_library(d2m_rt STATIC
   bvh_writer.cpp
   constant_q.cpp
   event_log.cpp
+  energy_sections.cpp
   file_source.cpp
+  humanoid_map.cpp
+  osc_output.cpp
   jack_source.cpp
   live_analyzer.cpp
   live_engine.cpp
@@ -30,4 +34,4 @@ add_library(d2m_rt STATIC
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
-  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO)
+  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO)

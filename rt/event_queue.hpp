@@ -9,13 +9,14 @@
 namespace d2m {
 
 struct MusicEvent {
-  enum class Kind : std::uint8_t { Beat, Tempo, Intensity, Downbeat };
+  enum class Kind : std::uint8_t { Beat, Tempo, Intensity, Downbeat, Segment };
   Kind kind = Kind::Beat;
   std::int64_t frame = 0;   // audio frame (sample index) at which the event was emitted
   double time_s = 0;        // audio time it refers to (for a beat: the predicted beat time)
   double bpm = 0;
   float confidence = 0;
   float value = 0;          // intensity in dB for Intensity events
+  char label = 0;           // section label for Segment events
 };
 
 template <std::size_t Capacity = 1024>

@@ -71,7 +71,7 @@ LiveStats LiveEngine::stats() const {
   LiveStats s;
   s.beats = beats_, s.keyframes = keyframes_, s.locked_keyframes = locked_keyframes_, s.poses = poses_;
   s.dropped_events = queue_.dropped(), s.replans = replans_, s.min_planned_ahead_s = min_ahead_, s.bpm = bpm_;
-  s.holdover = in_holdover_, s.holdovers = holdovers_;
+  s.holdover = in_holdover_, s.holdovers = holdovers_, s.planned_ahead_s = ahead_;
   return s;
 }
 
@@ -97,6 +97,15 @@ void LiveEngine::handle_events(double holdover) {
       case MusicEvent::Kind::Intensity:
         planner_.on_intensity(t, e.value);
         if (log_) log_->line("{\"type\":\"intensity\",\"t\":" + fmt("%.4f", t) + ",\"db\":" + fmt("%.2f", e.value) + "}");
+        if (sections_.push(t, e.value)) {
+          MusicEvent seg;
+          seg.kind = MusicEvent::Kind::Segment;
+          seg.frame = e.frame;
+          seg.time_s = t;
+          seg.label = sections_.label();
+          if (log_) log_->line("{\"type\":\"segment\",\"t\":" + fmt("%.4f", t) + ",\"label\":\"" + std::string(1, seg.label) + "\"}");
+          if (listener_) listener_(seg);
+        }
         break;
       case MusicEvent::Kind::Tempo:
         if (log_) log_->line("{\"type\":\"tempo\",\"t\":" + fmt("%.4f", t) + ",\"bpm\":" + fmt("%.2f", e.bpm) + "}");
@@ -104,6 +113,13 @@ void LiveEngine::handle_events(double holdover) {
       case MusicEvent::Kind::Downbeat:
         if (log_) log_->line("{\"type\":\"downbeat\",\"t\":" + fmt("%.4f", t) + "}");
         break;
+      case MusicEvent::Kind::Segment:
+        break;
+    }
+    if (listener_) {
+      MusicEvent out = e;
+      out.time_s = t;
+      listener_(out);
     }
   }
 }
@@ -133,10 +149,11 @@ void LiveEngine::publish(double t) {
     upcoming_beats_.erase(upcoming_beats_.begin());
   }
   const bool locked = planner_.locked(t);
-  bus_->publish(t, locked ? planner_.bpm() : 0.0, beat, locked, ' ', packed_.data());
+  bus_->publish(t, locked ? planner_.bpm() : 0.0, beat, locked, sections_.label(), packed_.data());
   if (recorder_) recorder_->add(pose_);
   ++poses_;
   const double ahead = planner_.planned_ahead(t);
+  ahead_ = ahead;
   if (ahead < min_ahead_) min_ahead_ = ahead;
 }
 

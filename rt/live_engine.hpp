@@ -13,11 +13,13 @@
 // clock follows it again.
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
 
 #include "bvh_recorder.hpp"
+#include "energy_sections.hpp"
 #include "event_log.hpp"
 #include "live_analyzer.hpp"
 #include "motion_db.hpp"
@@ -43,6 +45,7 @@ struct LiveStats {
   std::uint64_t beats = 0, keyframes = 0, locked_keyframes = 0, poses = 0, dropped_events = 0, replans = 0;
   double min_planned_ahead_s = 1e9;  // the least look-ahead seen when a pose was published
   double bpm = 0;
+  double planned_ahead_s = 0;  // now
   bool holdover = false;
   std::uint64_t holdovers = 0;
 };
@@ -58,6 +61,11 @@ class LiveEngine {
   void audio(const float* const* channels, int channel_count, int frames);
   // The audio source's label for the log (e.g. JACK frame time of the first callback).
   void set_frame_origin(std::int64_t origin) { frame_origin_.store(origin, std::memory_order_relaxed); }
+
+  // Called on the engine thread for every event as it is handled (times in engine seconds), section
+  // changes included (kind Segment). Set before start(); it must not block (network outputs queue).
+  using Listener = std::function<void(const MusicEvent&)>;
+  void set_listener(Listener l) { listener_ = std::move(l); }
 
   void start();
   // Stops the engine thread and writes the event log and the recording.
@@ -93,8 +101,10 @@ class LiveEngine {
   std::uint64_t next_tick_ = 0;
   double holdover_s_ = 0;
   std::vector<double> upcoming_beats_;
+  EnergySections sections_;
+  Listener listener_;
   mutable std::atomic<std::uint64_t> beats_{0}, keyframes_{0}, locked_keyframes_{0}, poses_{0}, replans_{0}, holdovers_{0};
-  std::atomic<double> min_ahead_{1e9}, bpm_{0};
+  std::atomic<double> min_ahead_{1e9}, bpm_{0}, ahead_{0};
   std::atomic<bool> in_holdover_{false};
 };
 

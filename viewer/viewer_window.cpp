@@ -172,7 +172,7 @@ InputState ViewerWindow::frame(const Pose& pose, const HudInfo& hud, double dt) 
     glFinish();
   }
   glfwPollEvents();
-  if (glfwWindowShouldClose(win_)) input_.quit = true;
+  if (glfwWindowShouldClose(win_)) input_.closed = true;
   InputState out = input_;
   input_.seek_s = 0;
   return out;

@@ -26,7 +26,8 @@ struct WindowOptions {
 };
 
 struct InputState {
-  bool quit = false;
+  bool quit = false;    // q or Esc: the user wants to stop
+  bool closed = false;  // the window was closed (a live engine runs on without it)
   bool paused = false;
   double seek_s = 0;  // requested seek since the last frame (left/right arrows: -5 / +5 s)
 };

@@ -13,7 +13,10 @@
 #include "rt/file_source.hpp"
 #include "rt/jack_source.hpp"
 #include "rt/live_engine.hpp"
+#include "rt/osc_output.hpp"
 #include "rt/portaudio_source.hpp"
+#include "viewer/pose_feed.hpp"
+#include "viewer/viewer_window.hpp"
 
 namespace d2m::cli {
 namespace {
@@ -50,6 +53,14 @@ void add_live(CLI::App& app) {
   cmd->add_option("--duration", duration, "Stop after this many seconds of audio time (0: until the input ends or Ctrl-C)");
   cmd->add_option("--seed", seed, "Seed of the planner's near-equal choices")->capture_default_str();
   cmd->add_flag("--headless", headless, "No window");
+  static bool view = false, fullscreen = false;
+  static int monitor = 0;
+  static std::string osc, vmc;
+  cmd->add_option("--osc", osc, "Send /d2m/beat, /d2m/tempo, /d2m/intensity, /d2m/segment to HOST:PORT (OSC over UDP)");
+  cmd->add_option("--vmc", vmc, "Send the pose stream to HOST:PORT with the VMC protocol (Unity humanoid bones, 100 Hz)");
+  cmd->add_flag("--view", view, "Show the dancer (the default unless --headless)");
+  cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen");
+  cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_flag("-q,--quiet", quiet, "No status lines");
   cmd->callback([] {
     const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
@@ -75,6 +86,30 @@ void add_live(CLI::App& app) {
     cfg.input_rate = src->sample_rate();
     cfg.max_period = std::max(4096, src->period_frames());
     engine = std::make_unique<LiveEngine>(db, cfg);
+    if (view && headless) throw InputError("--view and --headless contradict each other");
+    std::unique_ptr<viewer::ViewerWindow> win;
+    if (!headless) {
+      viewer::WindowOptions wo;
+      wo.fullscreen = fullscreen;
+      wo.monitor = monitor;
+      wo.title = "d2m live";
+      win = std::make_unique<viewer::ViewerWindow>(db.skeleton, wo);  // no display: exit 2 before anything starts
+    }
+    std::unique_ptr<OscOutput> osc_out, vmc_out;
+    if (!osc.empty()) osc_out = std::make_unique<OscOutput>(osc, OscOutput::Protocol::Osc, engine->poses(), db.skeleton);
+    if (!vmc.empty()) vmc_out = std::make_unique<OscOutput>(vmc, OscOutput::Protocol::Vmc, engine->poses(), db.skeleton);
+    if (osc_out) {
+      OscOutput* o = osc_out.get();
+      engine->set_listener([o](const MusicEvent& e) { o->notify(e); });
+      osc_out->start();
+    }
+    if (vmc_out) vmc_out->start();
+    viewer::PoseFeed feed(engine->poses());
+    Pose shown;
+    viewer::HudInfo hud;
+    hud.title = "d2m live";
+    std::uint64_t beats_seen = 0;
+    auto last_frame = std::chrono::steady_clock::now();
     LiveEngine* eng = engine.get();
     const AudioCallback cb = [eng](const float* const* ch, int n, int frames) { eng->audio(ch, n, frames); };
     if (!quiet)
@@ -90,7 +125,33 @@ void add_live(CLI::App& app) {
     auto last_try = std::chrono::steady_clock::now();
     bool was_alive = true;
     while (!g_stop) {
-      sleep_ms(jack ? 20 : 50);
+      if (win) {
+        // Draw at the display's pace; the engine never waits for us.
+        const double t = feed.display_time();
+        if (feed.pose_at(t, shown)) {
+          const LiveStats st = engine->stats();
+          const auto now = std::chrono::steady_clock::now();
+          const double dt = std::chrono::duration<double>(now - last_frame).count();
+          last_frame = now;
+          hud.beat_flash = st.beats != beats_seen ? 1.0 : std::max(0.0, hud.beat_flash - dt / 0.15);
+          beats_seen = st.beats;
+          hud.time_s = t;
+          hud.bpm = feed.newest().bpm;
+          hud.locked = feed.newest().locked;
+          hud.lookahead_s = st.planned_ahead_s;
+          hud.latency_ms = output_latency_ms;
+          hud.xruns = src ? static_cast<long long>(src->xruns()) : -1;
+          const viewer::InputState in = win->frame(shown, hud, dt);
+          if (in.quit) break;
+          if (in.closed) {
+            win.reset();
+            if (!quiet) std::fprintf(stderr, "d2m live: window closed; the engine runs on (Ctrl-C to stop)\n");
+          }
+        }
+        sleep_ms(4);
+      } else {
+        sleep_ms(jack ? 20 : 50);
+      }
       if (!origin_set && src && src->frame_origin() != 0) {
         engine->set_frame_origin(src->frame_origin() - frames_at_connect);
         origin_set = true;
@@ -131,6 +192,8 @@ void add_live(CLI::App& app) {
     }
     if (src) src->stop();
     engine->stop();
+    if (osc_out) osc_out->stop();
+    if (vmc_out) vmc_out->stop();
     const LiveStats s = engine->stats();
     if (!quiet)
       std::fprintf(stderr,
@@ -140,7 +203,6 @@ void add_live(CLI::App& app) {
                    static_cast<unsigned long long>(s.locked_keyframes), static_cast<unsigned long long>(s.poses),
                    static_cast<unsigned long long>(s.dropped_events), static_cast<unsigned long long>(src ? src->xruns() : 0),
                    s.min_planned_ahead_s, static_cast<unsigned long long>(s.replans), static_cast<unsigned long long>(s.holdovers));
-    (void)headless;
   });
 }
 

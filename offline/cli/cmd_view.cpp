@@ -110,7 +110,7 @@ void add_view(CLI::App& app) {
       hud.paused = paused;
       const viewer::InputState in = win.frame(pose, hud, last < 0 ? 0.0 : std::max(0.0, t - last));
       last = t;
-      if (in.quit) break;
+      if (in.quit || in.closed) break;
       if (in.paused != paused) {
         paused = in.paused;
         if (player) player->set_paused(paused);

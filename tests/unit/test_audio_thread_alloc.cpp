@@ -4,6 +4,9 @@
 // realloc (C libraries such as libsamplerate allocate with those) unless a sanitizer owns malloc.
 #include <gtest/gtest.h>
 
+// The counting operator new below pairs with free() on purpose.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
