@@ -16,7 +16,7 @@ OscOutput::OscOutput(const std::string& target, Protocol protocol, const PoseBus
   if (colon == std::string::npos || colon == 0 || colon + 1 >= target.size())
     throw InputError("OSC target \"" + target + "\" is not HOST:PORT");
   const std::string host = target.substr(0, colon), port = target.substr(colon + 1);
-  if (port.find_first_not_of("0123456789") != std::string::npos) throw InputError("OSC target \"" + target + "\": the port is not a number");
+  if (port.find_first_not_of("0123456789") != std::string::npos) throw InputError("OSC target \"" + target + "\": the port is not a number (want HOST:PORT)");
   addr_ = lo_address_new(host.c_str(), port.c_str());
   if (!addr_) throw InputError("OSC target \"" + target + "\" cannot be resolved");
   bone_names_ = unity_humanoid_names(s);

@@ -32,9 +32,13 @@ d2m_test(d2m_audio_thread_tests
 # Tests that start real services: a JACK server with the dummy driver (and, for the viewer, Xvfb).
 d2m_test(d2m_service_tests
   integration/test_jack.cpp
+  integration/test_viewer.cpp
+  integration/test_osc.cpp
 )
 pkg_check_modules(JACK_T REQUIRED IMPORTED_TARGET jack)
-target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T)
+pkg_check_modules(LIBLO_T REQUIRED IMPORTED_TARGET liblo)
+pkg_check_modules(STB_T REQUIRED IMPORTED_TARGET stb)
+target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T PkgConfig::LIBLO_T PkgConfig::STB_T)
 d2m_test(d2m_data_tests
   data/test_mocap_data.cpp
 )

@@ -1,6 +1,7 @@
 // d2m view DANCE.bvh: watch a dance, in sync with its song (the audio clock is the master), or render it
 // headless to a screenshot or a folder of frames.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -78,7 +79,7 @@ void add_view(CLI::App& app) {
     if (!frames_dir.empty()) {
       std::filesystem::create_directories(frames_dir);
       const double len = duration > 0 ? std::min(duration, clip.duration_s()) : clip.duration_s();
-      const int n = static_cast<int>(len * fps);
+      const int n = static_cast<int>(std::floor(len * fps + 1e-3));
       for (int i = 0; i < n; ++i) {
         const double t = i / fps;
         sampler.pose_at(t, pose);
