@@ -5,5 +5,9 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release -DD2M_BENCH=OFF
 out=${1:-d2m-demo}
-build/release/d2m demo -o "$out"
+if [ -n "${DISPLAY:-}" ]; then
+  build/release/d2m demo -o "$out"            # shows the dance in the viewer, with the song
+else
+  xvfb-run -a build/release/d2m demo -o "$out" --no-view   # no screen: the BVH plus a screenshot
+fi
 echo "quickstart: done; results in $out/"

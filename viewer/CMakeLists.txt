@@ -6,6 +6,7 @@ pkg_check_modules(STB_VIEWER REQUIRED IMPORTED_TARGET stb)
 add_library(d2m_viewer STATIC
   camera.cpp
   clip_sampler.cpp
+  playback.cpp
   pose_feed.cpp
   renderer.cpp
   viewer_window.cpp

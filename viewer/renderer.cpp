@@ -294,11 +294,12 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud) {
 
 void Renderer::draw_hud(int w, int h, const HudInfo& hud) {
   glUseProgram(flat_);
-  glUniform2f(glGetUniformLocation(flat_, "screen"), static_cast<float>(w) / 2.0f, static_cast<float>(h) / 2.0f);
+  const float k = std::max(1.0f, static_cast<float>(h) / 360.0f);  // text scale: 2x at 720 lines, 1x at 360
+  glUniform2f(glGetUniformLocation(flat_, "screen"), static_cast<float>(w) / k, static_cast<float>(h) / k);
   glBindVertexArray(hud_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, hud_vbo_);
   glEnableVertexAttribArray(0);
-  // stb_easy_font draws at 1 unit per pixel; the shader's screen is half size, so text is doubled.
+  // stb_easy_font draws at 1 unit per pixel; the shader's screen is scaled by k, and so is the text.
   auto text = [&](float x, float y, const std::string& s, const Eigen::Vector4f& col) {
     static char buf[200000];
     const int quads = stb_easy_font_print(x, y, const_cast<char*>(s.c_str()), nullptr, buf, sizeof buf);

@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <ostream>
 
+#include <cstdlib>
+
 #include "commands.hpp"
 #include "offline/dance_synthesis.hpp"
 #include "offline/demo_song.hpp"
@@ -16,6 +18,7 @@
 #include "rt/atomic_file.hpp"
 #include "rt/bvh_writer.hpp"
 #include "rt/error.hpp"
+#include "viewer/playback.hpp"
 
 namespace d2m::cli {
 namespace fs = std::filesystem;
@@ -61,10 +64,13 @@ void add_builtin_library(CLI::App& app) {
 void add_demo(CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "The main job on built-in defaults: the built-in song danced by the built-in library");
   static std::string dir = "d2m-demo";
+  static bool no_view = false;
   cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
+  cmd->add_flag("--no-view", no_view, "Write the files and a screenshot, but do not open the viewer");
   cmd->callback([] {
-    // The built-in song, danced by the built-in library: BVH, report, a filmstrip of the dance and the
-    // analysis figures. (The viewer, when it lands, shows it live.)
+    // The built-in song, danced by the built-in library: BVH, report, a filmstrip of the dance, the
+    // analysis figures and a screenshot; then the viewer plays the dance with the song, if there is a
+    // display.
     ensure_dir(dir);
     const fs::path out(dir);
     const std::string song = (out / "demo-song.wav").string();
@@ -85,6 +91,20 @@ void add_demo(CLI::App& app) {
     render_filmstrip(dance.motion, times, (out / "demo-dance.png").string());
     std::printf("dance: %s (%zu pieces), report %s, filmstrip %s\n", (out / "demo-dance.bvh").c_str(), dance.steps.size(),
                 (out / "demo-dance.json").c_str(), (out / "demo-dance.png").c_str());
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display) {
+      std::printf("no display: no screenshot and no viewer (under xvfb-run you get the screenshot; on a desktop, the dance)\n");
+      return;
+    }
+    viewer::WindowOptions wo;
+    wo.title = "d2m demo";
+    const double at = a.beats.size() > 16 ? a.beats[16] : 8.0;
+    viewer::save_screenshot(dance.motion, at, (out / "demo-view.png").string(), wo);
+    std::printf("screenshot: %s (at %.2f s)\n", (out / "demo-view.png").c_str(), at);
+    if (no_view) return;
+    std::printf("viewer: space pause, left/right seek, c camera, h HUD, f full screen, q quit\n");
+    std::fflush(stdout);
+    viewer::play(dance.motion, song, wo);
   });
 }
 

@@ -14,6 +14,7 @@
 #include "rt/audio_player.hpp"
 #include "rt/error.hpp"
 #include "viewer/clip_sampler.hpp"
+#include "viewer/playback.hpp"
 #include "viewer/viewer_window.hpp"
 
 namespace d2m::cli {
@@ -42,40 +43,28 @@ void add_view(CLI::App& app) {
     if (motion_fps > 0) clip.frame_time = 1.0 / motion_fps;
     viewer::ClipSampler sampler(clip);
     const bool headless = !screenshot.empty() || !frames_dir.empty();
-    std::unique_ptr<AudioPlayer> player;
-    if (!audio.empty()) {
-      if (headless) {
-        AudioFileReader check(audio, 22050.0);  // a song that does not open is an error even without sound
-      } else {
-        try {
-          player = std::make_unique<AudioPlayer>(audio);
-        } catch (const InputError& e) {
-          const std::string what = e.what();
-          if (what.find("audio output") == std::string::npos && what.find("PortAudio") == std::string::npos) throw;
-          std::fprintf(stderr, "d2m view: %s; playing without sound, on the wall clock\n", e.what());
-        }
-      }
-    }
+    if (!audio.empty() && headless) AudioFileReader check(audio, 22050.0);  // a song that does not open is an error even without sound
     viewer::WindowOptions wo;
     wo.visible = !headless;
     wo.fullscreen = fullscreen;
     wo.monitor = monitor;
     wo.width = width, wo.height = height;
     wo.hud = !no_hud;
-    wo.title = "d2m - " + std::filesystem::path(bvh).filename().string();
+    wo.title = std::filesystem::path(bvh).filename().string();
+    if (!screenshot.empty()) {
+      viewer::save_screenshot(clip, at, screenshot, wo);
+      std::fprintf(stderr, "d2m view: %s at %.2f s -> %s (%dx%d)\n", bvh.c_str(), at, screenshot.c_str(), wo.width, wo.height);
+      return;
+    }
+    if (frames_dir.empty()) {
+      viewer::play(clip, audio, wo);
+      return;
+    }
     viewer::ViewerWindow win(clip.skeleton, wo);
     win.set_floor(sampler.floor_y());
     Pose pose;
     viewer::HudInfo hud;
     hud.title = std::filesystem::path(bvh).filename().string();
-    if (!screenshot.empty()) {
-      sampler.pose_at(at, pose);
-      hud.time_s = at;
-      win.frame(pose, hud, 0);
-      win.save_png(screenshot);
-      std::fprintf(stderr, "d2m view: %s at %.2f s -> %s (%dx%d)\n", bvh.c_str(), at, screenshot.c_str(), win.width(), win.height());
-      return;
-    }
     if (!frames_dir.empty()) {
       std::filesystem::create_directories(frames_dir);
       const double len = duration > 0 ? std::min(duration, clip.duration_s()) : clip.duration_s();
@@ -92,38 +81,6 @@ void add_view(CLI::App& app) {
       std::fprintf(stderr, "d2m view: %d frames at %.0f fps in %s; make a video with:\n  ffmpeg -framerate %.0f -i %s/frame_%%06d.png -pix_fmt yuv420p dance.mp4\n",
                    n, fps, frames_dir.c_str(), fps, frames_dir.c_str());
       return;
-    }
-    // Interactive playback: the audio clock when there is sound, the wall clock otherwise.
-    using Clock = std::chrono::steady_clock;
-    auto wall0 = Clock::now();
-    double wall_offset = 0, last = -1;
-    bool paused = false;
-    if (player) player->start();
-    for (;;) {
-      double t;
-      if (player) {
-        t = player->time_s();
-      } else {
-        t = paused ? wall_offset : wall_offset + std::chrono::duration<double>(Clock::now() - wall0).count();
-      }
-      sampler.pose_at(t, pose);
-      hud.time_s = t;
-      hud.paused = paused;
-      const viewer::InputState in = win.frame(pose, hud, last < 0 ? 0.0 : std::max(0.0, t - last));
-      last = t;
-      if (in.quit || in.closed) break;
-      if (in.paused != paused) {
-        paused = in.paused;
-        if (player) player->set_paused(paused);
-        else if (paused) wall_offset = t;
-        else wall0 = Clock::now();
-      }
-      if (in.seek_s != 0) {
-        const double to = std::clamp(t + in.seek_s, 0.0, clip.duration_s());
-        if (player) player->seek(to);
-        else wall_offset = to, wall0 = Clock::now();
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(4));
     }
   });
 }
