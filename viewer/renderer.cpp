@@ -308,7 +308,7 @@ void Renderer::draw_hud(int w, int h, const HudInfo& hud) {
     for (int q = 0; q < quads; ++q) {
       const float* v = reinterpret_cast<const float*>(buf + q * 64);
       const int order[6] = {0, 1, 2, 0, 2, 3};
-      for (int k : order) tri.push_back(v[k * 4]), tri.push_back(v[k * 4 + 1]);
+      for (int corner : order) tri.push_back(v[corner * 4]), tri.push_back(v[corner * 4 + 1]);
     }
     glBufferData(GL_ARRAY_BUFFER, static_cast<long>(tri.size() * sizeof(float)), tri.data(), GL_STREAM_DRAW);
     glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
