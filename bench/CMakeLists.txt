@@ -17,3 +17,6 @@ endif()
 
 add_executable(dance_metrics dance_metrics.cpp)
 target_link_libraries(dance_metrics PRIVATE d2m_offline)
+
+add_executable(live_stream live_stream.cpp)
+target_link_libraries(live_stream PRIVATE d2m_offline)

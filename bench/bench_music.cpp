@@ -8,6 +8,7 @@
 #include "offline/beat_tracker.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
+#include "rt/live_analyzer.hpp"
 #include "rt/online_beat_tracker.hpp"
 #include "rt/onset.hpp"
 
@@ -55,6 +56,28 @@ void BM_OnlineTrackerHop(benchmark::State& st) {
   st.counters["x_realtime"] = benchmark::Counter(256 / 22050.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The whole live callback (mix, resample 48 kHz -> 22.05 kHz, tracker, intensity, queue) per period.
+void BM_LiveCallback(benchmark::State& st) {
+  const int period = static_cast<int>(st.range(0));
+  DemoSongSpec spec;
+  spec.rate = 48000;
+  const DemoSong song = generate_demo_song(spec);
+  LiveEventQueue q;
+  LiveAnalyzerConfig cfg;
+  LiveAnalyzer an(cfg, q);
+  MusicEvent e;
+  size_t pos = 0;
+  for (auto _ : st) {
+    if (pos + static_cast<size_t>(period) > song.samples.size()) pos = 0;
+    const float* ch = &song.samples[pos];
+    an.process(&ch, 1, period);
+    while (q.pop(e)) benchmark::DoNotOptimize(e);
+    pos += static_cast<size_t>(period);
+  }
+  st.counters["period_us"] = 1e6 * period / 48000.0;
+  st.counters["x_realtime"] = benchmark::Counter(period / 48000.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 const std::string& four_minute_song() {
   static const std::string path = [] {
     DemoSongSpec spec;
@@ -85,6 +108,7 @@ BENCHMARK_CAPTURE(sliding_hop, beat_cqt, beat_cq_config());
 BENCHMARK_CAPTURE(sliding_hop, analysis_cqt, analysis_cq_config());
 BENCHMARK(BM_OnsetPush);
 BENCHMARK(BM_OnlineTrackerHop);
+BENCHMARK(BM_LiveCallback)->Arg(64)->Arg(128)->Arg(256);
 BENCHMARK(BM_AnalyzeFourMinuteSong)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 BENCHMARK_MAIN();

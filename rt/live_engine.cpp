@@ -72,6 +72,7 @@ LiveStats LiveEngine::stats() const {
   s.beats = beats_, s.keyframes = keyframes_, s.locked_keyframes = locked_keyframes_, s.poses = poses_;
   s.dropped_events = queue_.dropped(), s.replans = replans_, s.min_planned_ahead_s = min_ahead_, s.bpm = bpm_;
   s.holdover = in_holdover_, s.holdovers = holdovers_, s.planned_ahead_s = ahead_;
+  s.planner_mean_us = plan_n_ ? plan_sum_us_ / static_cast<double>(plan_n_) : 0.0, s.planner_max_us = plan_max_us_;
   return s;
 }
 
@@ -163,6 +164,10 @@ void LiveEngine::run() {
   auto seen_wall = Clock::now();
   double t = 0;  // engine time: audio time plus any holdover, never decreasing
   bool hold = false;
+  // Audio time against the wall clock, smoothed: callbacks arrive with jitter, the pose clock must not.
+  double offset = 0;
+  bool have_offset = false;
+  const auto epoch = Clock::now();
   while (running_.load(std::memory_order_relaxed)) {
     const std::int64_t f = frames_.load(std::memory_order_acquire);
     const auto wall = Clock::now();
@@ -177,6 +182,9 @@ void LiveEngine::run() {
         if (log_) log_->line("{\"type\":\"audio_resumed\",\"t\":" + fmt("%.4f", t) + "}");
       }
       seen = f, seen_wall = wall;
+      const double measured = f / rate + holdover_s_ - seconds_between(epoch, wall);
+      if (!have_offset || std::abs(measured - offset) > 0.05) offset = measured, have_offset = true;
+      else offset += 0.02 * (measured - offset);
     }
     const double since = seconds_between(seen_wall, wall);
     if (!cfg_.freewheel && !hold && since > cfg_.stall_s && seen >= 0) {
@@ -187,11 +195,18 @@ void LiveEngine::run() {
       if (log_) log_->line("{\"type\":\"holdover\",\"t\":" + fmt("%.4f", t) + "}");
     }
     double now = seen / rate + holdover_s_;
-    if (!cfg_.freewheel) now += hold ? since : std::min(since, 0.02);  // interpolate between callbacks
+    if (!cfg_.freewheel) {
+      if (hold) now += since;
+      else now = std::min(seconds_between(epoch, wall) + offset, now + 0.05);  // never far ahead of the last callback
+    }
     if (seen < 0) now = cfg_.freewheel ? 0.0 : std::max(0.0, since - 0.5);  // idle while waiting for the first period
     t = std::max(t, now);
     handle_events(holdover_s_);
+    const auto p0 = Clock::now();
     planner_.update(t + lat);
+    const double us = seconds_between(p0, Clock::now()) * 1e6;
+    plan_sum_us_ = plan_sum_us_ + us, ++plan_n_;
+    if (us > plan_max_us_) plan_max_us_ = us;
     replans_ = planner_.replans();
     bool produced = false;
     while (static_cast<double>(next_tick_) * tick <= t + lat) {

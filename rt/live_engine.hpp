@@ -46,6 +46,7 @@ struct LiveStats {
   double min_planned_ahead_s = 1e9;  // the least look-ahead seen when a pose was published
   double bpm = 0;
   double planned_ahead_s = 0;  // now
+  double planner_mean_us = 0, planner_max_us = 0;  // time per planner update on the engine thread
   bool holdover = false;
   std::uint64_t holdovers = 0;
 };
@@ -104,7 +105,8 @@ class LiveEngine {
   EnergySections sections_;
   Listener listener_;
   mutable std::atomic<std::uint64_t> beats_{0}, keyframes_{0}, locked_keyframes_{0}, poses_{0}, replans_{0}, holdovers_{0};
-  std::atomic<double> min_ahead_{1e9}, bpm_{0}, ahead_{0};
+  std::atomic<double> min_ahead_{1e9}, bpm_{0}, ahead_{0}, plan_sum_us_{0}, plan_max_us_{0};
+  std::atomic<std::uint64_t> plan_n_{0};
   std::atomic<bool> in_holdover_{false};
 };
 
