@@ -40,20 +40,20 @@ void BM_OnsetPush(benchmark::State& st) {
   }
 }
 
-// The live tracker's work per audio hop (256 samples at 22.05 kHz), on music: what the callback costs.
+// The live tracker's work per audio hop (512 samples at 44.1 kHz), on music: what the callback costs.
 void BM_OnlineTrackerHop(benchmark::State& st) {
   DemoSongSpec spec;
-  spec.rate = 22050;
+  spec.rate = 44100;
   const DemoSong song = generate_demo_song(spec);
   OnlineBeatTracker tracker;
   MusicEvent e;
   size_t pos = 0;
   for (auto _ : st) {
-    if (pos + 256 > song.samples.size()) pos = 0;
+    if (pos + 512 > song.samples.size()) pos = 0;
     benchmark::DoNotOptimize(tracker.process(&song.samples[pos], &e));
-    pos += 256;
+    pos += 512;
   }
-  st.counters["x_realtime"] = benchmark::Counter(256 / 22050.0, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["x_realtime"] = benchmark::Counter(512 / 44100.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // The whole live callback (mix, resample 48 kHz -> 22.05 kHz, tracker, intensity, queue) per period.

@@ -7,15 +7,18 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "rt/audio_file.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: qm_beats SONG\n");
+  const bool df_only = argc == 3 && std::string(argv[1]) == "--df";
+  if (argc != 2 && !df_only) {
+    std::fprintf(stderr, "usage: qm_beats [--df] SONG\n");
     return 2;
   }
+  if (df_only) argv[1] = argv[2];
   try {
     const double rate = 44100.0;
     const std::vector<float> audio = d2m::read_audio_mono(argv[1], rate);
@@ -35,6 +38,10 @@ int main(int argc, char** argv) {
     }
     // As the plugin does: the first two values are start-up silence.
     std::vector<double> d(values.begin() + std::min<size_t>(2, values.size()), values.end());
+    if (df_only) {
+      for (double v : d) std::printf("%.6g\n", v);  // the detection function, one value per 512-sample step
+      return 0;
+    }
     std::vector<double> period(d.size(), 0.0), tempi, beats;
     TempoTrackV2 tt(static_cast<float>(rate), cfg.stepSize);
     tt.calculateBeatPeriod(d, period, tempi);

@@ -4,44 +4,76 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "rt/audio_file.hpp"
+#include "rt/complex_onset.hpp"
+#include "rt/halfband.hpp"
 #include "rt/onset.hpp"
 #include "rt/smoothing.hpp"
 
 namespace d2m {
 
-OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& next_block, const ConstantQConfig& cfg) {
+OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& next_block, const ConstantQConfig& cfg,
+                                         double input_rate) {
+  if (input_rate <= 0) input_rate = cfg.sample_rate;
+  const int factor = std::abs(input_rate - 2 * cfg.sample_rate) < 1e-6 ? 2 : 1;
+  if (factor == 1 && std::abs(input_rate - cfg.sample_rate) > 1e-6)
+    throw std::invalid_argument("onset curve: input rate must be the CQT's rate or twice it");
   ConstantQ cq(cfg);
   OnsetDetector od(cq.bins());
+  ComplexOnset csd(2 * factor * cfg.hop, factor * cfg.hop);
+  HalfbandDecimator half;
+  std::vector<float> csd_raw;
   OnsetCurve out;
   out.frame_rate = cfg.sample_rate / cfg.hop;
   // X frame i (the i-th push) is centred at hop*(i+1) - fft/2 samples. The i-th push returns D for
   // frame i-1, from X(i-1) and X(i): the onset lies half a hop after frame i-1's centre. Pushes 0 and 1
-  // return nothing, so stored value j belongs to frame j+1.
-  out.time_offset = (2.5 * cfg.hop - cq.latency_samples()) / cfg.sample_rate;
-  std::vector<float> hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(cq.bins()));
+  // return nothing, so stored value j belongs to frame j+1. At twice the rate, the decimator delays
+  // the CQT's input by 31 input samples.
+  const double decimator_delay_s = factor == 2 ? (HalfbandDecimator::kTaps - 1) / 2.0 / input_rate : 0.0;
+  out.time_offset = (2.5 * cfg.hop - cq.latency_samples()) / cfg.sample_rate - decimator_delay_s;
+  std::vector<float> block(static_cast<size_t>(factor * cfg.hop)), hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(cq.bins()));
   double ss = 0;
   size_t total = 0;
   long pushes = 0;
   auto push = [&] {
+    csd_raw.push_back(csd.process(block.data()));
+    if (factor == 2) half.process(block.data(), block.size(), hop.data());
+    else std::copy(block.begin(), block.end(), hop.begin());
     cq.process(hop.data(), mags.data());
     const float d = od.push(mags.data());
     if (pushes++ >= 2) out.d.push_back(d);
   };
   for (;;) {
-    const size_t n = next_block(hop.data(), hop.size());
+    const size_t n = next_block(block.data(), block.size());
     if (n == 0) break;
-    std::fill(hop.begin() + static_cast<long>(n), hop.end(), 0.0f);
-    for (size_t i = 0; i < n; ++i) ss += double(hop[i]) * hop[i];
+    std::fill(block.begin() + static_cast<long>(n), block.end(), 0.0f);
+    for (size_t i = 0; i < n; ++i) ss += double(block[i]) * block[i];
     total += n;
     push();
   }
   // Flush with silence until the last real sample has passed the window centre.
-  std::fill(hop.begin(), hop.end(), 0.0f);
+  std::fill(block.begin(), block.end(), 0.0f);
   for (int i = 0; i < cq.latency_samples() / cfg.hop + 1; ++i) push();
+  // The complex difference of push i describes the frame centred at block * (i + 1) - window / 2 input
+  // samples; resample it onto D's frame times. Its response to an onset peaks later than the frame
+  // centre (the prediction from the two frames before stays wrong for a frame or two). Calibrated on
+  // sound, not on note-on times: on click tracks beats came out 9 ms late, so it is read 9 ms earlier.
+  // (On the rendered reference songs, whose sampled instruments speak about 12 ms after the note-on that
+  // the ground truth gives, beats then read about 12 ms late, as the data's README expects.)
+  constexpr double kCsdLag = 0.009;
+  out.csd.resize(out.d.size());
+  for (size_t j = 0; j < out.d.size() && !csd_raw.empty(); ++j) {
+    const double t = out.time_offset + decimator_delay_s + static_cast<double>(j) / out.frame_rate + kCsdLag;
+    const double x = (t * input_rate + csd.latency_samples()) / (factor * cfg.hop) - 1.0;
+    const auto a = static_cast<size_t>(std::clamp(std::floor(x), 0.0, static_cast<double>(csd_raw.size() - 1)));
+    const size_t b = std::min(csd_raw.size() - 1, a + 1);
+    const double u = std::clamp(x - static_cast<double>(a), 0.0, 1.0);
+    out.csd[j] = static_cast<float>((1 - u) * csd_raw[a] + u * csd_raw[b]);
+  }
   out.rms = total ? std::sqrt(ss / static_cast<double>(total)) : 0.0;
-  out.duration_s = static_cast<double>(total) / cfg.sample_rate;
+  out.duration_s = static_cast<double>(total) / input_rate;
   return out;
 }
 
@@ -72,8 +104,8 @@ std::vector<double> normalise(const std::vector<float>& d, double frame_rate) {
 ConstantQConfig beat_cq_config() { return onset_cq_config(); }
 
 OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& cq) {
-  AudioFileReader r(path, cq.sample_rate);
-  return onset_curve_of_samples_source([&](float* out, size_t n) { return r.read(out, n); }, cq);
+  AudioFileReader r(path, 2 * cq.sample_rate);
+  return onset_curve_of_samples_source([&](float* out, size_t n) { return r.read(out, n); }, cq, 2 * cq.sample_rate);
 }
 
 OnsetCurve onset_curve_of_samples(const std::vector<float>& s, const ConstantQConfig& cq) {
@@ -98,7 +130,11 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
     res.silent = true;
     return res;
   }
-  const std::vector<double> o = normalise(oc.d, fr);
+  std::vector<double> o = normalise(oc.d, fr);
+  if (oc.csd.size() == oc.d.size()) {
+    const std::vector<double> c = normalise(oc.csd, fr);
+    for (size_t i = 0; i < o.size(); ++i) o[i] = p.d_weight * o[i] + p.csd_weight * c[i];
+  }
   // For the tempo, a slightly blurred onset curve: a beat period is rarely a whole number of frames,
   // and sharp peaks would favour whichever multiple of the period happens to fall on a whole frame.
   const std::vector<double> os = gaussian_smooth(o, 0.02 * fr);
@@ -168,32 +204,35 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
 
   // Dynamic programming: each beat's score is its onset strength plus the best predecessor's score,
   // penalised by how far the interval strays (in log terms) from the local period.
-  std::vector<double> c(static_cast<size_t>(n));
-  std::vector<int> prev(static_cast<size_t>(n), -1);
-  for (int t = 0; t < n; ++t) {
-    const double per = period[static_cast<size_t>(t)];
-    double best = 0;
-    int arg = -1;
-    for (int tau = t - static_cast<int>(std::round(2 * per)); tau <= t - static_cast<int>(std::round(per / 2)); ++tau) {
-      if (tau < 0) continue;
-      const double lr = std::log((t - tau) / per);
-      const double v = c[static_cast<size_t>(tau)] - p.tightness * lr * lr * 10.0;
-      if (arg < 0 || v > best) best = v, arg = tau;
+  auto track = [&](const std::vector<double>& period_of) {
+    std::vector<double> c(static_cast<size_t>(n));
+    std::vector<int> prev(static_cast<size_t>(n), -1);
+    for (int t = 0; t < n; ++t) {
+      const double per = period_of[static_cast<size_t>(t)];
+      double best = 0;
+      int arg = -1;
+      for (int tau = t - static_cast<int>(std::round(2 * per)); tau <= t - static_cast<int>(std::round(per / 2)); ++tau) {
+        if (tau < 0) continue;
+        const double lr = std::log((t - tau) / per);
+        const double v = c[static_cast<size_t>(tau)] - p.tightness * lr * lr * 10.0;
+        if (arg < 0 || v > best) best = v, arg = tau;
+      }
+      c[static_cast<size_t>(t)] = o[static_cast<size_t>(t)] + (arg >= 0 ? std::max(0.0, best) : 0.0);
+      prev[static_cast<size_t>(t)] = arg >= 0 && best > 0 ? arg : -1;
     }
-    c[static_cast<size_t>(t)] = o[static_cast<size_t>(t)] + (arg >= 0 ? std::max(0.0, best) : 0.0);
-    prev[static_cast<size_t>(t)] = arg >= 0 && best > 0 ? arg : -1;
-  }
-  // End on the best score within the last period.
-  const int tail = static_cast<int>(std::round(period[static_cast<size_t>(n - 1)]));
-  int t = n - 1;
-  for (int i = std::max(0, n - 1 - tail); i < n; ++i)
-    if (c[static_cast<size_t>(i)] > c[static_cast<size_t>(t)]) t = i;
+    // End on the best score within the last period.
+    const int tail = static_cast<int>(std::round(period_of[static_cast<size_t>(n - 1)]));
+    int t = n - 1;
+    for (int i = std::max(0, n - 1 - tail); i < n; ++i)
+      if (c[static_cast<size_t>(i)] > c[static_cast<size_t>(t)]) t = i;
+    std::vector<int> frames;
+    for (; t >= 0; t = prev[static_cast<size_t>(t)]) frames.push_back(t);
+    std::reverse(frames.begin(), frames.end());
+    return frames;
+  };
+  const std::vector<int> frames = track(period);
   std::vector<double> beats;
-  while (t >= 0) {
-    beats.push_back(oc.time_offset + t / fr);
-    t = prev[static_cast<size_t>(t)];
-  }
-  std::reverse(beats.begin(), beats.end());
+  for (int f : frames) beats.push_back(oc.time_offset + f / fr);
   // No beats where nothing sounds: drop those with no onset energy within a period either side (the DP
   // otherwise carries the grid on through a silent lead-in or tail).
   std::vector<double> prefix(static_cast<size_t>(n) + 1, 0.0);

@@ -15,6 +15,7 @@ struct OnsetCurve {
   double frame_rate = 0;     // frames per second
   double time_offset = 0;    // seconds of frame 0's onset
   std::vector<float> d;      // D(t)
+  std::vector<float> csd;    // the complex spectral difference (rt/complex_onset), on D's frame times
   double rms = 0;            // of the whole signal, to tell silence from music
   double duration_s = 0;
 };
@@ -22,19 +23,32 @@ struct OnsetCurve {
 // The CQT used for beats: rt's onset_cq_config() (C2-C8, short windows, 22.05 kHz, 256-sample hops).
 ConstantQConfig beat_cq_config();
 
-// Streams the file through the constant-Q transform and the onset detector.
+// Streams the file (read at twice the CQT's rate, 44.1 kHz) through the constant-Q transform and the
+// onset detector (on the signal halved to 22.05 kHz) and the complex spectral difference (at full rate:
+// hi-hats and cymbals above 11 kHz carry the beat's phase in much music).
 OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& cq = beat_cq_config());
-// From any source of samples at cq.sample_rate: `read(buffer, n)` returns how many it wrote, 0 at the end.
-OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& read, const ConstantQConfig& cq);
+// From any source of samples at `input_rate` (cq.sample_rate or twice it; 0 means cq.sample_rate):
+// `read(buffer, n)` returns how many it wrote, 0 at the end.
+OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& read, const ConstantQConfig& cq,
+                                         double input_rate = 0);
 OnsetCurve onset_curve_of_samples(const std::vector<float>& samples, const ConstantQConfig& cq = beat_cq_config());
 
 struct BeatTrackerParams {
   double min_bpm = 50, max_bpm = 220;
-  double prior_bpm = 120;        // centre of the log-normal tempo prior that picks the tempo octave
+  // Centre of the log-normal tempo prior that picks the tempo octave. 140 rather than the usual 120: the
+  // fast songs of the reference set (170-200 bpm metal, a 180-bpm ragtime) are annotated at their fast
+  // pulse, and at 120 they were tracked at half tempo; slower songs keep their tempo because the
+  // autocorrelation at twice the period is then weak.
+  double prior_bpm = 140;
   double prior_octaves = 1.0;    // its width
   double window_s = 8.0, hop_s = 1.0;
   double tempo_change_penalty = 8.0;  // Viterbi cost per octave of tempo change between windows
   double tightness = 6.0;        // DP: how strongly inter-beat intervals keep to the local period
+  // The onset evidence for tempo and phase: the complex spectral difference, weighted against the
+  // paper's D(t). D alone scored F 0.525 on the reference clips, the complex difference alone 0.734, and
+  // any mix of the two less than that (D favours off-beat chords; see rt/complex_onset.hpp).
+  double d_weight = 0.0;
+  double csd_weight = 1.0;
 };
 
 struct BeatResult {

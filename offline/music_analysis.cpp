@@ -36,9 +36,10 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   };
   // Pass 1: onsets and beats.
   {
-    AudioFileReader r(path, beat_cq_config().sample_rate);
+    const double rate = 2 * beat_cq_config().sample_rate;  // see onset_curve_of_file
+    AudioFileReader r(path, rate);
     size_t done = 0;
-    const double total = std::max(1.0, out.duration_s * beat_cq_config().sample_rate);
+    const double total = std::max(1.0, out.duration_s * rate);
     out.onsets = onset_curve_of_samples_source(
         [&](float* buf, size_t n) {
           const size_t k = r.read(buf, n);
@@ -46,7 +47,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
           if ((done / n) % 200 == 0) report(0.5 * static_cast<double>(done) / total);
           return k;
         },
-        beat_cq_config());
+        beat_cq_config(), rate);
   }
   const BeatResult beats = track_beats(out.onsets);
   out.silent = beats.silent;

@@ -12,6 +12,7 @@ add_library(d2m_rt STATIC
   audio_player.cpp
   bvh_recorder.cpp
   bvh_writer.cpp
+  complex_onset.cpp
   constant_q.cpp
   event_log.cpp
   energy_sections.cpp

@@ -23,7 +23,7 @@ struct LiveAnalyzerConfig {
   double silence_dbfs = -55.0;     // below this (the loudest hop of the last 1.5 s), beats are not reported: nobody dances to silence
   double intensity_every_s = 0.1;
   double tempo_every_s = 1.0;
-  OnlineBeatConfig tracker;        // its sample_rate is the analysis rate (22050 by default)
+  OnlineBeatConfig tracker;        // its sample_rate is the analysis rate (44.1 kHz by default)
 };
 
 class LiveAnalyzer {

@@ -5,8 +5,15 @@
 
 namespace d2m {
 
+namespace {
+// The complex difference peaks about 9 ms after the onset it detects (measured on click tracks; see
+// offline/beat_tracker.cpp).
+constexpr double kCsdLag = 0.009;
+}  // namespace
+
 OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
-    : cfg_(c), cq_(onset_cq_config(c.sample_rate, c.hop)), od_(cq_.bins()), mags_(static_cast<size_t>(cq_.bins())) {
+    : cfg_(c), csd_(2 * c.hop, c.hop), cq_(onset_cq_config(c.sample_rate / 2, c.hop / 2)),
+      half_hop_(static_cast<size_t>(c.hop / 2)), mags_(static_cast<size_t>(cq_.bins())) {
   const double fr = c.sample_rate / c.hop;
   ring_ = std::max(64, static_cast<int>(c.window_s * fr));
   onset_.assign(static_cast<size_t>(ring_), 0.0);
@@ -15,13 +22,16 @@ OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
   tempo_every_ = std::max(1, static_cast<int>(c.tempo_every_s * fr));
 }
 
-int OnlineBeatTracker::latency_samples() const { return cq_.latency_samples() + cfg_.hop; }
+int OnlineBeatTracker::latency_samples() const {
+  return csd_.latency_samples() + static_cast<int>(std::lround(kCsdLag * cfg_.sample_rate));
+}
 
 double OnlineBeatTracker::bpm() const { return period_ > 0 ? 60.0 * cfg_.sample_rate / cfg_.hop / period_ : 0.0; }
 
 double OnlineBeatTracker::onset_time(std::int64_t f) const {
-  // As offline: onset frame j is centred half a hop after CQT frame j + 1.
-  return ((2.5 + static_cast<double>(f)) * cfg_.hop - cq_.latency_samples()) / cfg_.sample_rate;
+  // Onset frame f is the complex difference of hop f + 2 (two warm-up hops), whose window is centred at
+  // hop * (f + 3) - window / 2 = hop * (f + 2) samples.
+  return (static_cast<double>(f) + 2.0) * cfg_.hop / cfg_.sample_rate - kCsdLag;
 }
 
 void OnlineBeatTracker::estimate_tempo() {
@@ -61,8 +71,9 @@ void OnlineBeatTracker::estimate_tempo() {
 
 bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   samples_ += cfg_.hop;
-  cq_.process(hop, mags_.data());
-  const float d = od_.push(mags_.data());
+  const float d = csd_.process(hop);
+  half_.process(hop, static_cast<size_t>(cfg_.hop), half_hop_.data());
+  cq_.process(half_hop_.data(), mags_.data());
   if (samples_ < 3 * static_cast<std::int64_t>(cfg_.hop)) return false;
   ++frame_;
   // Onsets above their running mean, in units of their running spread (~0.5 s memory).

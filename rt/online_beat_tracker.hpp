@@ -1,23 +1,26 @@
 #pragma once
-// The causal beat tracker of the audio callback: per hop, the sliding constant-Q transform, the onset
-// component (eq. 7), a forward dynamic-programming score over a ring of recent onsets, and the tempo from
-// their autocorrelation every half second. It predicts the next beat and commits to it before it
+// The causal beat tracker of the audio callback: per hop, the complex spectral difference (the onset
+// evidence the offline tracker uses too; see rt/complex_onset.hpp) at the full input rate, the sliding
+// constant-Q transform on the signal halved (for live intensity), a forward dynamic-programming score
+// over a ring of recent onsets, and the tempo from their autocorrelation every half second. It predicts the next beat and commits to it before it
 // happens. Everything is allocated at construction; process() allocates nothing, takes no lock, makes
 // no system call, and does a bounded amount of work.
 #include <cstdint>
 #include <vector>
 
+#include "complex_onset.hpp"
 #include "constant_q.hpp"
 #include "event_queue.hpp"
+#include "halfband.hpp"
 #include "onset.hpp"
 
 namespace d2m {
 
 struct OnlineBeatConfig {
-  double sample_rate = 22050.0;
-  int hop = 256;
+  double sample_rate = 44100.0;  // input rate; the constant-Q transform runs at half of it
+  int hop = 512;                 // input samples per hop (11.6 ms)
   double min_bpm = 50, max_bpm = 220;
-  double prior_bpm = 120, prior_octaves = 1.0;
+  double prior_bpm = 140, prior_octaves = 1.0;  // as offline (offline/beat_tracker.hpp)
   double window_s = 8.0;       // onset history used for tempo and phase
   double tempo_every_s = 0.5;  // how often the tempo is re-estimated
   double tightness = 60.0;     // DP penalty per squared log-interval deviation
@@ -34,7 +37,8 @@ class OnlineBeatTracker {
   int latency_samples() const;
   double bpm() const;
   std::int64_t samples_seen() const { return samples_; }
-  // The constant-Q magnitudes of the latest hop (onset_cq_config(): semitones from C2), for live intensity.
+  // The constant-Q magnitudes of the latest hop (onset_cq_config() at half the input rate: semitones from
+  // C2), for live intensity.
   const float* magnitudes() const { return mags_.data(); }
   int bins() const { return cq_.bins(); }
 
@@ -43,9 +47,10 @@ class OnlineBeatTracker {
   double onset_time(std::int64_t frame) const;  // seconds of onset frame index
 
   OnlineBeatConfig cfg_;
+  ComplexOnset csd_;
+  HalfbandDecimator half_;
   ConstantQ cq_;
-  OnsetDetector od_;
-  std::vector<float> mags_;
+  std::vector<float> half_hop_, mags_;
   int ring_ = 0;                           // frames in the history rings
   std::vector<double> onset_, score_;      // normalised onset and DP score, per frame, ring
   std::vector<double> ac_;                 // autocorrelation scratch

@@ -19,9 +19,10 @@ void add_beats(CLI::App& app) {
   cmd->add_flag("--online", online, "Run the causal live tracker in freewheel: each beat as committed before it happened");
   cmd->callback([] {
     if (online) {
-      OnlineBeatTracker tracker;
-      AudioFileReader reader(song, 22050.0);
-      std::vector<float> hop(256);
+      const OnlineBeatConfig cfg;
+      OnlineBeatTracker tracker(cfg);
+      AudioFileReader reader(song, cfg.sample_rate);
+      std::vector<float> hop(static_cast<size_t>(cfg.hop));
       MusicEvent e;
       size_t n = 0;
       for (;;) {

@@ -70,14 +70,14 @@ namespace {
 
 TEST(AudioThread, OnlineTrackerProcessAllocatesNothing) {
   DemoSongSpec spec;
-  spec.rate = 22050;
+  spec.rate = 44100;
   const DemoSong song = generate_demo_song(spec);
   OnlineBeatTracker tracker;
   MusicEvent e;
   int beats = 0;
   g_allocations = 0;
   g_counting = true;
-  for (size_t i = 0; i + 256 <= song.samples.size(); i += 256) beats += tracker.process(&song.samples[i], &e);
+  for (size_t i = 0; i + 512 <= song.samples.size(); i += 512) beats += tracker.process(&song.samples[i], &e);
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_GT(beats, 50);  // and it did its work

@@ -10,7 +10,7 @@
 namespace d2m {
 namespace {
 
-std::vector<float> click_track(double bpm, double seconds, double first, int rate = 22050) {
+std::vector<float> click_track(double bpm, double seconds, double first, int rate = 44100) {
   std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
   for (double t = first; t < seconds; t += 60.0 / bpm) {
     const auto a = static_cast<size_t>(t * rate);
@@ -29,9 +29,9 @@ TEST_P(OnlineClicks, LocksWithinThreeSecondsAndCommitsAhead) {
   OnlineBeatTracker tr;
   MusicEvent e;
   std::vector<double> beats;
-  for (size_t i = 0; i + 256 <= s.size(); i += 256) {
+  for (size_t i = 0; i + 512 <= s.size(); i += 512) {
     if (!tr.process(&s[i], &e)) continue;
-    const double emitted = static_cast<double>(e.frame) / 22050.0;
+    const double emitted = static_cast<double>(e.frame) / 44100.0;
     EXPECT_GE(e.time_s, emitted - 1e-9) << "a beat committed after it happened";
     beats.push_back(e.time_s);
   }
