@@ -103,27 +103,48 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
     estimate_tempo();
   }
   if (period_ <= 0 || frame_ < static_cast<std::int64_t>(2 * period_)) return false;
-  // The latest beat is the best-scoring frame of the last period; the next one is a period later.
+  // The latest beat is the best-scoring frame of the last period; the beat it predicts is a whole number
+  // of periods later.
   std::int64_t last = frame_;
   for (std::int64_t t = frame_ - static_cast<std::int64_t>(std::round(period_)) + 1; t <= frame_; ++t)
     if (score_[static_cast<size_t>(t % ring_)] > score_[static_cast<size_t>(last % ring_)]) last = t;
   const double period_s = period_ * cfg_.hop / cfg_.sample_rate;
-  double next = onset_time(last) + period_s;
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
   const double hop_s = cfg_.hop / cfg_.sample_rate;
-  while (next < now - 0.5 * hop_s) next += period_s;
-  // Commit when the beat falls before the next hop ends, once per beat.
-  if (next <= now + hop_s && next - last_emitted_s_ > 0.5 * period_s) {
-    last_emitted_s_ = std::max(next, now);
+  double predicted = onset_time(last) + period_s;
+  while (predicted < now - 0.5 * hop_s) predicted += period_s;
+  // A schedule, one beat per period: the next beat is a period after the last one committed, moved
+  // toward the prediction when that is within a quarter period (phase follows the music smoothly and no
+  // beat is skipped); a prediction that disagrees by more for 4 beats running re-phases the schedule.
+  if (next_beat_s_ < 0) {
+    next_beat_s_ = predicted;
+  } else if (now < next_beat_s_ - hop_s) {
+    double cand = predicted;
+    while (cand - next_beat_s_ > 0.5 * period_s) cand -= period_s;
+    while (next_beat_s_ - cand > 0.5 * period_s) cand += period_s;
+    if (std::abs(cand - next_beat_s_) <= 0.25 * period_s) next_beat_s_ = std::max(cand, now);
+  }
+  if (next_beat_s_ <= now + hop_s) {
+    const double t = std::max(next_beat_s_, now);
     if (beat) {
       beat->kind = MusicEvent::Kind::Beat;
       beat->frame = samples_;
-      beat->time_s = last_emitted_s_;
+      beat->time_s = t;
       beat->bpm = bpm();
       double mean = 0;
       for (double v : score_) mean += v;
       mean /= ring_;
       beat->confidence = static_cast<float>(std::clamp(score_[static_cast<size_t>(last % ring_)] / (4 * mean + 1e-9), 0.0, 1.0));
+    }
+    // Did the prediction agree with the schedule? If not for 4 beats running, take the prediction's phase.
+    double off = std::fmod(predicted - t, period_s);
+    if (off < 0) off += period_s;
+    disagree_ = std::min(off, period_s - off) > 0.25 * period_s ? disagree_ + 1 : 0;
+    last_emitted_s_ = t;
+    next_beat_s_ = t + period_s;
+    if (disagree_ >= 4) {
+      while (predicted < next_beat_s_ - 0.5 * period_s) predicted += period_s;
+      next_beat_s_ = predicted, disagree_ = 0;
     }
     return true;
   }

@@ -60,6 +60,7 @@ class OnlineBeatTracker {
   double period_ = 0;                      // frames
   int since_tempo_ = 0, tempo_every_ = 0;
   double next_beat_s_ = -1, last_emitted_s_ = -1e9;
+  int disagree_ = 0;  // beats in a row whose prediction disagreed with the schedule
 };
 
 }  // namespace d2m
