@@ -14,6 +14,8 @@
 #include "offline/beat_tracker.hpp"
 #include "rt/audio_file.hpp"
 #include "rt/complex_onset.hpp"
+#include "rt/online_beat_tracker.hpp"
+#include <map>
 
 using namespace d2m;
 namespace fs = std::filesystem;
@@ -122,15 +124,37 @@ OnsetCurve csd44_curve(const fs::path& flac) {
   return oc;
 }
 
+// The causal live tracker on the whole clip (audio at its rate, cached in memory for the run).
+std::vector<double> online_beats(const fs::path& flac, const OnlineBeatConfig& cfg) {
+  static std::map<std::string, std::vector<float>> cache;
+  auto& audio = cache[flac.string()];
+  if (audio.empty()) audio = read_audio_mono(flac.string(), cfg.sample_rate);
+  OnlineBeatTracker tr(cfg);
+  MusicEvent e;
+  std::vector<double> beats;
+  for (size_t i = 0; i + static_cast<size_t>(cfg.hop) <= audio.size(); i += static_cast<size_t>(cfg.hop))
+    if (tr.process(&audio[i], &e)) beats.push_back(e.time_s);
+  return beats;
+}
+
 int main(int argc, char** argv) {
   BeatTrackerParams p;
+  OnlineBeatConfig oc_cfg;
+  bool online = false;
   bool use_qm = false, use_csd44 = false;
   for (int i = 1; i < argc; ++i) {
     const char* eq = std::strchr(argv[i], '=');
     if (!eq) continue;
     const std::string k(argv[i], static_cast<size_t>(eq - argv[i]));
     const double v = std::atof(eq + 1);
-    if (k == "df") use_qm = std::string(eq + 1) == "qm", use_csd44 = std::string(eq + 1) == "csd44";
+    if (k == "online") online = v > 0;
+    else if (k == "o_prior_bpm") oc_cfg.prior_bpm = v;
+    else if (k == "o_window_s") oc_cfg.window_s = v;
+    else if (k == "o_tightness") oc_cfg.tightness = v;
+    else if (k == "o_mean_memory_s") oc_cfg.mean_memory_s = v;
+    else if (k == "o_tempo_change_penalty") oc_cfg.tempo_change_penalty = v;
+    else if (k == "o_tempo_every_s") oc_cfg.tempo_every_s = v;
+    else if (k == "df") use_qm = std::string(eq + 1) == "qm", use_csd44 = std::string(eq + 1) == "csd44";
     else if (k == "prior_bpm") p.prior_bpm = v;
     else if (k == "prior_octaves") p.prior_octaves = v;
     else if (k == "window_s") p.window_s = v;
@@ -139,6 +163,7 @@ int main(int argc, char** argv) {
     else if (k == "min_bpm") p.min_bpm = v;
     else if (k == "max_bpm") p.max_bpm = v;
     else if (k == "d_weight") p.d_weight = v;
+    else if (k == "mean_window_s") p.mean_window_s = v;
     else if (k == "csd_weight") p.csd_weight = v;
     else std::fprintf(stderr, "unknown parameter %s\n", k.c_str());
   }
@@ -150,7 +175,18 @@ int main(int argc, char** argv) {
   double sum = 0;
   for (const auto& c : clips) {
     const auto ref = load_beats(fs::path(c).replace_extension(".beats"));
-    const BeatResult r = track_beats(use_qm ? qm_curve(c) : use_csd44 ? csd44_curve(c) : cached_curve(c), p);
+    BeatResult r;
+    if (online) {
+      r.beats = online_beats(c, oc_cfg);
+      std::vector<double> ib;
+      for (size_t i = 1; i < r.beats.size(); ++i) ib.push_back(r.beats[i] - r.beats[i - 1]);
+      if (!ib.empty()) {
+        std::nth_element(ib.begin(), ib.begin() + static_cast<long>(ib.size() / 2), ib.end());
+        r.tempo_bpm = 60.0 / ib[ib.size() / 2];
+      }
+    } else {
+      r = track_beats(use_qm ? qm_curve(c) : use_csd44 ? csd44_curve(c) : cached_curve(c), p);
+    }
     const double f = f_measure(ref, r.beats);
     std::vector<double> ibi;
     for (size_t i = 1; i < ref.size(); ++i) ibi.push_back(ref[i] - ref[i - 1]);

@@ -80,9 +80,9 @@ OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size
 namespace {
 
 // Subtracts a moving average and keeps the positive part: onsets above their surroundings.
-std::vector<double> normalise(const std::vector<float>& d, double frame_rate) {
+std::vector<double> normalise(const std::vector<float>& d, double frame_rate, double half_s = 0.25) {
   const int n = static_cast<int>(d.size());
-  const int half = std::max(1, static_cast<int>(0.25 * frame_rate));
+  const int half = std::max(1, static_cast<int>(half_s * frame_rate));
   std::vector<double> prefix(static_cast<size_t>(n) + 1, 0.0);
   for (int i = 0; i < n; ++i) prefix[static_cast<size_t>(i) + 1] = prefix[static_cast<size_t>(i)] + d[static_cast<size_t>(i)];
   std::vector<double> o(static_cast<size_t>(n));
@@ -132,7 +132,7 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
   }
   std::vector<double> o = normalise(oc.d, fr);
   if (oc.csd.size() == oc.d.size()) {
-    const std::vector<double> c = normalise(oc.csd, fr);
+    const std::vector<double> c = normalise(oc.csd, fr, p.mean_window_s);
     for (size_t i = 0; i < o.size(); ++i) o[i] = p.d_weight * o[i] + p.csd_weight * c[i];
   }
   // For the tempo, a slightly blurred onset curve: a beat period is rarely a whole number of frames,

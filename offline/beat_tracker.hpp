@@ -44,6 +44,9 @@ struct BeatTrackerParams {
   double window_s = 8.0, hop_s = 1.0;
   double tempo_change_penalty = 8.0;  // Viterbi cost per octave of tempo change between windows
   double tightness = 6.0;        // DP: how strongly inter-beat intervals keep to the local period
+  // Half-width of the moving mean subtracted from the onset evidence: onsets count above their last and
+  // next second (F 0.735 with a quarter second, 0.745-0.752 from 1 s to 4 s).
+  double mean_window_s = 1.0;
   // The onset evidence for tempo and phase: the complex spectral difference, weighted against the
   // paper's D(t). D alone scored F 0.525 on the reference clips, the complex difference alone 0.734, and
   // any mix of the two less than that (D favours off-beat chords; see rt/complex_onset.hpp).

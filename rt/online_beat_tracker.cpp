@@ -55,7 +55,7 @@ void OnlineBeatTracker::estimate_tempo() {
     double v = std::log(std::max(1e-9, e)) - 0.5 * oct * oct;
     // Tempo changes, but not on a whim; until the history covers every candidate lag three times, the
     // early guesses (made from the faster lags only) stay free to move.
-    if (period_ > 0 && lmax == lmax_full) v -= 2.0 * std::abs(std::log2(l / period_));
+    if (period_ > 0 && lmax == lmax_full) v -= cfg_.tempo_change_penalty * std::abs(std::log2(l / period_));
     if (v > best) best = v, arg = l;
   }
   if (arg < 0) return;
@@ -76,8 +76,8 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   cq_.process(half_hop_.data(), mags_.data());
   if (samples_ < 3 * static_cast<std::int64_t>(cfg_.hop)) return false;
   ++frame_;
-  // Onsets above their running mean, in units of their running spread (~0.5 s memory).
-  const double a = 1.0 / (0.5 * cfg_.sample_rate / cfg_.hop);
+  // Onsets above their running mean, in units of their running spread.
+  const double a = 1.0 / (cfg_.mean_memory_s * cfg_.sample_rate / cfg_.hop);
   mean_ += a * (d - mean_);
   const double o = std::max(0.0, d - mean_);
   var_ += a * (o * o - var_);

@@ -24,6 +24,11 @@ struct OnlineBeatConfig {
   double window_s = 8.0;       // onset history used for tempo and phase
   double tempo_every_s = 0.5;  // how often the tempo is re-estimated
   double tightness = 60.0;     // DP penalty per squared log-interval deviation
+  // Memory of the running mean and spread the onsets are measured against, and the cost of a tempo
+  // change per octave (log-likelihood). Measured on the reference clips (online F): 0.5 s and 2.0 gave
+  // 0.606, 1 s and 0.75 give 0.691; 0.5-1.0 per octave is a plateau, 0 lets the tempo wander (0.659).
+  double mean_memory_s = 1.0;
+  double tempo_change_penalty = 0.75;
 };
 
 class OnlineBeatTracker {
