@@ -22,12 +22,17 @@ thread_local bool g_counting = false;
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__has_feature)
-#define D2M_COUNT_MALLOC 1
+// A sanitizer that owns malloc must keep it (GCC says so with __SANITIZE_ADDRESS__, clang with
+// __has_feature, which some headers also define as a stub returning 0).
+#if defined(__SANITIZE_ADDRESS__)
+#define D2M_SANITIZED_MALLOC 1
 #elif defined(__has_feature)
-#if !__has_feature(address_sanitizer)
-#define D2M_COUNT_MALLOC 1
+#if __has_feature(address_sanitizer)
+#define D2M_SANITIZED_MALLOC 1
 #endif
+#endif
+#ifndef D2M_SANITIZED_MALLOC
+#define D2M_COUNT_MALLOC 1
 #endif
 
 #ifdef D2M_COUNT_MALLOC
