@@ -135,6 +135,25 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
       beat_int[static_cast<size_t>(i)] = cnt ? s / cnt : -120.0;
     }
     const std::vector<double> music_rank = ranks01(beat_int);
+    // Contrast (the paper's future work): where the music's intensity rises sharply, the two beats before
+    // the rise ask for the calmest pieces ("holding") and the two after it for the most energetic
+    // ("bursting"), instead of following the music's rank there.
+    std::vector<double> target_rank = music_rank;
+    if (opt.contrast) {
+      const int nb = n - 1;
+      auto mean_rank = [&](int a, int b) {
+        double v = 0;
+        for (int k = a; k < b; ++k) v += music_rank[static_cast<size_t>(k)];
+        return v / (b - a);
+      };
+      for (int i = 2; i + 2 <= nb; ++i) {
+        if (mean_rank(i, i + 2) - mean_rank(i - 2, i) < opt.contrast_rise) continue;
+        for (int k = i - 2; k < i; ++k) target_rank[static_cast<size_t>(k)] = std::min(target_rank[static_cast<size_t>(k)], 0.05);
+        for (int k = i; k < i + 2; ++k) target_rank[static_cast<size_t>(k)] = std::max(target_rank[static_cast<size_t>(k)], 0.95);
+        dance.contrast_rises.push_back(B[static_cast<size_t>(i)]);
+        i += 3;  // one rise, one hold
+      }
+    }
     std::vector<std::array<double, kBins>> music_hist(std::max<size_t>(1, music.segments.size()));
     for (auto& h : music_hist) h.fill(0.0);
     for (int i = 0; i + 1 < n; ++i) music_hist[static_cast<size_t>(segment_of(B[static_cast<size_t>(i)]))][bin_of(music_rank[static_cast<size_t>(i)])] += 1;
@@ -190,7 +209,7 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
             if (o.via) score -= opt.seam_weight * 0.5 * (o.via->pose_cost / db.thresholds.max_pose + o.via->velocity_cost / db.thresholds.max_velocity);
             else if (jump) score -= 10.0;
             double mr = 0;
-            for (int b = i; b < i + m; ++b) mr += music_rank[static_cast<size_t>(b)];
+            for (int b = i; b < i + m; ++b) mr += target_rank[static_cast<size_t>(b)];
             mr /= m;
             const double pr = piece_rank(o.clip, o.from);
             score -= opt.intensity_weight * std::abs(pr - mr);
@@ -386,6 +405,7 @@ std::string dance_report_json(const MotionDatabase& db, const MusicAnalysis& mus
   for (const auto& st : dance.steps)
     if (st.to_key >= 0) keys.push_back(st.t1);
   j["keyframes"] = keys;
+  j["contrast_rises_s"] = dance.contrast_rises;  // where a hold before a burst was asked for
   return j.dump(1);
 }
 

@@ -26,6 +26,8 @@ struct DanceOptions {
   double repeat_penalty = 3.0;    // for a piece used among the last 16: no looping between two poses
   double jitter = 0.05;           // seeded noise on scores: near-equal choices differ between seeds
   double blend_s = 0.15;          // half-width of a seam's cross-fade
+  bool contrast = true;           // hold before a sharp rise of intensity, burst after it
+  double contrast_rise = 0.35;    // rise of the music's intensity rank (2 beats after vs 2 before) that counts
 };
 
 struct DanceStep {
@@ -43,6 +45,7 @@ struct Dance {
   std::vector<DanceStep> steps;
   MotionClip motion;              // frame 0 at music time 0, at the library's frame rate
   std::vector<double> segment_bhattacharyya;
+  std::vector<double> contrast_rises;  // music times of the rises that got a hold and a burst
 };
 
 Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, const DanceOptions& options);

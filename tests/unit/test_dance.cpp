@@ -61,6 +61,37 @@ TEST(Dance, KeyframesLandOnTheBeats) {
   for (double bc : d.segment_bhattacharyya) EXPECT_GT(bc, 0.3);
 }
 
+// Contrast: a song whose intensity jumps up halfway. The two beats before the jump get calmer pieces,
+// and the two after it more energetic ones, than the same dance without the rule.
+TEST(Dance, HoldsBeforeASharpRiseAndBurstsAfter) {
+  const auto& fx = fixture();
+  MusicAnalysis m = fx.music;
+  const double jump = m.beats[m.beats.size() / 2];
+  for (size_t f = 0; f < m.intensity_curve.size(); ++f)
+    m.intensity_curve[f] = static_cast<float>(f * m.intensity_hop_s < jump ? -40.0 + 0.001 * static_cast<double>(f % 7) : -10.0 + 0.001 * static_cast<double>(f % 5));
+  auto around = [&](const Dance& d, double from, double to) {
+    double s = 0;
+    int n = 0;
+    for (const auto& st : d.steps)
+      if (st.t0 >= from - 1e-6 && st.t1 <= to + 1e-6 && st.to_key >= 0)
+        s += fx.db.clips[static_cast<size_t>(st.clip)].intensity[static_cast<size_t>(st.from_key)], ++n;
+    return n ? s / n : -1.0;
+  };
+  DanceOptions with, without;
+  without.contrast = false;
+  const Dance a = synthesize_dance(fx.db, m, with), b = synthesize_dance(fx.db, m, without);
+  ASSERT_FALSE(a.contrast_rises.empty());
+  EXPECT_NEAR(a.contrast_rises.front(), jump, 0.6) << "the rise is found where the intensity jumps";
+  EXPECT_TRUE(b.contrast_rises.empty());
+  const double period = m.beats[1] - m.beats[0];
+  const double hold_a = around(a, jump - 2 * period, jump), hold_b = around(b, jump - 2 * period, jump);
+  const double burst_a = around(a, jump, jump + 2 * period);
+  ASSERT_GT(hold_a, 0);
+  ASSERT_GT(hold_b, 0);
+  EXPECT_LT(hold_a, hold_b) << "calmer before the rise than without the rule";
+  EXPECT_GT(burst_a, 2 * hold_a) << "and a burst after it";
+}
+
 TEST(Dance, RandomControlIsNotOnTheBeat) {
   const auto& fx = fixture();
   DanceOptions random;
