@@ -3,6 +3,7 @@ add_library(d2m_offline STATIC
   beat_tracker.cpp
   bvh_reader.cpp
   dance_synthesis.cpp
+  foot_lock.cpp
   demo_song.cpp
   joint_weights.cpp
   manifest.cpp

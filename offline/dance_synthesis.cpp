@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "foot_lock.hpp"
 #include "motion_db_builder.hpp"
 #include "rt/rotation.hpp"
 #include "rt/rotation.hpp"
@@ -362,6 +363,7 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
     apply_offset(t, raw);
     pose_to_channels(m.skeleton, raw, f ? m.frame(f - 1) : nullptr, m.frame(f));
   }
+  if (opt.foot_lock) dance.foot_lock = lock_feet(m);
   return dance;
 }
 
@@ -406,6 +408,8 @@ std::string dance_report_json(const MotionDatabase& db, const MusicAnalysis& mus
     if (st.to_key >= 0) keys.push_back(st.t1);
   j["keyframes"] = keys;
   j["contrast_rises_s"] = dance.contrast_rises;  // where a hold before a burst was asked for
+  j["foot_lock"] = {{"legs", dance.foot_lock.legs}, {"contacts", dance.foot_lock.contacts},
+                    {"mean_correction", dance.foot_lock.mean_correction}};
   return j.dump(1);
 }
 

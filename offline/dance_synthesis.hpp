@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "foot_lock.hpp"
 #include "music_analysis.hpp"
 #include "rt/motion_clip.hpp"
 #include "rt/motion_db.hpp"
@@ -27,6 +28,7 @@ struct DanceOptions {
   double jitter = 0.05;           // seeded noise on scores: near-equal choices differ between seeds
   double blend_s = 0.15;          // half-width of a seam's cross-fade
   bool contrast = true;           // hold before a sharp rise of intensity, burst after it
+  bool foot_lock = true;          // pin planted feet (offline/foot_lock)
   double contrast_rise = 0.35;    // rise of the music's intensity rank (2 beats after vs 2 before) that counts
 };
 
@@ -46,6 +48,7 @@ struct Dance {
   MotionClip motion;              // frame 0 at music time 0, at the library's frame rate
   std::vector<double> segment_bhattacharyya;
   std::vector<double> contrast_rises;  // music times of the rises that got a hold and a burst
+  FootLockReport foot_lock;
 };
 
 Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, const DanceOptions& options);

@@ -30,6 +30,9 @@ void add_dance(CLI::App& app) {
   cmd->add_option("--report", report, "Write a JSON report of the chosen pieces");
   cmd->add_option("--seed", opt.seed, "Seed: near-equal choices are drawn with it")->capture_default_str();
   cmd->add_option("--variations", variations, "Write this many different dances")->check(CLI::Range(1, 100));
+  static bool no_foot_lock = false, no_contrast = false;
+  cmd->add_flag("--no-foot-lock", no_foot_lock, "Do not pin planted feet (for comparison)");
+  cmd->add_flag("--no-contrast", no_contrast, "Do not hold before sharp rises of intensity (for comparison)");
   cmd->add_option("--selection", selection, "matched (the method) or random (the paper's control)")
       ->check(CLI::IsMember({"matched", "random"}))
       ->capture_default_str();
@@ -58,6 +61,8 @@ void add_dance(CLI::App& app) {
     }
     if (music.silent) std::fprintf(stderr, "d2m: %s has no beats (silent?): the dance will not follow a beat\n", song.c_str());
     opt.random_selection = selection == "random";
+    opt.foot_lock = !no_foot_lock;
+    opt.contrast = !no_contrast;
     const std::uint32_t first_seed = opt.seed;
     for (int v = 0; v < variations; ++v) {
       DanceOptions o = opt;
