@@ -158,6 +158,15 @@ TEST(LiveEngine, WithoutAudioThePoseStreamStillRuns) {
   PoseFrame f;
   EXPECT_TRUE(bus.read(n2, f));
   EXPECT_FALSE(f.locked);
+  // The stream's timestamps step exactly one pose period (10 ms of audio or holdover time).
+  PoseFrame prev;
+  int steps = 0;
+  for (std::uint64_t k = n2 - 100; k < n2; ++k) {
+    if (!bus.read(k, prev) || !bus.read(k + 1, f)) continue;
+    EXPECT_NEAR(f.t - prev.t, 0.010, 1e-9);
+    ++steps;
+  }
+  EXPECT_GT(steps, 90);
 }
 
 TEST(PoseBus, ReadersNeverSeeATornPose) {
