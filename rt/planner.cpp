@@ -154,7 +154,7 @@ void Planner::extend(double now) {
         const bool in_range = s >= cfg_.min_scale && s <= cfg_.max_scale;
         const bool fallback = !in_range && s >= cfg_.fallback_min && s <= cfg_.fallback_max;
         if (!in_range && !fallback) continue;
-        const double cost = base + music_cost + std::abs(std::log(s)) * 4.0 + m * cfg_.extra_beat_penalty + (fallback ? 6.0 : 0.0);
+        const double cost = base + music_cost + std::abs(std::log(s)) * 4.0 + m * cfg_.extra_beat_penalty + (fallback ? cfg_.fallback_penalty : 0.0);
         if (cost < best_cost) {
           best_cost = cost, best = p, best.t0 = T, best.t1 = g;
           best.beat_locked = true, best.warp_fallback = fallback;

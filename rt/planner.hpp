@@ -36,7 +36,11 @@ struct PlannerConfig {
   double replan_tempo_change = 0.04;  // relative
   double seam_weight = 1.0;
   double intensity_weight = 2.0;
-  double extra_beat_penalty = 0.6;  // per beat beyond the first that a piece spans
+  // Per beat beyond the first that a piece spans, and for a warp outside [min_scale, max_scale]: a stop on
+  // every beat is worth a faster piece (on the reference songs, 0.6 and 6 gave 54 % of beats a beat-locked
+  // keyframe, 2 and 2 give 60 %; the fast songs gain most).
+  double extra_beat_penalty = 2.0;
+  double fallback_penalty = 2.0;
   double repeat_penalty = 1.5;
   double jitter = 0.05;
   std::uint32_t seed = 1;
