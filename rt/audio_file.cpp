@@ -68,6 +68,14 @@ size_t AudioFileReader::read(float* out, size_t max) {
         mono_[i] = s / static_cast<float>(channels_);
       }
     }
+    if (std::abs(ratio - 1.0) < 1e-12) {  // the file is at the target rate: no resampler in the way
+      const size_t n = std::min(mono_len_ - mono_pos_, max - written);
+      std::copy(mono_.begin() + static_cast<long>(mono_pos_), mono_.begin() + static_cast<long>(mono_pos_ + n), out + written);
+      mono_pos_ += n;
+      written += n;
+      if (eof_ && mono_pos_ == mono_len_) break;
+      continue;
+    }
     SRC_DATA d{};
     d.data_in = mono_.data() + mono_pos_;
     d.input_frames = static_cast<long>(mono_len_ - mono_pos_);

@@ -30,7 +30,8 @@ class ComplexOnset {
   kiss_fftr_cfg fft_ = nullptr;
   std::vector<float> ring_, hann_, frame_;
   std::vector<float> spectrum_;  // interleaved re, im
-  std::vector<float> mag1_, phase1_, phase2_;
+  std::vector<float> mag1_;    // |X| of the frame before
+  std::vector<float> u1_, u2_;  // unit phasors (re, im) of the two frames before
 };
 
 }  // namespace d2m

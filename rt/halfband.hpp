@@ -32,10 +32,12 @@ class HalfbandDecimator {
       hist_[pos_] = hist_[pos_ + kTaps] = in[i];
       pos_ = (pos_ + 1) % kTaps;
       if (i % 2 == 1) {
-        double acc = 0;
+        // A half-band filter's taps are zero at even distances from the centre (except the centre):
+        // only the centre and the taps at odd distances (even k, as the centre is at k = 31) are summed.
         const float* h = &hist_[pos_];
-        for (int k = 0; k < kTaps; ++k) acc += static_cast<double>(taps_[static_cast<size_t>(k)]) * h[k];
-        out[i / 2] = static_cast<float>(acc);
+        float acc = taps_[kDelay] * h[kDelay];
+        for (int k = 0; k < kTaps; k += 2) acc += taps_[static_cast<size_t>(k)] * h[k];
+        out[i / 2] = acc;
       }
     }
   }
