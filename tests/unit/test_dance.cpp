@@ -2,6 +2,8 @@
 // control far worse, seeds that differ, unusable libraries refused, and the command's outputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "offline/bvh_reader.hpp"
@@ -61,20 +63,28 @@ TEST(Dance, KeyframesLandOnTheBeats) {
   for (double bc : d.segment_bhattacharyya) EXPECT_GT(bc, 0.3);
 }
 
-// Contrast: a song whose intensity jumps up halfway. The two beats before the jump get calmer pieces,
-// and the two after it more energetic ones, than the same dance without the rule.
+// Contrast: a song whose intensity jumps up halfway. The two beats before the jump get calmer pieces than
+// the same dance without the rule, and the two after it much more energetic ones.
 TEST(Dance, HoldsBeforeASharpRiseAndBurstsAfter) {
   const auto& fx = fixture();
   MusicAnalysis m = fx.music;
   const double jump = m.beats[m.beats.size() / 2];
-  for (size_t f = 0; f < m.intensity_curve.size(); ++f)
-    m.intensity_curve[f] = static_cast<float>(f * m.intensity_hop_s < jump ? -40.0 + 0.001 * static_cast<double>(f % 7) : -10.0 + 0.001 * static_cast<double>(f % 5));
+  // Before the jump the level climbs from -40 to -20 dB, so the beats just before it are the loudest of
+  // the quiet half (their rank asks for middling pieces); after it, -5 dB.
+  for (size_t f = 0; f < m.intensity_curve.size(); ++f) {
+    const double t = static_cast<double>(f) * m.intensity_hop_s;
+    m.intensity_curve[f] = static_cast<float>(t < jump ? -40.0 + 20.0 * t / jump : -5.0 + 0.001 * static_cast<double>(f % 5));
+  }
+  // A piece's intensity as its rank (0..1) among all pieces of the library, as the synthesis sees it.
+  std::vector<float> all;
+  for (const auto& c : fx.db.clips) all.insert(all.end(), c.intensity.begin(), c.intensity.end());
+  auto rank = [&](float v) { return static_cast<double>(std::count_if(all.begin(), all.end(), [&](float x) { return x < v; })) / all.size(); };
   auto around = [&](const Dance& d, double from, double to) {
     double s = 0;
     int n = 0;
     for (const auto& st : d.steps)
-      if (st.t0 >= from - 1e-6 && st.t1 <= to + 1e-6 && st.to_key >= 0)
-        s += fx.db.clips[static_cast<size_t>(st.clip)].intensity[static_cast<size_t>(st.from_key)], ++n;
+      if (st.t1 > from + 1e-6 && st.t0 < to - 1e-6 && st.to_key >= 0)
+        s += rank(fx.db.clips[static_cast<size_t>(st.clip)].intensity[static_cast<size_t>(st.from_key)]), ++n;
     return n ? s / n : -1.0;
   };
   DanceOptions with, without;
@@ -86,10 +96,13 @@ TEST(Dance, HoldsBeforeASharpRiseAndBurstsAfter) {
   const double period = m.beats[1] - m.beats[0];
   const double hold_a = around(a, jump - 2 * period, jump), hold_b = around(b, jump - 2 * period, jump);
   const double burst_a = around(a, jump, jump + 2 * period);
-  ASSERT_GT(hold_a, 0);
-  ASSERT_GT(hold_b, 0);
-  EXPECT_LT(hold_a, hold_b) << "calmer before the rise than without the rule";
-  EXPECT_GT(burst_a, 2 * hold_a) << "and a burst after it";
+  const double burst_b = around(b, jump, jump + 2 * period);
+  ASSERT_GE(hold_a, 0);
+  ASSERT_GE(hold_b, 0);
+  EXPECT_LT(hold_a, hold_b - 0.08) << "calmer before the rise than without the rule";
+  EXPECT_GT(burst_a, burst_b) << "more energetic after it than without the rule";
+  EXPECT_GT(burst_a, hold_a + 0.2) << "and a burst after it (hold " << hold_a << " vs " << hold_b << " without the rule, burst " << burst_a
+                                   << " vs " << burst_b << ")";
 }
 
 TEST(Dance, RandomControlIsNotOnTheBeat) {
