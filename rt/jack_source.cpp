@@ -109,11 +109,13 @@ JackPlayer::JackPlayer(const std::string& name, const std::string& path, const s
   jack_on_info_shutdown(client_, [](jack_status_t, const char*, void* a) { static_cast<JackPlayer*>(a)->alive_ = false; }, this);
 }
 
-JackPlayer::~JackPlayer() {
-  if (client_) {
-    if (alive_) jack_deactivate(client_);
-    jack_client_close(client_);
-  }
+JackPlayer::~JackPlayer() { stop(); }
+
+void JackPlayer::stop() {
+  if (!client_) return;
+  if (alive_) jack_deactivate(client_);
+  jack_client_close(client_);
+  client_ = nullptr;
 }
 
 void JackPlayer::start() {
@@ -138,6 +140,10 @@ int JackPlayer::on_process(unsigned nframes, void* arg) {
   const size_t n = self->samples_.size();
   for (unsigned i = 0; i < nframes; ++i) out[i] = pos < n ? self->samples_[pos++] : 0.0f;
   self->pos_.store(pos, std::memory_order_relaxed);
+  if (self->tap_) {
+    const float* ch = out;
+    self->tap_(&ch, 1, static_cast<int>(nframes));
+  }
   return 0;
 }
 

@@ -43,11 +43,16 @@ class JackSource : public AudioSource {
 };
 
 // `d2m play --jack`: plays a file into JACK output ports in real time, connected to the given port.
+// With a tap, every period it plays is also handed to the tap (so that `d2m live --file SONG --play-jack`
+// dances to exactly what the room hears, on JACK's clock).
 class JackPlayer {
  public:
   JackPlayer(const std::string& client_name, const std::string& path, const std::string& connect_to, double max_seconds = 3600);
   ~JackPlayer();
+  void set_tap(AudioCallback tap) { tap_ = std::move(tap); }
   void start();
+  // Stops the callbacks (the tap is not called again) and leaves JACK.
+  void stop();
   bool finished() const { return pos_.load() >= samples_.size() || !alive_.load(); }
   bool server_alive() const { return alive_.load(); }
   double sample_rate() const { return rate_; }
@@ -63,6 +68,29 @@ class JackPlayer {
   std::atomic<size_t> pos_{0};
   std::atomic<bool> alive_{true}, first_{true}, playing_{false};
   std::atomic<std::int64_t> origin_{0};
+  AudioCallback tap_;
+  friend class JackPlaySource;
+};
+
+// A song played into JACK as the live input: the engine hears each period as it goes out.
+class JackPlaySource : public AudioSource {
+ public:
+  JackPlaySource(const std::string& client_name, const std::string& path, const std::string& connect_to)
+      : player_(client_name, path, connect_to) {}
+  double sample_rate() const override { return player_.sample_rate(); }
+  int period_frames() const override { return 4096; }
+  void start(AudioCallback callback) override {
+    player_.set_tap(std::move(callback));
+    player_.start();
+  }
+  void stop() override { player_.stop(); }
+  bool alive() const override { return !player_.finished(); }
+  bool server_alive() const { return player_.server_alive(); }
+  std::string describe() const override { return "a song played into JACK at " + std::to_string(static_cast<int>(player_.sample_rate())) + " Hz"; }
+  std::int64_t frame_origin() const override { return player_.first_frame(); }
+
+ private:
+  JackPlayer player_;
 };
 
 }  // namespace d2m

@@ -42,6 +42,10 @@ void add_live(CLI::App& app) {
   cmd->add_option("--device", device, "Listen on a PortAudio input device: index, name (or part) or \"default\"");
   cmd->add_option("--file", file, "Play this song file to the engine in real time")->check(CLI::ExistingFile);
   cmd->add_flag("--freewheel", freewheel, "With --file: as fast as the CPU allows (tests, benchmarks)");
+  static std::optional<std::string> play_jack;
+  cmd->add_option("--play-jack", play_jack, "With --file: play the song into JACK (connected to PORT, or \"system\") and dance to it on JACK's clock")
+      ->expected(0, 1)
+      ->default_str("");
   cmd->add_option("--rate", rate, "With --file or --device: the sample rate")->capture_default_str();
   cmd->add_option("--period", period, "With --file or --device: frames per period")->check(CLI::Range(16, 4096))->capture_default_str();
   cmd->add_option("--motions", motions, "Motion library: a .d2mdb file or a folder of BVH clips (default: the built-in library)");
@@ -80,6 +84,9 @@ void add_live(CLI::App& app) {
       src = std::make_unique<JackSource>(client, connect);
     } else if (!device.empty()) {
       src = std::make_unique<PortAudioSource>(device, rate, period);
+    } else if (play_jack) {
+      if (freewheel) throw InputError("--play-jack plays in real time; it cannot --freewheel");
+      src = std::make_unique<JackPlaySource>(client, file, *play_jack);
     } else {
       src = std::make_unique<FileSource>(file, rate, period, freewheel, [&engine] { engine->wait_caught_up(); });
     }
@@ -110,6 +117,13 @@ void add_live(CLI::App& app) {
     hud.title = "d2m live";
     std::uint64_t beats_seen = 0;
     auto last_frame = std::chrono::steady_clock::now();
+    // Whatever way this function ends, the source stops calling into the engine before the engine goes.
+    struct StopSource {
+      std::unique_ptr<AudioSource>& s;
+      ~StopSource() {
+        if (s) s->stop();
+      }
+    } stop_source{src};
     LiveEngine* eng = engine.get();
     const AudioCallback cb = [eng](const float* const* ch, int n, int frames) { eng->audio(ch, n, frames); };
     if (!quiet)
@@ -158,6 +172,10 @@ void add_live(CLI::App& app) {
       }
       if (duration > 0 && engine->audio_time() >= duration) break;
       if (src && src->alive()) continue;
+      if (!file.empty() && play_jack) {
+        if (!static_cast<JackPlaySource*>(src.get())->server_alive()) throw InputError("the JACK server stopped during playback");
+        break;  // the song has ended
+      }
       if (!file.empty()) {
         auto* fs = static_cast<FileSource*>(src.get());
         if (fs->failed()) throw InputError(fs->error());

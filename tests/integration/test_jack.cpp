@@ -114,6 +114,27 @@ TEST(Jack, BeatEventsArriveWithTheRightJackFrames) {
   fs::remove_all(dir);
 }
 
+TEST(Jack, LiveFilePlayedIntoJackIsDancedOnJackTime) {
+  const auto dir = test::temp_dir("jack-play");
+  JackServer server(dir, 2);
+  ASSERT_TRUE(server.start()) << server.log();
+  std::vector<double> clicks;
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 10, 0.5, 48000, &clicks), 48000);
+  const auto r = test::run_d2m("live --file " + (dir / "clicks.wav").string() + " --play-jack --headless --events " + (dir / "ev.jsonl").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int beats = 0, on = 0;
+  for (const auto& e : read_events(dir / "ev.jsonl")) {
+    if (e["type"] != "beat" || e["t"] < 4.0) continue;
+    ++beats;
+    double best = 1e9;
+    for (double c : clicks) best = std::min(best, std::abs(c - e["t"].get<double>()));
+    on += best < 0.03;
+  }
+  EXPECT_GE(beats, 8);
+  EXPECT_GE(on, beats - 1) << "the song's own clock: beats on the clicks";
+  fs::remove_all(dir);
+}
+
 TEST(Jack, ServerStopsMidRunAndComesBack) {
   const auto dir = test::temp_dir("jack-fault");
   JackServer server(dir, 1);
