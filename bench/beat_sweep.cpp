@@ -154,6 +154,7 @@ int main(int argc, char** argv) {
     else if (k == "o_mean_memory_s") oc_cfg.mean_memory_s = v;
     else if (k == "o_tempo_change_penalty") oc_cfg.tempo_change_penalty = v;
     else if (k == "o_tempo_every_s") oc_cfg.tempo_every_s = v;
+    else if (k == "o_w2") oc_cfg.w2 = v;
     else if (k == "df") use_qm = std::string(eq + 1) == "qm", use_csd44 = std::string(eq + 1) == "csd44";
     else if (k == "prior_bpm") p.prior_bpm = v;
     else if (k == "prior_octaves") p.prior_octaves = v;
@@ -164,6 +165,8 @@ int main(int argc, char** argv) {
     else if (k == "max_bpm") p.max_bpm = v;
     else if (k == "d_weight") p.d_weight = v;
     else if (k == "mean_window_s") p.mean_window_s = v;
+    else if (k == "w2") p.w2 = v;
+    else if (k == "w3") p.w3 = v;
     else if (k == "csd_weight") p.csd_weight = v;
     else std::fprintf(stderr, "unknown parameter %s\n", k.c_str());
   }

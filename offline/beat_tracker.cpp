@@ -162,7 +162,7 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
       ac[static_cast<size_t>(lag)] = acc / std::max(1, win - lag);
     }
     for (int l = lag_min; l <= lag_max; ++l) {
-      const double enhanced = ac[static_cast<size_t>(l)] + 0.5 * ac[static_cast<size_t>(2 * l)] + 0.33 * ac[static_cast<size_t>(3 * l)];
+      const double enhanced = ac[static_cast<size_t>(l)] + p.w2 * ac[static_cast<size_t>(2 * l)] + p.w3 * ac[static_cast<size_t>(3 * l)];
       const double bpm = 60.0 * fr / l;
       const double oct = std::log2(bpm / p.prior_bpm) / p.prior_octaves;
       score[w][static_cast<size_t>(l - lag_min)] = std::log(std::max(1e-9, enhanced)) - 0.5 * oct * oct;

@@ -47,6 +47,10 @@ struct BeatTrackerParams {
   // Half-width of the moving mean subtracted from the onset evidence: onsets count above their last and
   // next second (F 0.735 with a quarter second, 0.745-0.752 from 1 s to 4 s).
   double mean_window_s = 1.0;
+  // A tempo's evidence: the autocorrelation at its lag, plus w2 and w3 times that at twice and three
+  // times the lag (a beat period repeats at its multiples). Measured on the reference clips: 0.5 and 0.33
+  // gave F 0.752, 0.75-1.0 and 0.33-0.5 give 0.776-0.778 (a 4:3 tempo error on one song goes).
+  double w2 = 1.0, w3 = 0.5;
   // The onset evidence for tempo and phase: the complex spectral difference, weighted against the
   // paper's D(t). D alone scored F 0.525 on the reference clips, the complex difference alone 0.734, and
   // any mix of the two less than that (D favours off-beat chords; see rt/complex_onset.hpp).

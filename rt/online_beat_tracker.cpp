@@ -50,7 +50,7 @@ void OnlineBeatTracker::estimate_tempo() {
   double best = -1e300;
   int arg = -1;
   for (int l = lmin; l <= lmax; ++l) {
-    const double e = ac_[static_cast<size_t>(l)] + 0.5 * ac_[static_cast<size_t>(2 * l)];
+    const double e = ac_[static_cast<size_t>(l)] + cfg_.w2 * ac_[static_cast<size_t>(2 * l)];
     const double oct = std::log2(60.0 * fr / l / cfg_.prior_bpm) / cfg_.prior_octaves;
     double v = std::log(std::max(1e-9, e)) - 0.5 * oct * oct;
     // Tempo changes, but not on a whim; until the history covers every candidate lag three times, the

@@ -29,6 +29,7 @@ struct OnlineBeatConfig {
   // 0.606, 1 s and 0.75 give 0.691; 0.5-1.0 per octave is a plateau, 0 lets the tempo wander (0.659).
   double mean_memory_s = 1.0;
   double tempo_change_penalty = 0.75;
+  double w2 = 1.0;  // weight of the autocorrelation at twice a tempo's lag, as offline (0.5: online F 0.686, 1.0: 0.692)
 };
 
 class OnlineBeatTracker {
