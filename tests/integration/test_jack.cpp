@@ -76,6 +76,8 @@ std::vector<json> read_events(const fs::path& p) {
 }
 
 const std::string d2m_bin = D2M_BINARY;
+// d2m's start-up (the built-in library is generated and analysed) takes seconds in a sanitizer build.
+constexpr double kStartTimeout = 60;
 
 void quiet(const char*) {}
 const bool g_quiet = (jack_set_error_function(quiet), jack_set_info_function(quiet), true);
@@ -87,7 +89,7 @@ TEST(Jack, BeatEventsArriveWithTheRightJackFrames) {
   std::vector<double> clicks;
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 14, 0.5, 48000, &clicks), 48000);
   test::Process live(d2m_bin + " live --jack --headless --duration 16 --events " + (dir / "ev.jsonl").string(), (dir / "live.log").string());
-  ASSERT_TRUE(wait_for_port("d2m-live:in", 10)) << test::read_text(dir / "live.log");
+  ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
   const auto play = test::run_d2m("play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in");
   ASSERT_EQ(play.exit_code, 0) << play.output;
   long long first = -1;
@@ -142,7 +144,7 @@ TEST(Jack, ServerStopsMidRunAndComesBack) {
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 30, 0.5, 48000), 48000);
   test::Process live(d2m_bin + " live --jack --headless --events " + (dir / "ev.jsonl").string() + " --record " + (dir / "rec.bvh").string(),
                      (dir / "live.log").string());
-  ASSERT_TRUE(wait_for_port("d2m-live:in", 10)) << test::read_text(dir / "live.log");
+  ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
   const auto t0 = std::chrono::steady_clock::now();
   test::Process player(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play1.log").string());
   std::this_thread::sleep_for(std::chrono::seconds(7));
