@@ -8,6 +8,8 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -67,9 +69,12 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period) {
   size_t n = 0;
   for (size_t pos = 0; pos + static_cast<size_t>(period) <= total; pos += static_cast<size_t>(period), ++n) {
     const float* ch = &song.samples[pos % (song.samples.size() - static_cast<size_t>(period))];
-    const auto a = Clock::now();
+    // CPU time of this thread, not wall time: a preempted callback is the scheduler's doing, not ours.
+    timespec c0{}, c1{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
     engine.audio(&ch, 1, period);
-    cb_us.push_back(std::chrono::duration<double>(Clock::now() - a).count() * 1e6);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    cb_us.push_back((c1.tv_sec - c0.tv_sec) * 1e6 + (c1.tv_nsec - c0.tv_nsec) / 1e3);
     std::this_thread::sleep_until(t0 + std::chrono::duration<double>((n + 1) * period / 48000.0));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -88,10 +93,10 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period) {
   cb_mean /= static_cast<double>(std::max<size_t>(1, cb_us.size()));
   const LiveStats st = engine.stats();
   std::printf("pacing  period %3d (%.2f ms): %zu poses; timestamp step 10 ms, max error %.3g ms; publication interval jitter p50 %.3f ms, "
-              "p99 %.3f ms, max %.3f ms; callback mean %.1f us, max %.1f us (%.2f%% / %.2f%% of the period); planner step mean %.1f us, "
+              "p99 %.3f ms, max %.3f ms; callback CPU mean %.1f us, max %.1f us, p99.9 %.1f us (%.2f%% / %.2f%% of the period); planner step mean %.1f us, "
               "max %.1f us; look-ahead >= %.2f s\n",
               period, period / 48.0, pub_t.size(), max_step_err * 1e3, pct(jitter, 0.5), pct(jitter, 0.99),
-              jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end()), cb_mean, pct(cb_us, 1.0),
+              jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end()), cb_mean, pct(cb_us, 1.0), pct(cb_us, 0.999),
               100 * cb_mean / (period / 0.048), 100 * pct(cb_us, 1.0) / (period / 0.048), st.planner_mean_us, st.planner_max_us,
               st.min_planned_ahead_s);
 }
