@@ -35,18 +35,29 @@ double OnlineBeatTracker::onset_time(std::int64_t f) const {
 }
 
 void OnlineBeatTracker::estimate_tempo() {
+  // The autocorrelation is spread over kTempoSlices hops (each computes a slice of the lags), so that no
+  // single period pays for all of it; the choice of tempo runs when the last slice is in.
   const double fr = cfg_.sample_rate / cfg_.hop;
-  const int have = static_cast<int>(std::min<std::int64_t>(frame_ + 1, ring_));
-  const int lmin = std::max(2, static_cast<int>(std::floor(60.0 * fr / cfg_.max_bpm)));
-  const int lmax_full = static_cast<int>(std::ceil(60.0 * fr / cfg_.min_bpm));
-  const int lmax = std::min(have / 3, lmax_full);
-  if (lmax <= lmin) return;
+  if (ac_lag_ < 0) {
+    ac_have_ = static_cast<int>(std::min<std::int64_t>(frame_ + 1, ring_));
+    ac_lmin_ = std::max(2, static_cast<int>(std::floor(60.0 * fr / cfg_.max_bpm)));
+    ac_lmax_ = std::min(ac_have_ / 3, static_cast<int>(std::ceil(60.0 * fr / cfg_.min_bpm)));
+    if (ac_lmax_ <= ac_lmin_) return;
+    ac_lag_ = ac_lmin_;
+  }
+  const int have = ac_have_, lmin = ac_lmin_, lmax = ac_lmax_;
+  const int last_lag = std::min(2 * lmax + 1, have - 1);
+  const int slice = (last_lag - lmin + kTempoSlices) / kTempoSlices;
   auto at = [&](std::int64_t f) { return onset_[static_cast<size_t>(f % ring_)]; };
-  for (int l = lmin; l <= 2 * lmax + 1 && l < have; ++l) {
+  for (int end = std::min(last_lag, ac_lag_ + slice - 1); ac_lag_ <= end; ++ac_lag_) {
+    const int l = ac_lag_;
     double s = 0;
     for (std::int64_t f = frame_ - have + 1 + l; f <= frame_; ++f) s += at(f) * at(f - l);
     ac_[static_cast<size_t>(l)] = s / (have - l);
   }
+  if (ac_lag_ <= last_lag) return;  // more slices to come
+  ac_lag_ = -1;
+  const int lmax_full = static_cast<int>(std::ceil(60.0 * fr / cfg_.min_bpm));
   double best = -1e300;
   int arg = -1;
   for (int l = lmin; l <= lmax; ++l) {
@@ -98,8 +109,8 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
     sc += best;
   }
   score_[slot] = sc;
-  if (++since_tempo_ >= tempo_every_) {
-    since_tempo_ = 0;
+  if (++since_tempo_ >= tempo_every_ || ac_lag_ >= 0) {
+    if (ac_lag_ < 0) since_tempo_ = 0;
     estimate_tempo();
   }
   if (period_ <= 0 || frame_ < static_cast<std::int64_t>(2 * period_)) return false;

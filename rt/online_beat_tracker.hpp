@@ -65,6 +65,8 @@ class OnlineBeatTracker {
   double mean_ = 0, var_ = 1;              // running statistics of D for normalisation
   double period_ = 0;                      // frames
   int since_tempo_ = 0, tempo_every_ = 0;
+  static constexpr int kTempoSlices = 16;
+  int ac_lag_ = -1, ac_have_ = 0, ac_lmin_ = 0, ac_lmax_ = 0;  // the autocorrelation in progress
   double next_beat_s_ = -1, last_emitted_s_ = -1e9;
   int disagree_ = 0;  // beats in a row whose prediction disagreed with the schedule
 };
