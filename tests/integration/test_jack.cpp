@@ -19,11 +19,13 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// A private JACK server per test, named so that parallel runs do not meet.
+// A private JACK server per test. Each test has its own fixed name, so tests running side by side do not
+// meet, and a server that died without unregistering leaves a registry entry the next one of that name
+// reclaims (JACK keeps at most 8 entries, and a name per process would use them up run after run).
 class JackServer {
  public:
   explicit JackServer(const fs::path& dir, int n = 0)
-      : name_("d2m-test-" + std::to_string(::getpid()) + "-" + std::to_string(n)), log_((dir / ("jackd-" + name_ + ".log")).string()) {
+      : name_("d2m-test-" + std::to_string(n)), log_((dir / ("jackd-" + name_ + ".log")).string()) {
     ::setenv("JACK_DEFAULT_SERVER", name_.c_str(), 1);
     ::setenv("JACK_NO_AUDIO_RESERVATION", "1", 1);
   }
