@@ -56,20 +56,7 @@ struct Hyp {
 };
 
 // The pose of clip c at fractional source second `src` (clamped to the clip).
-void sample(const MotionDatabase& db, int c, double src, Pose& out, Pose& tmp) {
-  const DbClip& clip = db.clips[static_cast<size_t>(c)];
-  const double f = std::clamp(src * clip.fps, 0.0, static_cast<double>(clip.frames - 1));
-  const int a = static_cast<int>(std::floor(f));
-  const int b = std::min(clip.frames - 1, a + 1);
-  const double u = f - a;
-  db.pose(c, a, out);
-  if (u <= 1e-9 || a == b) return;
-  db.pose(c, b, tmp);
-  for (size_t j = 0; j < out.rotation.size(); ++j) {
-    out.rotation[j] = out.rotation[j].slerp(u, tmp.rotation[j]);
-    out.translation[j] = (1 - u) * out.translation[j] + u * tmp.translation[j];
-  }
-}
+void sample(const MotionDatabase& db, int c, double src, Pose& out, Pose& tmp) { db.pose_at(c, src, out, tmp); }
 
 double smootherstep(double x) {
   x = std::clamp(x, 0.0, 1.0);

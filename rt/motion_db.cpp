@@ -1,5 +1,8 @@
 #include "motion_db.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -88,6 +91,21 @@ void MotionDatabase::pose(int clip, int frame, Pose& out) const {
   const float* t = c.translations.data() + static_cast<size_t>(frame) * nt * 3;
   for (size_t k = 0; k < nt; ++k)
     out.translation[static_cast<size_t>(translating_joints[k])] = Eigen::Vector3d(t[3 * k], t[3 * k + 1], t[3 * k + 2]);
+}
+
+void MotionDatabase::pose_at(int clip, double src_s, Pose& out, Pose& scratch) const {
+  const DbClip& c = clips[static_cast<size_t>(clip)];
+  const double f = std::clamp(src_s * c.fps, 0.0, static_cast<double>(c.frames - 1));
+  const int a = static_cast<int>(std::floor(f));
+  const int b = std::min(c.frames - 1, a + 1);
+  const double u = f - a;
+  pose(clip, a, out);
+  if (u <= 1e-9 || a == b) return;
+  pose(clip, b, scratch);
+  for (size_t j = 0; j < out.rotation.size(); ++j) {
+    out.rotation[j] = out.rotation[j].slerp(u, scratch.rotation[j]);
+    out.translation[j] = (1 - u) * out.translation[j] + u * scratch.translation[j];
+  }
 }
 
 std::string serialize_motion_db(const MotionDatabase& db) {

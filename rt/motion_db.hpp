@@ -59,6 +59,8 @@ struct MotionDatabase {
     return clips[static_cast<size_t>(clip)].features.data() + static_cast<size_t>(frame) * feature_stride();
   }
   void pose(int clip, int frame, Pose& out) const;
+  // The pose at a fractional source time (seconds, clamped to the clip): slerp between the two frames.
+  void pose_at(int clip, double src_s, Pose& out, Pose& scratch) const;
 };
 
 std::string serialize_motion_db(const MotionDatabase& db);

@@ -60,20 +60,7 @@ void MotionSequencer::truncate_after(size_t i) {
   if (i + 1 < pieces_.size()) pieces_.erase(pieces_.begin() + static_cast<long>(i + 1), pieces_.end());
 }
 
-void MotionSequencer::raw_pose(int c, double src, Pose& out) {
-  const DbClip& clip = db_.clips[static_cast<size_t>(c)];
-  const double f = std::clamp(src * clip.fps, 0.0, static_cast<double>(clip.frames - 1));
-  const int a = static_cast<int>(std::floor(f));
-  const int b = std::min(clip.frames - 1, a + 1);
-  const double u = f - a;
-  db_.pose(c, a, out);
-  if (u <= 1e-9 || a == b) return;
-  db_.pose(c, b, tmp_);
-  for (size_t j = 0; j < out.rotation.size(); ++j) {
-    out.rotation[j] = out.rotation[j].slerp(u, tmp_.rotation[j]);
-    out.translation[j] = (1 - u) * out.translation[j] + u * tmp_.translation[j];
-  }
-}
+void MotionSequencer::raw_pose(int c, double src, Pose& out) { db_.pose_at(c, src, out, tmp_); }
 
 void MotionSequencer::world_pose(const MotionPiece& p, const RootMap& m, double src, Pose& out) {
   raw_pose(p.clip, src, out);
