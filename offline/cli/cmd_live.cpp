@@ -152,6 +152,7 @@ void add_live(CLI::App& app) {
           hud.time_s = t;
           hud.bpm = feed.newest().bpm;
           hud.locked = feed.newest().locked;
+          hud.segment = feed.newest().segment;
           hud.lookahead_s = st.planned_ahead_s;
           hud.latency_ms = output_latency_ms;
           hud.xruns = src ? static_cast<long long>(src->xruns()) : -1;
