@@ -155,6 +155,10 @@ int main(int argc, char** argv) {
     else if (k == "o_tempo_change_penalty") oc_cfg.tempo_change_penalty = v;
     else if (k == "o_tempo_every_s") oc_cfg.tempo_every_s = v;
     else if (k == "o_w2") oc_cfg.w2 = v;
+    else if (k == "o_w3") oc_cfg.w3 = v;
+    else if (k == "o_prior_octaves") oc_cfg.prior_octaves = v;
+    else if (k == "o_swing_ratio") oc_cfg.swing_ratio = v;
+    else if (k == "o_sp") oc_cfg.swing_periods = int(v);
     else if (k == "df") use_qm = std::string(eq + 1) == "qm", use_csd44 = std::string(eq + 1) == "csd44";
     else if (k == "prior_bpm") p.prior_bpm = v;
     else if (k == "prior_octaves") p.prior_octaves = v;
@@ -168,6 +172,7 @@ int main(int argc, char** argv) {
     else if (k == "w2") p.w2 = v;
     else if (k == "w3") p.w3 = v;
     else if (k == "csd_weight") p.csd_weight = v;
+    else if (k == "swing_ratio") p.swing_ratio = v;
     else std::fprintf(stderr, "unknown parameter %s\n", k.c_str());
   }
   const fs::path data = fs::path(D2M_SOURCE_DIR) / ".." / "shared" / "data" / "audio";

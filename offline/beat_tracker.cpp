@@ -99,7 +99,44 @@ std::vector<double> normalise(const std::vector<float>& d, double frame_rate, do
   return o;
 }
 
+// Onset evidence around a fraction of the way from each beat to the next, averaged over the song.
+double evidence_at_phase(const std::vector<int>& beats, const std::vector<double>& o, double phase) {
+  double sum = 0;
+  int count = 0;
+  const int n = static_cast<int>(o.size());
+  for (size_t i = 0; i + 1 < beats.size(); ++i) {
+    const int c = static_cast<int>(std::lround(beats[i] + phase * (beats[i + 1] - beats[i])));
+    double best = 0;
+    for (int t = std::max(0, c - 2); t <= std::min(n - 1, c + 2); ++t) best = std::max(best, o[static_cast<size_t>(t)]);
+    sum += best, ++count;
+  }
+  return count ? sum / count : 0.0;
+}
+
 }  // namespace
+
+// Swing: played long-short, the off-beat eighth falls two thirds of the way to the next beat, and in
+// swung accompaniment (boogie-woogie, stride) it is often louder than the beat, so the tracker can take
+// it for the beat. Seen from such a grid, the true beats fall a third of the way along and nothing falls
+// at two thirds or a half; on the true grid it is the other way round. When the evidence at a third
+// exceeds that at a half and at two thirds by `ratio` (and is a real onset), every beat moves a third of its interval later.
+// On the reference clips the swung one (boogi_marabi, tracked on its off-beats) scored 4.7 and no other
+// clip above 0.8, so 2 has margin both ways.
+void swing_phase_check(std::vector<int>& beats, const std::vector<double>& o, double ratio) {
+  if (beats.size() < 8 || ratio <= 0) return;
+  const double third = evidence_at_phase(beats, o, 1.0 / 3), half = evidence_at_phase(beats, o, 0.5),
+               two_thirds = evidence_at_phase(beats, o, 2.0 / 3);
+  // (A third's evidence must also be a real onset, a quarter of the beats' at least: on a bare click
+  // track all three are nil.)
+  if (third < ratio * std::max(half, two_thirds) || third < 0.25 * evidence_at_phase(beats, o, 0.0)) return;
+  const int n = static_cast<int>(o.size());
+  std::vector<int> shifted(beats.size());
+  for (size_t i = 0; i < beats.size(); ++i) {
+    const int interval = i + 1 < beats.size() ? beats[i + 1] - beats[i] : beats[i] - beats[i - 1];
+    shifted[i] = std::min(n - 1, beats[i] + static_cast<int>(std::lround(interval / 3.0)));
+  }
+  beats = std::move(shifted);
+}
 
 ConstantQConfig beat_cq_config() { return onset_cq_config(); }
 
@@ -230,7 +267,8 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
     std::reverse(frames.begin(), frames.end());
     return frames;
   };
-  const std::vector<int> frames = track(period);
+  std::vector<int> frames = track(period);
+  swing_phase_check(frames, o, p.swing_ratio);
   std::vector<double> beats;
   for (int f : frames) beats.push_back(oc.time_offset + f / fr);
   // No beats where nothing sounds: drop those with no onset energy within a period either side (the DP

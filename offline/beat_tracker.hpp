@@ -56,6 +56,8 @@ struct BeatTrackerParams {
   // any mix of the two less than that (D favours off-beat chords; see rt/complex_onset.hpp).
   double d_weight = 0.0;
   double csd_weight = 1.0;
+  // See swing_phase_check; 0 turns it off.
+  double swing_ratio = 2.0;
 };
 
 struct BeatResult {
@@ -64,6 +66,9 @@ struct BeatResult {
   double tempo_bpm = 0;            // median
   bool silent = false;
 };
+
+// Moves beat frames that sit on swung off-beats onto the beats (see beat_tracker.cpp).
+void swing_phase_check(std::vector<int>& beat_frames, const std::vector<double>& onset_evidence, double ratio);
 
 BeatResult track_beats(const OnsetCurve& onsets, const BeatTrackerParams& params = {});
 

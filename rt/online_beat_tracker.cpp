@@ -46,7 +46,7 @@ void OnlineBeatTracker::estimate_tempo() {
     ac_lag_ = ac_lmin_;
   }
   const int have = ac_have_, lmin = ac_lmin_, lmax = ac_lmax_;
-  const int last_lag = std::min(2 * lmax + 1, have - 1);
+  const int last_lag = std::min((cfg_.w3 > 0 ? 3 : 2) * lmax + 1, have - 1);
   const int slice = (last_lag - lmin + kTempoSlices) / kTempoSlices;
   auto at = [&](std::int64_t f) { return onset_[static_cast<size_t>(f % ring_)]; };
   for (int end = std::min(last_lag, ac_lag_ + slice - 1); ac_lag_ <= end; ++ac_lag_) {
@@ -61,7 +61,8 @@ void OnlineBeatTracker::estimate_tempo() {
   double best = -1e300;
   int arg = -1;
   for (int l = lmin; l <= lmax; ++l) {
-    const double e = ac_[static_cast<size_t>(l)] + cfg_.w2 * ac_[static_cast<size_t>(2 * l)];
+    double e = ac_[static_cast<size_t>(l)] + cfg_.w2 * ac_[static_cast<size_t>(2 * l)];
+    if (cfg_.w3 > 0 && 3 * l <= last_lag) e += cfg_.w3 * ac_[static_cast<size_t>(3 * l)];
     const double oct = std::log2(60.0 * fr / l / cfg_.prior_bpm) / cfg_.prior_octaves;
     double v = std::log(std::max(1e-9, e)) - 0.5 * oct * oct;
     // Tempo changes, but not on a whim; until the history covers every candidate lag three times, the
@@ -78,6 +79,47 @@ void OnlineBeatTracker::estimate_tempo() {
     if (den < 0) p += std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
   }
   period_ = p;
+}
+
+double OnlineBeatTracker::evidence_near(double t) const {
+  const auto c = static_cast<std::int64_t>(std::lround((t + kCsdLag) * cfg_.sample_rate / cfg_.hop - 2.0));
+  double best = 0;
+  for (std::int64_t f = std::max<std::int64_t>({0, c - 2, frame_ - ring_ + 1}); f <= std::min(frame_, c + 2); ++f)
+    best = std::max(best, onset_[static_cast<size_t>(f % ring_)]);
+  return best;
+}
+
+void OnlineBeatTracker::check_swing(double grid_beat, double period_s, double emitted) {
+  if (cfg_.swing_ratio <= 0) return;
+  // The evidence at phases 0, 1/3, 1/2 and 2/3 of the tracker's own grid (its latest beat and period,
+  // before any shift) over the last eight periods the history holds. Measured afresh at every beat, so
+  // that when the grid itself moves between the beats and the off-beats the shift follows at once.
+  const double oldest = onset_time(frame_ - ring_ + 3);
+  static constexpr double kPhases[4] = {0.0, 1.0 / 3, 0.5, 2.0 / 3};
+  double e[4] = {0, 0, 0, 0};
+  int periods = 0;
+  for (int k = 1; k <= cfg_.swing_periods; ++k) {
+    const double start = grid_beat - k * period_s;
+    if (start < oldest) break;
+    for (int i = 0; i < 4; ++i) e[i] += evidence_near(start + kPhases[i] * period_s);
+    ++periods;
+  }
+  if (periods < 4) return;
+  const double on = e[0], third = e[1], other = std::max(e[2], e[3]);
+  // With hysteresis: on at the ratio, off once a third no longer beats the half and two thirds.
+  const bool swung = swing_shift_ > 0 ? third > other && third > 0.15 * on
+                                      : third > cfg_.swing_ratio * other && third > 0.25 * on;
+  const double shift = swung ? 1.0 / 3 : 0.0;
+  if (shift == swing_shift_) return;
+  // The next beat from the grid and the new shift: one period after the beat just emitted, within half
+  // a period. (Not the schedule moved by the change of shift: the change may come from the grid itself
+  // having moved, in which case the schedule was right.)
+  swing_shift_ = shift;
+  double next = grid_beat + shift * period_s;
+  while (next < emitted + 0.5 * period_s) next += period_s;
+  while (next > emitted + 1.5 * period_s) next -= period_s;
+  next_beat_s_ = next;
+  disagree_ = 0;
 }
 
 bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
@@ -122,7 +164,7 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   const double period_s = period_ * cfg_.hop / cfg_.sample_rate;
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
   const double hop_s = cfg_.hop / cfg_.sample_rate;
-  double predicted = onset_time(last) + period_s;
+  double predicted = onset_time(last) + (1.0 + swing_shift_) * period_s;
   while (predicted < now - 0.5 * hop_s) predicted += period_s;
   // A schedule, one beat per period: the next beat is a period after the last one committed, moved
   // toward the prediction when that is within a quarter period (phase follows the music smoothly and no
@@ -153,6 +195,7 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
     disagree_ = std::min(off, period_s - off) > 0.25 * period_s ? disagree_ + 1 : 0;
     last_emitted_s_ = t;
     next_beat_s_ = t + period_s;
+    check_swing(onset_time(last), period_s, t);
     if (disagree_ >= 4) {
       while (predicted < next_beat_s_ - 0.5 * period_s) predicted += period_s;
       next_beat_s_ = predicted, disagree_ = 0;

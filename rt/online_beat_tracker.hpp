@@ -29,7 +29,18 @@ struct OnlineBeatConfig {
   // 0.606, 1 s and 0.75 give 0.691; 0.5-1.0 per octave is a plateau, 0 lets the tempo wander (0.659).
   double mean_memory_s = 1.0;
   double tempo_change_penalty = 0.75;
-  double w2 = 1.0;  // weight of the autocorrelation at twice a tempo's lag, as offline (0.5: online F 0.686, 1.0: 0.692)
+  // Swing check, as offline (offline/beat_tracker.cpp, swing_phase_check): when the onsets a third of
+  // the way between the tracker's beats outweigh those at a half and at two thirds by this ratio, the
+  // tracker is on the swung off-beats and its beats move a third of a period later. 0 turns it off.
+  // Weighed afresh at every beat over the latest swing_periods periods, so it is noisier than offline's
+  // whole-song figure and needs a higher ratio (online F over 8-16 periods: ratio 2 0.733-0.743, 3
+  // 0.746-0.749, 4 0.741-0.743; without the check 0.694).
+  double swing_ratio = 3.0;
+  int swing_periods = 12;
+  // Weights of the autocorrelation at twice and three times a tempo's lag, as offline (w2 0.5: online F
+  // 0.686, 1.0: 0.692; w3 0: 0.749, 0.25-0.33: 0.753, 0.4: 0.750, with the swing check).
+  double w2 = 1.0;
+  double w3 = 0.33;
 };
 
 class OnlineBeatTracker {
@@ -50,6 +61,8 @@ class OnlineBeatTracker {
 
  private:
   void estimate_tempo();
+  void check_swing(double grid_beat_s, double period_s, double emitted_s);
+  double evidence_near(double t) const;  // the strongest onset within two frames of time t
   double onset_time(std::int64_t frame) const;  // seconds of onset frame index
 
   OnlineBeatConfig cfg_;
@@ -69,6 +82,7 @@ class OnlineBeatTracker {
   int ac_lag_ = -1, ac_have_ = 0, ac_lmin_ = 0, ac_lmax_ = 0;  // the autocorrelation in progress
   double next_beat_s_ = -1, last_emitted_s_ = -1e9;
   int disagree_ = 0;  // beats in a row whose prediction disagreed with the schedule
+  double swing_shift_ = 0;  // the swing check's shift of the beats, 0 or 1/3 of a period
 };
 
 }  // namespace d2m

@@ -73,6 +73,40 @@ TEST_P(ClickTempo, BeatsOnTheClicks) {
 
 INSTANTIATE_TEST_SUITE_P(Tempi, ClickTempo, ::testing::Values(72.0, 100.0, 128.0, 150.0));
 
+// Swung accompaniment: a soft click on each beat and a louder one on the off-beat, two thirds of the way
+// to the next beat, as in boogie-woogie. The loud off-beats draw the tracker; the swing check must put
+// the beats back on the beats (and without it they stay off, so the check is what is being tested).
+TEST(Beats, SwungOffBeatsAreNotTakenForTheBeat) {
+  const int rate = 22050;
+  const double bpm = 150, period = 60.0 / bpm, first = 0.5, seconds = 20;
+  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
+  auto add = [&](double t, double gain) {
+    const auto start = static_cast<size_t>(t * rate);
+    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && start + i < s.size(); ++i) {
+      const double e = std::exp(-static_cast<double>(i) / (0.012 * rate));
+      s[start + i] += static_cast<float>(gain * e * (std::sin(2 * std::numbers::pi * 660 * i / rate) + std::sin(2 * std::numbers::pi * 165 * i / rate)));
+    }
+  };
+  for (double t = first; t < seconds - period; t += period) add(t, 0.2), add(t + 2 * period / 3, 0.6);
+  auto on_beat_share = [&](const BeatResult& r) {
+    int on = 0, all = 0;
+    for (double b : r.beats) {
+      if (b < 3.0 || b > seconds - 1) continue;
+      ++all;
+      const double phase = std::fmod(b - first + 10 * period, period);
+      on += std::min(phase, period - phase) < 0.04;
+    }
+    return all ? static_cast<double>(on) / all : 0.0;
+  };
+  const OnsetCurve oc = onset_curve_of_samples(s);
+  const BeatResult r = track_beats(oc);
+  EXPECT_NEAR(r.tempo_bpm, bpm, bpm * 0.04);
+  EXPECT_GT(on_beat_share(r), 0.9);
+  BeatTrackerParams no_check;
+  no_check.swing_ratio = 0;
+  EXPECT_LT(on_beat_share(track_beats(oc, no_check)), 0.1);
+}
+
 TEST(Beats, SilenceHasNoBeats) {
   const auto r = track_beats(onset_curve_of_samples(std::vector<float>(22050 * 5, 0.0f)));
   EXPECT_TRUE(r.silent);

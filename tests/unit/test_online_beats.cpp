@@ -50,6 +50,38 @@ TEST_P(OnlineClicks, LocksWithinThreeSecondsAndCommitsAhead) {
 
 INSTANTIATE_TEST_SUITE_P(Tempi, OnlineClicks, ::testing::Values(90.0, 120.0, 140.0));
 
+// Swung accompaniment with the off-beat louder than the beat (see the offline test of the same name):
+// after the first few seconds the live tracker's beats are on the beats, and without its swing check
+// they are not.
+TEST(OnlineBeats, SwungOffBeatsAreNotTakenForTheBeat) {
+  const int rate = 44100;
+  const double bpm = 150, period = 60.0 / bpm, first = 0.3, seconds = 24;
+  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
+  auto add = [&](double t, double gain) {
+    const auto a = static_cast<size_t>(t * rate);
+    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && a + i < s.size(); ++i)
+      s[a + i] += static_cast<float>(gain * std::exp(-static_cast<double>(i) / (0.012 * rate)) *
+                                     (std::sin(2 * std::numbers::pi * 660 * i / rate) + std::sin(2 * std::numbers::pi * 165 * i / rate)));
+  };
+  for (double t = first; t < seconds - period; t += period) add(t, 0.2), add(t + 2 * period / 3, 0.6);
+  auto on_beat_share = [&](const OnlineBeatConfig& cfg) {
+    OnlineBeatTracker tr(cfg);
+    MusicEvent e;
+    int on = 0, total = 0;
+    for (size_t i = 0; i + 512 <= s.size(); i += 512) {
+      if (!tr.process(&s[i], &e) || e.time_s < 10.0) continue;
+      ++total;
+      const double ph = std::fmod(e.time_s - first + 100 * period, period);
+      on += std::min(ph, period - ph) < 0.04;
+    }
+    return total ? static_cast<double>(on) / total : 0.0;
+  };
+  EXPECT_GT(on_beat_share({}), 0.9);
+  OnlineBeatConfig no_check;
+  no_check.swing_ratio = 0;
+  EXPECT_LT(on_beat_share(no_check), 0.1);
+}
+
 TEST(EventQueue, FullQueueDropsAndCounts) {
   EventQueue<8> q;
   MusicEvent e;
