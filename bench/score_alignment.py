@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """The live engine's headline figure for one song: beat-locked keyframes (from d2m live --events) against the
 ground-truth beats, after lock-in, and the live beat events scored by mir_eval.
-Usage: score_alignment.py REFERENCE.beats EVENTS.jsonl
+Usage: score_alignment.py REFERENCE.beats EVENTS.jsonl [POOL_PREFIX]
+With POOL_PREFIX, the keyframe errors (ms) and the true beats' coverage (0/1) are appended, one a line, to
+POOL_PREFIX.err and POOL_PREFIX.cov, for figures pooled over songs.
 Prints: n_locked median_ms p90_ms coverage lockin_s online_F relock_beats
  - errors: |keyframe - nearest true beat| of beat-locked keyframes after 5 s (the mir_eval convention)
  - coverage: share of true beats after 5 s with a beat-locked keyframe within +-50 ms
@@ -48,4 +50,9 @@ if len(ref) > 10:
         start = j + 4
         hit = nearest(ref[start:], kf) <= 0.050
         relock = int(np.argmax(hit)) if hit.any() else len(hit)
+if len(sys.argv) > 3:
+    with open(sys.argv[3] + ".err", "a") as out:
+        out.writelines(f"{e:.2f}\n" for e in (nearest(late, ref) * 1000 if len(late) else []))
+    with open(sys.argv[3] + ".cov", "a") as out:
+        out.writelines(f"{int(c)}\n" for c in (nearest(ref_late, kf) <= 0.050))
 print(f"{len(late)} {np.median(err):.1f} {np.percentile(err, 90):.1f} {coverage:.3f} {lockin:.2f} {f:.3f} {relock}")

@@ -282,7 +282,9 @@ GeneratedClip generate_dance_clip(const DancerClipSpec& spec) {
 
 std::vector<GeneratedClip> builtin_dance_clips() {
   std::vector<GeneratedClip> out;
-  const double tempi[] = {90, 100, 110, 120, 128, 140};
+  // A stop on every beat within the preferred warp (0.9-1.1) from 82 to 203 bpm: the fast songs (170-200
+  // bpm metal and ragtime) need clips of their own, or the dancer can stop only on every other beat.
+  const double tempi[] = {90, 100, 110, 120, 128, 140, 160, 185};
   std::uint32_t seed = 11;
   for (double bpm : tempi) {
     DancerClipSpec spec;
