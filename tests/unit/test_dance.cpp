@@ -75,9 +75,17 @@ TEST(Dance, HoldsBeforeASharpRiseAndBurstsAfter) {
     const double t = static_cast<double>(f) * m.intensity_hop_s;
     m.intensity_curve[f] = static_cast<float>(t < jump ? -40.0 + 20.0 * t / jump : -5.0 + 0.001 * static_cast<double>(f % 5));
   }
-  // A piece's intensity as its rank (0..1) among all pieces of the library, as the synthesis sees it.
+  // A piece's intensity as its rank (0..1) among the pieces that fit this song's beat (a keyframe interval
+  // within 0.9-1.1 of one or two beats): the built-in library also has clips for much faster and slower
+  // songs, which the dancer cannot use here and which would squeeze what it can use into the middle ranks.
+  const double beat = fx.music.beats[1] - fx.music.beats[0];
   std::vector<float> all;
-  for (const auto& c : fx.db.clips) all.insert(all.end(), c.intensity.begin(), c.intensity.end());
+  for (const auto& c : fx.db.clips)
+    for (size_t k = 0; k + 1 < c.keyframes.size(); ++k) {
+      const double d = (c.keyframes[k + 1] - c.keyframes[k]) / c.fps;
+      if ((d >= 0.9 * beat && d <= 1.1 * beat) || (d >= 1.8 * beat && d <= 2.2 * beat)) all.push_back(c.intensity[k]);
+    }
+  ASSERT_GE(all.size(), 20u);
   auto rank = [&](float v) { return static_cast<double>(std::count_if(all.begin(), all.end(), [&](float x) { return x < v; })) / all.size(); };
   auto around = [&](const Dance& d, double from, double to) {
     double s = 0;
