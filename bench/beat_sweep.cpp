@@ -50,7 +50,7 @@ double f_measure(std::vector<double> ref, std::vector<double> est) {
 }
 
 OnsetCurve cached_curve(const fs::path& flac) {
-  const fs::path cache = fs::temp_directory_path() / ("d2m-sweep5-" + flac.stem().string() + ".oc");
+  const fs::path cache = fs::temp_directory_path() / ("d2m-sweep6-" + flac.stem().string() + ".oc");
   OnsetCurve oc;
   if (fs::exists(cache) && fs::last_write_time(cache) > fs::last_write_time(flac)) {
     std::ifstream in(cache, std::ios::binary);
@@ -64,6 +64,8 @@ OnsetCurve cached_curve(const fs::path& flac) {
     in.read(reinterpret_cast<char*>(oc.d.data()), static_cast<std::streamsize>(n * sizeof(float)));
     oc.csd.resize(n);
     in.read(reinterpret_cast<char*>(oc.csd.data()), static_cast<std::streamsize>(n * sizeof(float)));
+    oc.low.resize(n);
+    in.read(reinterpret_cast<char*>(oc.low.data()), static_cast<std::streamsize>(n * sizeof(float)));
     if (in) return oc;
   }
   oc = onset_curve_of_file(flac.string());
@@ -76,6 +78,7 @@ OnsetCurve cached_curve(const fs::path& flac) {
   out.write(reinterpret_cast<const char*>(&n), sizeof(size_t));
   out.write(reinterpret_cast<const char*>(oc.d.data()), static_cast<std::streamsize>(n * sizeof(float)));
   out.write(reinterpret_cast<const char*>(oc.csd.data()), static_cast<std::streamsize>(n * sizeof(float)));
+  out.write(reinterpret_cast<const char*>(oc.low.data()), static_cast<std::streamsize>(n * sizeof(float)));
   return oc;
 }
 
@@ -173,6 +176,7 @@ int main(int argc, char** argv) {
     else if (k == "w3") p.w3 = v;
     else if (k == "csd_weight") p.csd_weight = v;
     else if (k == "swing_ratio") p.swing_ratio = v;
+    else if (k == "low_ratio") p.low_ratio = v;
     else std::fprintf(stderr, "unknown parameter %s\n", k.c_str());
   }
   const fs::path data = fs::path(D2M_SOURCE_DIR) / ".." / "shared" / "data" / "audio";

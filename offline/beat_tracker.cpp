@@ -34,6 +34,9 @@ OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size
   const double decimator_delay_s = factor == 2 ? (HalfbandDecimator::kTaps - 1) / 2.0 / input_rate : 0.0;
   out.time_offset = (2.5 * cfg.hop - cq.latency_samples()) / cfg.sample_rate - decimator_delay_s;
   std::vector<float> block(static_cast<size_t>(factor * cfg.hop)), hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(cq.bins()));
+  int low_bins = 0;
+  while (low_bins < cq.bins() && cfg.min_hz * std::pow(2.0, low_bins / double(cfg.bins_per_octave)) < kLowOnsetHz) ++low_bins;
+  std::vector<float> low_prev(static_cast<size_t>(low_bins), 0.0f);
   double ss = 0;
   size_t total = 0;
   long pushes = 0;
@@ -43,7 +46,14 @@ OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size
     else std::copy(block.begin(), block.end(), hop.begin());
     cq.process(hop.data(), mags.data());
     const float d = od.push(mags.data());
-    if (pushes++ >= 2) out.d.push_back(d);
+    // The low band's flux from X(i-1) to X(i) marks the same instant as D(i-1): between the two frames.
+    float low = 0;
+    for (int k = 0; k < low_bins; ++k) {
+      const float x = OnsetDetector::compress(mags[static_cast<size_t>(k)]);
+      low += std::max(0.0f, x - low_prev[static_cast<size_t>(k)]);
+      low_prev[static_cast<size_t>(k)] = x;
+    }
+    if (pushes++ >= 2) out.d.push_back(d), out.low.push_back(low);
   };
   for (;;) {
     const size_t n = next_block(block.data(), block.size());
@@ -136,6 +146,24 @@ void swing_phase_check(std::vector<int>& beats, const std::vector<double>& o, do
     shifted[i] = std::min(n - 1, beats[i] + static_cast<int>(std::lround(interval / 3.0)));
   }
   beats = std::move(shifted);
+}
+
+// Off-beat accents: when hi-hats, guitars or chords hit between the beats harder than anything on them,
+// the tracker takes the off-beats. The kick drum and the bass still play on the beat in most music, so
+// when the low band's onsets (C2-B2) halfway between the tracked beats outweigh those on them by `ratio`,
+// every beat moves half a period later. On the reference clips the one tracked on its off-beats with a
+// kick on the beat (modern_motion) scored 1.75, correctly tracked clips at most 1.17 (no_work_song), so
+// 1.5 has margin both ways. (metal_madness, also on its off-beats, scored 1.34: at 1.3 it would be
+// caught too, mean F 0.873 instead of 0.847, but with too thin a margin to the clip at 1.17 to trust.)
+void low_phase_check(std::vector<int>& beats, const std::vector<double>& low, double ratio) {
+  if (beats.size() < 8 || ratio <= 0) return;
+  const double on = evidence_at_phase(beats, low, 0.0), half = evidence_at_phase(beats, low, 0.5);
+  if (half < ratio * on) return;
+  const int n = static_cast<int>(low.size());
+  for (size_t i = 0; i < beats.size(); ++i) {
+    const int interval = i + 1 < beats.size() ? beats[i + 1] - beats[i] : beats[i] - beats[i - 1];
+    beats[i] = std::min(n - 1, beats[i] + static_cast<int>(std::lround(interval / 2.0)));
+  }
 }
 
 ConstantQConfig beat_cq_config() { return onset_cq_config(); }
@@ -269,6 +297,7 @@ BeatResult track_beats(const OnsetCurve& oc, const BeatTrackerParams& p) {
   };
   std::vector<int> frames = track(period);
   swing_phase_check(frames, o, p.swing_ratio);
+  if (oc.low.size() == oc.d.size()) low_phase_check(frames, normalise(oc.low, fr, p.mean_window_s), p.low_ratio);
   std::vector<double> beats;
   for (int f : frames) beats.push_back(oc.time_offset + f / fr);
   // No beats where nothing sounds: drop those with no onset energy within a period either side (the DP

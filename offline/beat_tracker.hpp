@@ -16,6 +16,7 @@ struct OnsetCurve {
   double time_offset = 0;    // seconds of frame 0's onset
   std::vector<float> d;      // D(t)
   std::vector<float> csd;    // the complex spectral difference (rt/complex_onset), on D's frame times
+  std::vector<float> low;    // log-magnitude flux of the constant-Q bins below kLowOnsetHz (kick, bass), on D's frame times
   double rms = 0;            // of the whole signal, to tell silence from music
   double duration_s = 0;
 };
@@ -32,6 +33,9 @@ OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& c
 OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& read, const ConstantQConfig& cq,
                                          double input_rate = 0);
 OnsetCurve onset_curve_of_samples(const std::vector<float>& samples, const ConstantQConfig& cq = beat_cq_config());
+
+// Upper edge of the band whose onsets (kick drum, bass) check the beat's phase: C2-B2.
+constexpr double kLowOnsetHz = 125.0;
 
 struct BeatTrackerParams {
   double min_bpm = 50, max_bpm = 220;
@@ -58,6 +62,8 @@ struct BeatTrackerParams {
   double csd_weight = 1.0;
   // See swing_phase_check; 0 turns it off.
   double swing_ratio = 2.0;
+  // See low_phase_check; 0 turns it off.
+  double low_ratio = 1.5;
 };
 
 struct BeatResult {
@@ -69,6 +75,9 @@ struct BeatResult {
 
 // Moves beat frames that sit on swung off-beats onto the beats (see beat_tracker.cpp).
 void swing_phase_check(std::vector<int>& beat_frames, const std::vector<double>& onset_evidence, double ratio);
+
+// Moves beat frames by half a period when the low band's onsets fall between them, not on them.
+void low_phase_check(std::vector<int>& beat_frames, const std::vector<double>& low_onsets, double ratio);
 
 BeatResult track_beats(const OnsetCurve& onsets, const BeatTrackerParams& params = {});
 

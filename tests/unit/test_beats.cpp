@@ -107,6 +107,42 @@ TEST(Beats, SwungOffBeatsAreNotTakenForTheBeat) {
   EXPECT_LT(on_beat_share(track_beats(oc, no_check)), 0.1);
 }
 
+// Off-beat accents over a kick on the beat: a kick (a sine falling from 110 to 70 Hz) on each beat and a
+// loud bright chord (4 ms attack) halfway between. The chords draw the tracker; the low band's check must put the beats back on the kick (and
+// without it they stay on the chords).
+TEST(Beats, OffBeatAccentsOverAKickAreNotTakenForTheBeat) {
+  const int rate = 22050;
+  const double bpm = 120, period = 60.0 / bpm, first = 0.5, seconds = 20;
+  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
+  for (double t = first; t < seconds - period; t += period) {
+    const auto a = static_cast<size_t>(t * rate), b = static_cast<size_t>((t + period / 2) * rate);
+    double phase = 0;
+    for (size_t i = 0; i < static_cast<size_t>(0.15 * rate) && a + i < s.size(); ++i) {
+      phase += 2 * std::numbers::pi * (70 + 40 * std::exp(-static_cast<double>(i) / (0.03 * rate))) / rate;
+      s[a + i] += static_cast<float>(0.5 * std::exp(-static_cast<double>(i) / (0.05 * rate)) * std::sin(phase));
+    }
+    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && b + i < s.size(); ++i) {
+      const double e = 0.5 * std::min(1.0, static_cast<double>(i) / (0.004 * rate)) * std::exp(-static_cast<double>(i) / (0.015 * rate));
+      for (double f : {523.3, 659.3, 784.0, 1046.5, 2093.0}) s[b + i] += static_cast<float>(e * std::sin(2 * std::numbers::pi * f * i / rate));
+    }
+  }
+  auto on_beat_share = [&](const BeatResult& r) {
+    int on = 0, all = 0;
+    for (double t : r.beats) {
+      if (t < 3.0 || t > seconds - 1) continue;
+      ++all;
+      const double phase = std::fmod(t - first + 10 * period, period);
+      on += std::min(phase, period - phase) < 0.04;
+    }
+    return all ? static_cast<double>(on) / all : 0.0;
+  };
+  const OnsetCurve oc = onset_curve_of_samples(s);
+  EXPECT_GT(on_beat_share(track_beats(oc)), 0.9);
+  BeatTrackerParams no_check;
+  no_check.low_ratio = 0;
+  EXPECT_LT(on_beat_share(track_beats(oc, no_check)), 0.1);
+}
+
 TEST(Beats, SilenceHasNoBeats) {
   const auto r = track_beats(onset_curve_of_samples(std::vector<float>(22050 * 5, 0.0f)));
   EXPECT_TRUE(r.silent);
