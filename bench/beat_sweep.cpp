@@ -161,6 +161,7 @@ int main(int argc, char** argv) {
     else if (k == "o_w3") oc_cfg.w3 = v;
     else if (k == "o_prior_octaves") oc_cfg.prior_octaves = v;
     else if (k == "o_swing_ratio") oc_cfg.swing_ratio = v;
+    else if (k == "o_low_ratio") oc_cfg.low_ratio = v;
     else if (k == "o_sp") oc_cfg.swing_periods = int(v);
     else if (k == "df") use_qm = std::string(eq + 1) == "qm", use_csd44 = std::string(eq + 1) == "csd44";
     else if (k == "prior_bpm") p.prior_bpm = v;

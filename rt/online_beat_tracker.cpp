@@ -9,6 +9,7 @@ namespace {
 // The complex difference peaks about 9 ms after the onset it detects (measured on click tracks; see
 // offline/beat_tracker.cpp).
 constexpr double kCsdLag = 0.009;
+constexpr double kLowBandHz = 125.0;  // C2-B2, as offline
 }  // namespace
 
 OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
@@ -17,6 +18,10 @@ OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
   const double fr = c.sample_rate / c.hop;
   ring_ = std::max(64, static_cast<int>(c.window_s * fr));
   onset_.assign(static_cast<size_t>(ring_), 0.0);
+  low_.assign(static_cast<size_t>(ring_), 0.0);
+  const ConstantQConfig qc = onset_cq_config(c.sample_rate / 2, c.hop / 2);
+  while (low_bins_ < cq_.bins() && qc.min_hz * std::pow(2.0, low_bins_ / double(qc.bins_per_octave)) < kLowBandHz) ++low_bins_;
+  low_prev_.assign(static_cast<size_t>(low_bins_), 0.0f);
   score_.assign(static_cast<size_t>(ring_), 0.0);
   ac_.assign(static_cast<size_t>(ring_), 0.0);
   tempo_every_ = std::max(1, static_cast<int>(c.tempo_every_s * fr));
@@ -89,27 +94,41 @@ double OnlineBeatTracker::evidence_near(double t) const {
   return best;
 }
 
+double OnlineBeatTracker::low_evidence_near(double t) const {
+  // Low push i (the flux from constant-Q frame i-1 to frame i) marks the instant between the two frames'
+  // centres: ((i + 0.5) hop - latency) at half the rate, less the decimator's delay.
+  const double hop2 = cfg_.hop / 2.0, rate2 = cfg_.sample_rate / 2;
+  const double x = ((t + HalfbandDecimator::kDelay / cfg_.sample_rate) * rate2 + cq_.latency_samples()) / hop2 - 0.5;
+  const auto c = static_cast<std::int64_t>(std::lround(x));
+  double best = 0;
+  for (std::int64_t f = std::max<std::int64_t>({0, c - 2, low_push_ - ring_ + 1}); f <= std::min(low_push_, c + 2); ++f)
+    best = std::max(best, low_[static_cast<size_t>(f % ring_)]);
+  return best;
+}
+
 void OnlineBeatTracker::check_swing(double grid_beat, double period_s, double emitted) {
-  if (cfg_.swing_ratio <= 0) return;
+  if (cfg_.swing_ratio <= 0 && cfg_.low_ratio <= 0) return;
   // The evidence at phases 0, 1/3, 1/2 and 2/3 of the tracker's own grid (its latest beat and period,
   // before any shift) over the last eight periods the history holds. Measured afresh at every beat, so
   // that when the grid itself moves between the beats and the off-beats the shift follows at once.
   const double oldest = onset_time(frame_ - ring_ + 3);
   static constexpr double kPhases[4] = {0.0, 1.0 / 3, 0.5, 2.0 / 3};
-  double e[4] = {0, 0, 0, 0};
+  double e[4] = {0, 0, 0, 0}, low_on = 0, low_half = 0;
   int periods = 0;
   for (int k = 1; k <= cfg_.swing_periods; ++k) {
     const double start = grid_beat - k * period_s;
     if (start < oldest) break;
     for (int i = 0; i < 4; ++i) e[i] += evidence_near(start + kPhases[i] * period_s);
+    low_on += low_evidence_near(start), low_half += low_evidence_near(start + 0.5 * period_s);
     ++periods;
   }
   if (periods < 4) return;
   const double on = e[0], third = e[1], other = std::max(e[2], e[3]);
   // With hysteresis: on at the ratio, off once a third no longer beats the half and two thirds.
-  const bool swung = swing_shift_ > 0 ? third > other && third > 0.15 * on
-                                      : third > cfg_.swing_ratio * other && third > 0.25 * on;
-  const double shift = swung ? 1.0 / 3 : 0.0;
+  const bool swung = cfg_.swing_ratio > 0 && (swing_shift_ == 1.0 / 3 ? third > other && third > 0.15 * on
+                                                                       : third > cfg_.swing_ratio * other && third > 0.25 * on);
+  const bool kick_between = cfg_.low_ratio > 0 && low_half > (swing_shift_ == 0.5 ? 1.0 : cfg_.low_ratio) * low_on;
+  const double shift = swung ? 1.0 / 3 : kick_between ? 0.5 : 0.0;
   if (shift == swing_shift_) return;
   // The next beat from the grid and the new shift: one period after the beat just emitted, within half
   // a period. (Not the schedule moved by the change of shift: the change may come from the grid itself
@@ -127,6 +146,21 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   const float d = csd_.process(hop);
   half_.process(hop, static_cast<size_t>(cfg_.hop), half_hop_.data());
   cq_.process(half_hop_.data(), mags_.data());
+  // The low band's onsets, normalised like the complex difference below.
+  {
+    float flux = 0;
+    for (int k = 0; k < low_bins_; ++k) {
+      const float x = OnsetDetector::compress(mags_[static_cast<size_t>(k)]);
+      flux += std::max(0.0f, x - low_prev_[static_cast<size_t>(k)]);
+      low_prev_[static_cast<size_t>(k)] = x;
+    }
+    const double a = 1.0 / (cfg_.mean_memory_s * cfg_.sample_rate / cfg_.hop);
+    low_mean_ += a * (flux - low_mean_);
+    const double o = std::max(0.0, flux - low_mean_);
+    low_var_ += a * (o * o - low_var_);
+    ++low_push_;
+    low_[static_cast<size_t>(low_push_ % ring_)] = low_var_ > 1e-12 ? o / std::sqrt(low_var_) : 0.0;
+  }
   if (samples_ < 3 * static_cast<std::int64_t>(cfg_.hop)) return false;
   ++frame_;
   // Onsets above their running mean, in units of their running spread.

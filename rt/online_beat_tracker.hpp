@@ -37,6 +37,11 @@ struct OnlineBeatConfig {
   // 0.746-0.749, 4 0.741-0.743; without the check 0.694).
   double swing_ratio = 3.0;
   int swing_periods = 12;
+  // Low-band phase check, as offline (offline/beat_tracker.cpp, low_phase_check): when kick and bass
+  // onsets (C2-B2) halfway between the tracker's beats outweigh those on them by this ratio, the beats
+  // move half a period. Weighed like the swing check, so again noisier than offline: online F with the
+  // ratio at 1.3 0.745, 1.5 0.782, 2 0.795, 2.5 0.796, 3 0.778; without the check 0.753. 0 turns it off.
+  double low_ratio = 2.0;
   // Weights of the autocorrelation at twice and three times a tempo's lag, as offline (w2 0.5: online F
   // 0.686, 1.0: 0.692; w3 0: 0.749, 0.25-0.33: 0.753, 0.4: 0.750, with the swing check).
   double w2 = 1.0;
@@ -63,6 +68,7 @@ class OnlineBeatTracker {
   void estimate_tempo();
   void check_swing(double grid_beat_s, double period_s, double emitted_s);
   double evidence_near(double t) const;  // the strongest onset within two frames of time t
+  double low_evidence_near(double t) const;  // the same for the low band's onsets
   double onset_time(std::int64_t frame) const;  // seconds of onset frame index
 
   OnlineBeatConfig cfg_;
@@ -82,7 +88,13 @@ class OnlineBeatTracker {
   int ac_lag_ = -1, ac_have_ = 0, ac_lmin_ = 0, ac_lmax_ = 0;  // the autocorrelation in progress
   double next_beat_s_ = -1, last_emitted_s_ = -1e9;
   int disagree_ = 0;  // beats in a row whose prediction disagreed with the schedule
-  double swing_shift_ = 0;  // the swing check's shift of the beats, 0 or 1/3 of a period
+  double swing_shift_ = 0;  // the phase checks' shift of the beats: 0, 1/3 (swing) or 1/2 (low band), of a period
+  // The low band's onsets per constant-Q hop (ring, as onset_), their previous magnitudes and statistics.
+  int low_bins_ = 0;
+  std::vector<float> low_prev_;
+  std::vector<double> low_;
+  std::int64_t low_push_ = -1;
+  double low_mean_ = 0, low_var_ = 1;
 };
 
 }  // namespace d2m

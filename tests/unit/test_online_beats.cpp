@@ -82,6 +82,42 @@ TEST(OnlineBeats, SwungOffBeatsAreNotTakenForTheBeat) {
   EXPECT_LT(on_beat_share(no_check), 0.1);
 }
 
+// Off-beat chords over a kick on the beat (see the offline test of the same name): after the first
+// seconds the live tracker's beats are on the kick, and without its low-band check they are not.
+TEST(OnlineBeats, OffBeatAccentsOverAKickAreNotTakenForTheBeat) {
+  const int rate = 44100;
+  const double bpm = 120, period = 60.0 / bpm, first = 0.3, seconds = 24;
+  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
+  for (double t = first; t < seconds - period; t += period) {
+    const auto a = static_cast<size_t>(t * rate), b = static_cast<size_t>((t + period / 2) * rate);
+    double phase = 0;
+    for (size_t i = 0; i < static_cast<size_t>(0.15 * rate) && a + i < s.size(); ++i) {
+      phase += 2 * std::numbers::pi * (70 + 40 * std::exp(-static_cast<double>(i) / (0.03 * rate))) / rate;
+      s[a + i] += static_cast<float>(0.5 * std::exp(-static_cast<double>(i) / (0.05 * rate)) * std::sin(phase));
+    }
+    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && b + i < s.size(); ++i) {
+      const double e = 0.5 * std::min(1.0, static_cast<double>(i) / (0.004 * rate)) * std::exp(-static_cast<double>(i) / (0.015 * rate));
+      for (double f : {523.3, 659.3, 784.0, 1046.5, 2093.0}) s[b + i] += static_cast<float>(e * std::sin(2 * std::numbers::pi * f * i / rate));
+    }
+  }
+  auto on_beat_share = [&](const OnlineBeatConfig& cfg) {
+    OnlineBeatTracker tr(cfg);
+    MusicEvent e;
+    int on = 0, total = 0;
+    for (size_t i = 0; i + 512 <= s.size(); i += 512) {
+      if (!tr.process(&s[i], &e) || e.time_s < 10.0) continue;
+      ++total;
+      const double ph = std::fmod(e.time_s - first + 100 * period, period);
+      on += std::min(ph, period - ph) < 0.04;
+    }
+    return total ? static_cast<double>(on) / total : 0.0;
+  };
+  EXPECT_GT(on_beat_share({}), 0.9);
+  OnlineBeatConfig no_check;
+  no_check.low_ratio = 0;
+  EXPECT_LT(on_beat_share(no_check), 0.1);
+}
+
 TEST(EventQueue, FullQueueDropsAndCounts) {
   EventQueue<8> q;
   MusicEvent e;
