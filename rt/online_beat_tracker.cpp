@@ -106,7 +106,7 @@ double OnlineBeatTracker::low_evidence_near(double t) const {
   return best;
 }
 
-void OnlineBeatTracker::check_swing(double grid_beat, double period_s, double emitted) {
+void OnlineBeatTracker::check_phase(double grid_beat, double period_s, double now) {
   if (cfg_.swing_ratio <= 0 && cfg_.low_ratio <= 0) return;
   // The evidence at phases 0, 1/3, 1/2 and 2/3 of the tracker's own grid (its latest beat and period,
   // before any shift) over the last eight periods the history holds. Measured afresh at every beat, so
@@ -122,22 +122,30 @@ void OnlineBeatTracker::check_swing(double grid_beat, double period_s, double em
     low_on += low_evidence_near(start), low_half += low_evidence_near(start + 0.5 * period_s);
     ++periods;
   }
-  if (periods < 4) return;
+  if (periods < 4) {
+    prev_grid_s_ = grid_beat;
+    return;
+  }
   const double on = e[0], third = e[1], other = std::max(e[2], e[3]);
   // With hysteresis: on at the ratio, off once a third no longer beats the half and two thirds.
   const bool swung = cfg_.swing_ratio > 0 && (swing_shift_ == 1.0 / 3 ? third > other && third > 0.15 * on
                                                                        : third > cfg_.swing_ratio * other && third > 0.25 * on);
   const bool kick_between = cfg_.low_ratio > 0 && low_half > (swing_shift_ == 0.5 ? 1.0 : cfg_.low_ratio) * low_on;
   const double shift = swung ? 1.0 / 3 : kick_between ? 0.5 : 0.0;
+  // The grid's own beat moves between the beats and the off-beats from hop to hop (the DP's best frame
+  // of the last period): a change of shift that comes with such a move keeps the predicted beat where it
+  // was, and the schedule stays. A change with the grid in place is a correction: the schedule moves.
+  double moved = std::fmod(grid_beat - prev_grid_s_, period_s);
+  if (moved < 0) moved += period_s;
+  const bool grid_moved = prev_grid_s_ > -1e8 && std::min(moved, period_s - moved) > 0.15 * period_s;
+  prev_grid_s_ = grid_beat;
   if (shift == swing_shift_) return;
-  // The next beat from the grid and the new shift: one period after the beat just emitted, within half
-  // a period. (Not the schedule moved by the change of shift: the change may come from the grid itself
-  // having moved, in which case the schedule was right.)
   swing_shift_ = shift;
+  if (grid_moved || next_beat_s_ < 0) return;
   double next = grid_beat + shift * period_s;
-  while (next < emitted + 0.5 * period_s) next += period_s;
-  while (next > emitted + 1.5 * period_s) next -= period_s;
-  next_beat_s_ = next;
+  while (next - next_beat_s_ > 0.5 * period_s) next -= period_s;
+  while (next_beat_s_ - next > 0.5 * period_s) next += period_s;
+  next_beat_s_ = std::max({next, last_emitted_s_ + 0.5 * period_s, now});
   disagree_ = 0;
 }
 
@@ -198,6 +206,7 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   const double period_s = period_ * cfg_.hop / cfg_.sample_rate;
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
   const double hop_s = cfg_.hop / cfg_.sample_rate;
+  check_phase(onset_time(last), period_s, now);
   double predicted = onset_time(last) + (1.0 + swing_shift_) * period_s;
   while (predicted < now - 0.5 * hop_s) predicted += period_s;
   // A schedule, one beat per period: the next beat is a period after the last one committed, moved
@@ -229,7 +238,6 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
     disagree_ = std::min(off, period_s - off) > 0.25 * period_s ? disagree_ + 1 : 0;
     last_emitted_s_ = t;
     next_beat_s_ = t + period_s;
-    check_swing(onset_time(last), period_s, t);
     if (disagree_ >= 4) {
       while (predicted < next_beat_s_ - 0.5 * period_s) predicted += period_s;
       next_beat_s_ = predicted, disagree_ = 0;

@@ -66,7 +66,7 @@ class OnlineBeatTracker {
 
  private:
   void estimate_tempo();
-  void check_swing(double grid_beat_s, double period_s, double emitted_s);
+  void check_phase(double grid_beat_s, double period_s, double now_s);  // the swing and low-band checks, every hop
   double evidence_near(double t) const;  // the strongest onset within two frames of time t
   double low_evidence_near(double t) const;  // the same for the low band's onsets
   double onset_time(std::int64_t frame) const;  // seconds of onset frame index
@@ -88,6 +88,7 @@ class OnlineBeatTracker {
   int ac_lag_ = -1, ac_have_ = 0, ac_lmin_ = 0, ac_lmax_ = 0;  // the autocorrelation in progress
   double next_beat_s_ = -1, last_emitted_s_ = -1e9;
   int disagree_ = 0;  // beats in a row whose prediction disagreed with the schedule
+  double prev_grid_s_ = -1e9;  // the grid's beat at the previous check
   double swing_shift_ = 0;  // the phase checks' shift of the beats: 0, 1/3 (swing) or 1/2 (low band), of a period
   // The low band's onsets per constant-Q hop (ring, as onset_), their previous magnitudes and statistics.
   int low_bins_ = 0;
