@@ -8,6 +8,7 @@
 #include "offline/beat_tracker.hpp"
 #include "rt/audio_file.hpp"
 #include "rt/error.hpp"
+#include "synth_audio.hpp"
 #include "test_support.hpp"
 
 namespace d2m {
@@ -73,74 +74,28 @@ TEST_P(ClickTempo, BeatsOnTheClicks) {
 
 INSTANTIATE_TEST_SUITE_P(Tempi, ClickTempo, ::testing::Values(72.0, 100.0, 128.0, 150.0));
 
-// Swung accompaniment: a soft click on each beat and a louder one on the off-beat, two thirds of the way
-// to the next beat, as in boogie-woogie. The loud off-beats draw the tracker; the swing check must put
-// the beats back on the beats (and without it they stay off, so the check is what is being tested).
+// Swung accompaniment whose loud off-beats draw the tracker: the swing check must put the beats back on
+// the beats (and without it they stay off, so the check is what is being tested).
 TEST(Beats, SwungOffBeatsAreNotTakenForTheBeat) {
-  const int rate = 22050;
-  const double bpm = 150, period = 60.0 / bpm, first = 0.5, seconds = 20;
-  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
-  auto add = [&](double t, double gain) {
-    const auto start = static_cast<size_t>(t * rate);
-    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && start + i < s.size(); ++i) {
-      const double e = std::exp(-static_cast<double>(i) / (0.012 * rate));
-      s[start + i] += static_cast<float>(gain * e * (std::sin(2 * std::numbers::pi * 660 * i / rate) + std::sin(2 * std::numbers::pi * 165 * i / rate)));
-    }
-  };
-  for (double t = first; t < seconds - period; t += period) add(t, 0.2), add(t + 2 * period / 3, 0.6);
-  auto on_beat_share = [&](const BeatResult& r) {
-    int on = 0, all = 0;
-    for (double b : r.beats) {
-      if (b < 3.0 || b > seconds - 1) continue;
-      ++all;
-      const double phase = std::fmod(b - first + 10 * period, period);
-      on += std::min(phase, period - phase) < 0.04;
-    }
-    return all ? static_cast<double>(on) / all : 0.0;
-  };
-  const OnsetCurve oc = onset_curve_of_samples(s);
+  const double bpm = 150, first = 0.5, seconds = 20;
+  const OnsetCurve oc = onset_curve_of_samples(test::swung_off_beats(bpm, seconds, first, 22050));
   const BeatResult r = track_beats(oc);
   EXPECT_NEAR(r.tempo_bpm, bpm, bpm * 0.04);
-  EXPECT_GT(on_beat_share(r), 0.9);
+  EXPECT_GT(test::share_on_grid(r.beats, first, 60 / bpm, 3.0, seconds - 1), 0.9);
   BeatTrackerParams no_check;
   no_check.swing_ratio = 0;
-  EXPECT_LT(on_beat_share(track_beats(oc, no_check)), 0.1);
+  EXPECT_LT(test::share_on_grid(track_beats(oc, no_check).beats, first, 60 / bpm, 3.0, seconds - 1), 0.1);
 }
 
-// Off-beat accents over a kick on the beat: a kick (a sine falling from 110 to 70 Hz) on each beat and a
-// loud bright chord (4 ms attack) halfway between. The chords draw the tracker; the low band's check must put the beats back on the kick (and
-// without it they stay on the chords).
+// Off-beat chords over a kick on the beat: the chords draw the tracker; the low band's check must put the
+// beats back on the kick (and without it they stay on the chords).
 TEST(Beats, OffBeatAccentsOverAKickAreNotTakenForTheBeat) {
-  const int rate = 22050;
-  const double bpm = 120, period = 60.0 / bpm, first = 0.5, seconds = 20;
-  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
-  for (double t = first; t < seconds - period; t += period) {
-    const auto a = static_cast<size_t>(t * rate), b = static_cast<size_t>((t + period / 2) * rate);
-    double phase = 0;
-    for (size_t i = 0; i < static_cast<size_t>(0.15 * rate) && a + i < s.size(); ++i) {
-      phase += 2 * std::numbers::pi * (70 + 40 * std::exp(-static_cast<double>(i) / (0.03 * rate))) / rate;
-      s[a + i] += static_cast<float>(0.5 * std::exp(-static_cast<double>(i) / (0.05 * rate)) * std::sin(phase));
-    }
-    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && b + i < s.size(); ++i) {
-      const double e = 0.5 * std::min(1.0, static_cast<double>(i) / (0.004 * rate)) * std::exp(-static_cast<double>(i) / (0.015 * rate));
-      for (double f : {523.3, 659.3, 784.0, 1046.5, 2093.0}) s[b + i] += static_cast<float>(e * std::sin(2 * std::numbers::pi * f * i / rate));
-    }
-  }
-  auto on_beat_share = [&](const BeatResult& r) {
-    int on = 0, all = 0;
-    for (double t : r.beats) {
-      if (t < 3.0 || t > seconds - 1) continue;
-      ++all;
-      const double phase = std::fmod(t - first + 10 * period, period);
-      on += std::min(phase, period - phase) < 0.04;
-    }
-    return all ? static_cast<double>(on) / all : 0.0;
-  };
-  const OnsetCurve oc = onset_curve_of_samples(s);
-  EXPECT_GT(on_beat_share(track_beats(oc)), 0.9);
+  const double bpm = 120, first = 0.5, seconds = 20;
+  const OnsetCurve oc = onset_curve_of_samples(test::kick_and_off_beat_chords(bpm, seconds, first, 22050));
+  EXPECT_GT(test::share_on_grid(track_beats(oc).beats, first, 60 / bpm, 3.0, seconds - 1), 0.9);
   BeatTrackerParams no_check;
   no_check.low_ratio = 0;
-  EXPECT_LT(on_beat_share(track_beats(oc, no_check)), 0.1);
+  EXPECT_LT(test::share_on_grid(track_beats(oc, no_check).beats, first, 60 / bpm, 3.0, seconds - 1), 0.1);
 }
 
 TEST(Beats, SilenceHasNoBeats) {

@@ -6,6 +6,7 @@
 
 #include "rt/event_queue.hpp"
 #include "rt/online_beat_tracker.hpp"
+#include "synth_audio.hpp"
 
 namespace d2m {
 namespace {
@@ -50,72 +51,35 @@ TEST_P(OnlineClicks, LocksWithinThreeSecondsAndCommitsAhead) {
 
 INSTANTIATE_TEST_SUITE_P(Tempi, OnlineClicks, ::testing::Values(90.0, 120.0, 140.0));
 
-// Swung accompaniment with the off-beat louder than the beat (see the offline test of the same name):
-// after the first few seconds the live tracker's beats are on the beats, and without its swing check
-// they are not.
-TEST(OnlineBeats, SwungOffBeatsAreNotTakenForTheBeat) {
-  const int rate = 44100;
-  const double bpm = 150, period = 60.0 / bpm, first = 0.3, seconds = 24;
-  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
-  auto add = [&](double t, double gain) {
-    const auto a = static_cast<size_t>(t * rate);
-    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && a + i < s.size(); ++i)
-      s[a + i] += static_cast<float>(gain * std::exp(-static_cast<double>(i) / (0.012 * rate)) *
-                                     (std::sin(2 * std::numbers::pi * 660 * i / rate) + std::sin(2 * std::numbers::pi * 165 * i / rate)));
-  };
-  for (double t = first; t < seconds - period; t += period) add(t, 0.2), add(t + 2 * period / 3, 0.6);
-  auto on_beat_share = [&](const OnlineBeatConfig& cfg) {
-    OnlineBeatTracker tr(cfg);
-    MusicEvent e;
-    int on = 0, total = 0;
-    for (size_t i = 0; i + 512 <= s.size(); i += 512) {
-      if (!tr.process(&s[i], &e) || e.time_s < 10.0) continue;
-      ++total;
-      const double ph = std::fmod(e.time_s - first + 100 * period, period);
-      on += std::min(ph, period - ph) < 0.04;
-    }
-    return total ? static_cast<double>(on) / total : 0.0;
-  };
-  EXPECT_GT(on_beat_share({}), 0.9);
-  OnlineBeatConfig no_check;
-  no_check.swing_ratio = 0;
-  EXPECT_LT(on_beat_share(no_check), 0.1);
+// Beats the live tracker commits after `from` seconds of a signal at 44.1 kHz.
+std::vector<double> online_beats(const std::vector<float>& s, const OnlineBeatConfig& cfg, double from) {
+  OnlineBeatTracker tr(cfg);
+  MusicEvent e;
+  std::vector<double> beats;
+  for (size_t i = 0; i + 512 <= s.size(); i += 512)
+    if (tr.process(&s[i], &e) && e.time_s >= from) beats.push_back(e.time_s);
+  return beats;
 }
 
-// Off-beat chords over a kick on the beat (see the offline test of the same name): after the first
-// seconds the live tracker's beats are on the kick, and without its low-band check they are not.
+// Swung accompaniment with the off-beat louder than the beat, and off-beat chords over a kick on the beat
+// (see the offline tests of the same names): after the first seconds the live tracker's beats are on the
+// beats, and without its swing or low-band check they are not.
+TEST(OnlineBeats, SwungOffBeatsAreNotTakenForTheBeat) {
+  const double bpm = 150, first = 0.3, seconds = 24;
+  const auto s = test::swung_off_beats(bpm, seconds, first, 44100);
+  EXPECT_GT(test::share_on_grid(online_beats(s, {}, 10.0), first, 60 / bpm, 10.0, seconds), 0.9);
+  OnlineBeatConfig no_check;
+  no_check.swing_ratio = 0;
+  EXPECT_LT(test::share_on_grid(online_beats(s, no_check, 10.0), first, 60 / bpm, 10.0, seconds), 0.1);
+}
+
 TEST(OnlineBeats, OffBeatAccentsOverAKickAreNotTakenForTheBeat) {
-  const int rate = 44100;
-  const double bpm = 120, period = 60.0 / bpm, first = 0.3, seconds = 24;
-  std::vector<float> s(static_cast<size_t>(seconds * rate), 0.0f);
-  for (double t = first; t < seconds - period; t += period) {
-    const auto a = static_cast<size_t>(t * rate), b = static_cast<size_t>((t + period / 2) * rate);
-    double phase = 0;
-    for (size_t i = 0; i < static_cast<size_t>(0.15 * rate) && a + i < s.size(); ++i) {
-      phase += 2 * std::numbers::pi * (70 + 40 * std::exp(-static_cast<double>(i) / (0.03 * rate))) / rate;
-      s[a + i] += static_cast<float>(0.5 * std::exp(-static_cast<double>(i) / (0.05 * rate)) * std::sin(phase));
-    }
-    for (size_t i = 0; i < static_cast<size_t>(0.06 * rate) && b + i < s.size(); ++i) {
-      const double e = 0.5 * std::min(1.0, static_cast<double>(i) / (0.004 * rate)) * std::exp(-static_cast<double>(i) / (0.015 * rate));
-      for (double f : {523.3, 659.3, 784.0, 1046.5, 2093.0}) s[b + i] += static_cast<float>(e * std::sin(2 * std::numbers::pi * f * i / rate));
-    }
-  }
-  auto on_beat_share = [&](const OnlineBeatConfig& cfg) {
-    OnlineBeatTracker tr(cfg);
-    MusicEvent e;
-    int on = 0, total = 0;
-    for (size_t i = 0; i + 512 <= s.size(); i += 512) {
-      if (!tr.process(&s[i], &e) || e.time_s < 10.0) continue;
-      ++total;
-      const double ph = std::fmod(e.time_s - first + 100 * period, period);
-      on += std::min(ph, period - ph) < 0.04;
-    }
-    return total ? static_cast<double>(on) / total : 0.0;
-  };
-  EXPECT_GT(on_beat_share({}), 0.9);
+  const double bpm = 120, first = 0.3, seconds = 24;
+  const auto s = test::kick_and_off_beat_chords(bpm, seconds, first, 44100);
+  EXPECT_GT(test::share_on_grid(online_beats(s, {}, 10.0), first, 60 / bpm, 10.0, seconds), 0.9);
   OnlineBeatConfig no_check;
   no_check.low_ratio = 0;
-  EXPECT_LT(on_beat_share(no_check), 0.1);
+  EXPECT_LT(test::share_on_grid(online_beats(s, no_check, 10.0), first, 60 / bpm, 10.0, seconds), 0.1);
 }
 
 TEST(EventQueue, FullQueueDropsAndCounts) {
