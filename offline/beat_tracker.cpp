@@ -129,16 +129,16 @@ double evidence_at_phase(const std::vector<int>& beats, const std::vector<double
 // swung accompaniment (boogie-woogie, stride) it is often louder than the beat, so the tracker can take
 // it for the beat. Seen from such a grid, the true beats fall a third of the way along and nothing falls
 // at two thirds or a half; on the true grid it is the other way round. When the evidence at a third
-// exceeds that at a half and at two thirds by `ratio` (and is a real onset), every beat moves a third of its interval later.
-// On the reference clips the swung one (boogi_marabi, tracked on its off-beats) scored 4.7 and no other
+// exceeds that at a half and at two thirds by `ratio` (and is a real onset), every beat moves a third of
+// its interval later. On the reference clips the swung one (boogi_marabi, tracked on its off-beats) scored 4.7 and no other
 // clip above 0.8, so 2 has margin both ways.
 void swing_phase_check(std::vector<int>& beats, const std::vector<double>& o, double ratio) {
   if (beats.size() < 8 || ratio <= 0) return;
   const double third = evidence_at_phase(beats, o, 1.0 / 3), half = evidence_at_phase(beats, o, 0.5),
                two_thirds = evidence_at_phase(beats, o, 2.0 / 3);
   // (A third's evidence must also be a real onset, a quarter of the beats' at least: on a bare click
-  // track all three are nil.)
-  if (third < ratio * std::max(half, two_thirds) || third < 0.25 * evidence_at_phase(beats, o, 0.0)) return;
+  // track all three are nil. Written so that no evidence at all moves nothing.)
+  if (!(third > ratio * std::max(half, two_thirds)) || !(third > 0.25 * evidence_at_phase(beats, o, 0.0))) return;
   const int n = static_cast<int>(o.size());
   std::vector<int> shifted(beats.size());
   for (size_t i = 0; i < beats.size(); ++i) {
@@ -158,7 +158,7 @@ void swing_phase_check(std::vector<int>& beats, const std::vector<double>& o, do
 void low_phase_check(std::vector<int>& beats, const std::vector<double>& low, double ratio) {
   if (beats.size() < 8 || ratio <= 0) return;
   const double on = evidence_at_phase(beats, low, 0.0), half = evidence_at_phase(beats, low, 0.5);
-  if (half < ratio * on) return;
+  if (!(half > ratio * on)) return;  // a silent low band (every figure nil) moves nothing
   const int n = static_cast<int>(low.size());
   for (size_t i = 0; i < beats.size(); ++i) {
     const int interval = i + 1 < beats.size() ? beats[i + 1] - beats[i] : beats[i] - beats[i - 1];

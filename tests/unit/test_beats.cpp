@@ -98,6 +98,23 @@ TEST(Beats, OffBeatAccentsOverAKickAreNotTakenForTheBeat) {
   EXPECT_LT(test::share_on_grid(track_beats(oc, no_check).beats, first, 60 / bpm, 3.0, seconds - 1), 0.1);
 }
 
+// The phase checks on no evidence at all (a band that is silent throughout): nothing moves.
+TEST(Beats, PhaseChecksLeaveBeatsAloneWithoutEvidence) {
+  std::vector<int> beats;
+  for (int f = 10; f < 2000; f += 40) beats.push_back(f);
+  const std::vector<double> silent(2100, 0.0);
+  std::vector<int> b = beats;
+  swing_phase_check(b, silent, 2.0);
+  EXPECT_EQ(b, beats);
+  low_phase_check(b, silent, 1.5);
+  EXPECT_EQ(b, beats);
+  // And with evidence only halfway between the beats, the low-band check does move them there.
+  std::vector<double> between(2100, 0.0);
+  for (int f : beats) between[static_cast<size_t>(f + 20)] = 1.0;
+  low_phase_check(b, between, 1.5);
+  EXPECT_EQ(b[3], beats[3] + 20);
+}
+
 TEST(Beats, SilenceHasNoBeats) {
   const auto r = track_beats(onset_curve_of_samples(std::vector<float>(22050 * 5, 0.0f)));
   EXPECT_TRUE(r.silent);
