@@ -21,9 +21,16 @@ struct DanceOptions {
   double min_scale = 0.9, max_scale = 1.1;  // time-warp range of eq. 10
   int beam = 48;
   double seam_weight = 4.0;       // per unit of normalised seam cost
-  double intensity_weight = 2.0;  // per unit of rank difference between music and motion intensity
+  double intensity_weight = 3.0;  // per unit of rank difference between music and motion intensity
   double bhattacharyya_weight = 4.0;  // per segment
   double two_beat_penalty = 8.0;  // for a piece that spans two beats (one beat without a stop)
+  // A seam whose stop is shallow (W rises less than stop_depth median Ws into the seam, or out of it)
+  // costs up to stop_weight: the joined motion would not visibly stop on the beat. Measured with the salsa
+  // library on the reference songs over three seeds, against none and intensity weight 2: BAS 0.295 ->
+  // 0.307, intensity Spearman 0.513 -> 0.581, beats with a keyframe unchanged (0.73), seam acceleration
+  // p99 46 -> 52 (the source clips' 57.5).
+  double stop_weight = 3.0;
+  double stop_depth = 0.3;
   double repeat_penalty = 3.0;    // for a piece used among the last 16: no looping between two poses
   double jitter = 0.05;           // seeded noise on scores: near-equal choices differ between seeds
   double blend_s = 0.15;          // half-width of a seam's cross-fade
