@@ -34,9 +34,7 @@ OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size
   const double decimator_delay_s = factor == 2 ? (HalfbandDecimator::kTaps - 1) / 2.0 / input_rate : 0.0;
   out.time_offset = (2.5 * cfg.hop - cq.latency_samples()) / cfg.sample_rate - decimator_delay_s;
   std::vector<float> block(static_cast<size_t>(factor * cfg.hop)), hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(cq.bins()));
-  int low_bins = 0;
-  while (low_bins < cq.bins() && cfg.min_hz * std::pow(2.0, low_bins / double(cfg.bins_per_octave)) < kLowOnsetHz) ++low_bins;
-  std::vector<float> low_prev(static_cast<size_t>(low_bins), 0.0f);
+  LowBandOnset low_band(cfg);
   double ss = 0;
   size_t total = 0;
   long pushes = 0;
@@ -47,12 +45,7 @@ OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size
     cq.process(hop.data(), mags.data());
     const float d = od.push(mags.data());
     // The low band's flux from X(i-1) to X(i) marks the same instant as D(i-1): between the two frames.
-    float low = 0;
-    for (int k = 0; k < low_bins; ++k) {
-      const float x = OnsetDetector::compress(mags[static_cast<size_t>(k)]);
-      low += std::max(0.0f, x - low_prev[static_cast<size_t>(k)]);
-      low_prev[static_cast<size_t>(k)] = x;
-    }
+    const float low = low_band.push(mags.data());
     if (pushes++ >= 2) out.d.push_back(d), out.low.push_back(low);
   };
   for (;;) {

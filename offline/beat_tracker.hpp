@@ -16,7 +16,7 @@ struct OnsetCurve {
   double time_offset = 0;    // seconds of frame 0's onset
   std::vector<float> d;      // D(t)
   std::vector<float> csd;    // the complex spectral difference (rt/complex_onset), on D's frame times
-  std::vector<float> low;    // log-magnitude flux of the constant-Q bins below kLowOnsetHz (kick, bass), on D's frame times
+  std::vector<float> low;    // log-magnitude flux of the constant-Q bins below kLowOnsetHz (rt/onset.hpp: kick, bass), on D's frame times
   double rms = 0;            // of the whole signal, to tell silence from music
   double duration_s = 0;
 };
@@ -33,9 +33,6 @@ OnsetCurve onset_curve_of_file(const std::string& path, const ConstantQConfig& c
 OnsetCurve onset_curve_of_samples_source(const std::function<size_t(float*, size_t)>& read, const ConstantQConfig& cq,
                                          double input_rate = 0);
 OnsetCurve onset_curve_of_samples(const std::vector<float>& samples, const ConstantQConfig& cq = beat_cq_config());
-
-// Upper edge of the band whose onsets (kick drum, bass) check the beat's phase: C2-B2.
-constexpr double kLowOnsetHz = 125.0;
 
 struct BeatTrackerParams {
   double min_bpm = 50, max_bpm = 220;

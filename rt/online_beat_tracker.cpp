@@ -9,19 +9,15 @@ namespace {
 // The complex difference peaks about 9 ms after the onset it detects (measured on click tracks; see
 // offline/beat_tracker.cpp).
 constexpr double kCsdLag = 0.009;
-constexpr double kLowBandHz = 125.0;  // C2-B2, as offline
 }  // namespace
 
 OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
-    : cfg_(c), csd_(2 * c.hop, c.hop), cq_(onset_cq_config(c.sample_rate / 2, c.hop / 2)),
+    : cfg_(c), csd_(2 * c.hop, c.hop), cq_(onset_cq_config(c.sample_rate / 2, c.hop / 2)), low_band_(onset_cq_config(c.sample_rate / 2, c.hop / 2)),
       half_hop_(static_cast<size_t>(c.hop / 2)), mags_(static_cast<size_t>(cq_.bins())) {
   const double fr = c.sample_rate / c.hop;
   ring_ = std::max(64, static_cast<int>(c.window_s * fr));
   onset_.assign(static_cast<size_t>(ring_), 0.0);
   low_.assign(static_cast<size_t>(ring_), 0.0);
-  const ConstantQConfig qc = onset_cq_config(c.sample_rate / 2, c.hop / 2);
-  while (low_bins_ < cq_.bins() && qc.min_hz * std::pow(2.0, low_bins_ / double(qc.bins_per_octave)) < kLowBandHz) ++low_bins_;
-  low_prev_.assign(static_cast<size_t>(low_bins_), 0.0f);
   score_.assign(static_cast<size_t>(ring_), 0.0);
   ac_.assign(static_cast<size_t>(ring_), 0.0);
   tempo_every_ = std::max(1, static_cast<int>(c.tempo_every_s * fr));
@@ -128,9 +124,9 @@ void OnlineBeatTracker::check_phase(double grid_beat, double period_s, double no
   }
   const double on = e[0], third = e[1], other = std::max(e[2], e[3]);
   // With hysteresis: on at the ratio, off once a third no longer beats the half and two thirds.
-  const bool swung = cfg_.swing_ratio > 0 && (swing_shift_ == 1.0 / 3 ? third > other && third > 0.15 * on
+  const bool swung = cfg_.swing_ratio > 0 && (phase_shift_ == 1.0 / 3 ? third > other && third > 0.15 * on
                                                                        : third > cfg_.swing_ratio * other && third > 0.25 * on);
-  const bool kick_between = cfg_.low_ratio > 0 && low_half > (swing_shift_ == 0.5 ? 1.0 : cfg_.low_ratio) * low_on;
+  const bool kick_between = cfg_.low_ratio > 0 && low_half > (phase_shift_ == 0.5 ? 1.0 : cfg_.low_ratio) * low_on;
   const double shift = swung ? 1.0 / 3 : kick_between ? 0.5 : 0.0;
   // The grid's own beat moves between the beats and the off-beats from hop to hop (the DP's best frame
   // of the last period): a change of shift that comes with such a move keeps the predicted beat where it
@@ -139,8 +135,8 @@ void OnlineBeatTracker::check_phase(double grid_beat, double period_s, double no
   if (moved < 0) moved += period_s;
   const bool grid_moved = prev_grid_s_ > -1e8 && std::min(moved, period_s - moved) > 0.15 * period_s;
   prev_grid_s_ = grid_beat;
-  if (shift == swing_shift_) return;
-  swing_shift_ = shift;
+  if (shift == phase_shift_) return;
+  phase_shift_ = shift;
   if (grid_moved || next_beat_s_ < 0) return;
   double next = grid_beat + shift * period_s;
   while (next - next_beat_s_ > 0.5 * period_s) next -= period_s;
@@ -156,12 +152,7 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   cq_.process(half_hop_.data(), mags_.data());
   // The low band's onsets, normalised like the complex difference below.
   {
-    float flux = 0;
-    for (int k = 0; k < low_bins_; ++k) {
-      const float x = OnsetDetector::compress(mags_[static_cast<size_t>(k)]);
-      flux += std::max(0.0f, x - low_prev_[static_cast<size_t>(k)]);
-      low_prev_[static_cast<size_t>(k)] = x;
-    }
+    const float flux = low_band_.push(mags_.data());
     const double a = 1.0 / (cfg_.mean_memory_s * cfg_.sample_rate / cfg_.hop);
     low_mean_ += a * (flux - low_mean_);
     const double o = std::max(0.0, flux - low_mean_);
@@ -207,7 +198,7 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
   const double hop_s = cfg_.hop / cfg_.sample_rate;
   check_phase(onset_time(last), period_s, now);
-  double predicted = onset_time(last) + (1.0 + swing_shift_) * period_s;
+  double predicted = onset_time(last) + (1.0 + phase_shift_) * period_s;
   while (predicted < now - 0.5 * hop_s) predicted += period_s;
   // A schedule, one beat per period: the next beat is a period after the last one committed, moved
   // toward the prediction when that is within a quarter period (phase follows the music smoothly and no

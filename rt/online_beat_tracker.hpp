@@ -32,15 +32,15 @@ struct OnlineBeatConfig {
   // Swing check, as offline (offline/beat_tracker.cpp, swing_phase_check): when the onsets a third of
   // the way between the tracker's beats outweigh those at a half and at two thirds by this ratio, the
   // tracker is on the swung off-beats and its beats move a third of a period later. 0 turns it off.
-  // Weighed afresh at every beat over the latest swing_periods periods, so it is noisier than offline's
-  // whole-song figure and needs a higher ratio (online F over 8-16 periods: ratio 2 0.733-0.743, 3
-  // 0.746-0.749, 4 0.741-0.743; without the check 0.694).
+  // Weighed afresh at every hop over the latest swing_periods periods, so it is noisier than offline's
+  // whole-song figure and needs a higher ratio (online F: ratio 2 0.790, 3 0.799, 4 0.785; without the
+  // check 0.694 before the low-band check existed).
   double swing_ratio = 3.0;
   int swing_periods = 12;
   // Low-band phase check, as offline (offline/beat_tracker.cpp, low_phase_check): when kick and bass
   // onsets (C2-B2) halfway between the tracker's beats outweigh those on them by this ratio, the beats
   // move half a period. Weighed like the swing check, so again noisier than offline: online F with the
-  // ratio at 1.3 0.745, 1.5 0.782, 2 0.795, 2.5 0.796, 3 0.778; without the check 0.753. 0 turns it off.
+  // ratio at 1.5 0.786, 2 0.799, 2.5 0.793, 3 0.778; without the check 0.753. 0 turns it off.
   double low_ratio = 2.0;
   // Weights of the autocorrelation at twice and three times a tempo's lag, as offline (w2 0.5: online F
   // 0.686, 1.0: 0.692; w3 0: 0.749, 0.25-0.33: 0.753, 0.4: 0.750, with the swing check).
@@ -75,6 +75,7 @@ class OnlineBeatTracker {
   ComplexOnset csd_;
   HalfbandDecimator half_;
   ConstantQ cq_;
+  LowBandOnset low_band_;
   std::vector<float> half_hop_, mags_;
   int ring_ = 0;                           // frames in the history rings
   std::vector<double> onset_, score_;      // normalised onset and DP score, per frame, ring
@@ -89,10 +90,8 @@ class OnlineBeatTracker {
   double next_beat_s_ = -1, last_emitted_s_ = -1e9;
   int disagree_ = 0;  // beats in a row whose prediction disagreed with the schedule
   double prev_grid_s_ = -1e9;  // the grid's beat at the previous check
-  double swing_shift_ = 0;  // the phase checks' shift of the beats: 0, 1/3 (swing) or 1/2 (low band), of a period
-  // The low band's onsets per constant-Q hop (ring, as onset_), their previous magnitudes and statistics.
-  int low_bins_ = 0;
-  std::vector<float> low_prev_;
+  double phase_shift_ = 0;  // the phase checks' shift of the beats: 0, 1/3 (swing) or 1/2 (low band), of a period
+  // The low band's onsets per constant-Q hop (ring, as onset_) and their statistics.
   std::vector<double> low_;
   std::int64_t low_push_ = -1;
   double low_mean_ = 0, low_var_ = 1;
