@@ -109,9 +109,10 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
   auto piece_rank = [&](int c, int k) { return motion_rank[offset[static_cast<size_t>(c)] + static_cast<size_t>(k)]; };
 
   // How clearly each keyframe is a stop: how far W rises from it on the way in (since the keyframe
-  // before) and on the way out (to the keyframe after), in units of the library's median W. A seam joins
-  // one clip's way in to another's way out; if either is shallow, the joined motion does not visibly stop
-  // on the beat (and the motion analysis of the dance finds no keyframe there).
+  // before) and on the way out (to the keyframe after), in units of the library's median W. Each join of
+  // two pieces at a keyframe (a seam between clips, or a clip continuing) puts one piece's way in before
+  // the next one's way out; if either is shallow, the dance does not visibly stop on that beat (and the
+  // motion analysis of the dance finds no keyframe there).
   std::vector<std::vector<float>> arrive(db.clips.size()), leave(db.clips.size());
   {
     std::vector<float> all_w;

@@ -24,8 +24,9 @@ struct DanceOptions {
   double intensity_weight = 3.0;  // per unit of rank difference between music and motion intensity
   double bhattacharyya_weight = 4.0;  // per segment
   double two_beat_penalty = 8.0;  // for a piece that spans two beats (one beat without a stop)
-  // A seam whose stop is shallow (W rises less than stop_depth median Ws into the seam, or out of it)
-  // costs up to stop_weight: the joined motion would not visibly stop on the beat. Measured with the salsa
+  // A join of two pieces whose stop is shallow (W rises less than stop_depth median Ws into the keyframe,
+  // or out of it, at a seam or within a clip) costs up to stop_weight: the dance would not visibly stop
+  // on the beat. Measured with the salsa
   // library on the reference songs over three seeds, against none and intensity weight 2: BAS 0.295 ->
   // 0.307, intensity Spearman 0.513 -> 0.581, beats with a keyframe unchanged (0.73), seam acceleration
   // p99 46 -> 52 (the source clips' 57.5).
