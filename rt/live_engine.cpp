@@ -151,7 +151,7 @@ void LiveEngine::publish(double t) {
   }
   const bool locked = planner_.locked(t);
   bus_->publish(t, locked ? planner_.bpm() : 0.0, beat, locked, sections_.label(), packed_.data());
-  if (recorder_) recorder_->add(pose_);
+  if (recorder_ && (cfg_.record_until_s <= 0 || t < cfg_.record_until_s - 1e-9)) recorder_->add(pose_);
   ++poses_;
   const double ahead = planner_.planned_ahead(t);
   ahead_ = ahead;

@@ -38,6 +38,9 @@ struct LiveEngineConfig {
   PlannerConfig planner;
   std::string events_path;    // --events JSONL, empty for none
   std::string record_path;    // --record BVH, empty for none
+  // Poses at or after this time are not recorded (0: no end): --duration's end, so that the recording
+  // lasts exactly as long however late the caller notices that the time is up.
+  double record_until_s = 0;
   bool verbose = true;        // state changes on stderr
 };
 

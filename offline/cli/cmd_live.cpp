@@ -78,6 +78,7 @@ void add_live(CLI::App& app) {
     cfg.freewheel = freewheel;
     cfg.events_path = events;
     cfg.record_path = record;
+    cfg.record_until_s = duration;
     cfg.planner.seed = seed;
     cfg.verbose = !quiet;
     if (jack) {
