@@ -9,10 +9,20 @@ namespace {
 // The complex difference peaks about 9 ms after the onset it detects (measured on click tracks; see
 // offline/beat_tracker.cpp).
 constexpr double kCsdLag = 0.009;
+
+// One step of the running normalisation: x above its running mean, in units of its running spread
+// (both leaky, with rate a).
+double normalised(double x, double a, double& mean, double& var) {
+  mean += a * (x - mean);
+  const double o = std::max(0.0, x - mean);
+  var += a * (o * o - var);
+  return var > 1e-12 ? o / std::sqrt(var) : 0.0;
+}
 }  // namespace
 
 OnlineBeatTracker::OnlineBeatTracker(const OnlineBeatConfig& c)
-    : cfg_(c), csd_(2 * c.hop, c.hop), cq_(onset_cq_config(c.sample_rate / 2, c.hop / 2)), low_band_(onset_cq_config(c.sample_rate / 2, c.hop / 2)),
+    : cfg_(c), csd_(2 * c.hop, c.hop), cq_(onset_cq_config(c.sample_rate / 2, c.hop / 2)),
+      low_band_(onset_cq_config(c.sample_rate / 2, c.hop / 2)),
       half_hop_(static_cast<size_t>(c.hop / 2)), mags_(static_cast<size_t>(cq_.bins())) {
   const double fr = c.sample_rate / c.hop;
   ring_ = std::max(64, static_cast<int>(c.window_s * fr));
@@ -105,8 +115,8 @@ double OnlineBeatTracker::low_evidence_near(double t) const {
 void OnlineBeatTracker::check_phase(double grid_beat, double period_s, double now) {
   if (cfg_.swing_ratio <= 0 && cfg_.low_ratio <= 0) return;
   // The evidence at phases 0, 1/3, 1/2 and 2/3 of the tracker's own grid (its latest beat and period,
-  // before any shift) over the last eight periods the history holds. Measured afresh at every beat, so
-  // that when the grid itself moves between the beats and the off-beats the shift follows at once.
+  // before any shift) over the last swing_periods periods the history holds. Measured afresh at every
+  // hop, so that when the grid itself moves between the beats and the off-beats the shift follows at once.
   const double oldest = onset_time(frame_ - ring_ + 3);
   static constexpr double kPhases[4] = {0.0, 1.0 / 3, 0.5, 2.0 / 3};
   double e[4] = {0, 0, 0, 0}, low_on = 0, low_half = 0;
@@ -151,23 +161,12 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   half_.process(hop, static_cast<size_t>(cfg_.hop), half_hop_.data());
   cq_.process(half_hop_.data(), mags_.data());
   // The low band's onsets, normalised like the complex difference below.
-  {
-    const float flux = low_band_.push(mags_.data());
-    const double a = 1.0 / (cfg_.mean_memory_s * cfg_.sample_rate / cfg_.hop);
-    low_mean_ += a * (flux - low_mean_);
-    const double o = std::max(0.0, flux - low_mean_);
-    low_var_ += a * (o * o - low_var_);
-    ++low_push_;
-    low_[static_cast<size_t>(low_push_ % ring_)] = low_var_ > 1e-12 ? o / std::sqrt(low_var_) : 0.0;
-  }
+  const double rate = 1.0 / (cfg_.mean_memory_s * cfg_.sample_rate / cfg_.hop);
+  ++low_push_;
+  low_[static_cast<size_t>(low_push_ % ring_)] = normalised(low_band_.push(mags_.data()), rate, low_mean_, low_var_);
   if (samples_ < 3 * static_cast<std::int64_t>(cfg_.hop)) return false;
   ++frame_;
-  // Onsets above their running mean, in units of their running spread.
-  const double a = 1.0 / (cfg_.mean_memory_s * cfg_.sample_rate / cfg_.hop);
-  mean_ += a * (d - mean_);
-  const double o = std::max(0.0, d - mean_);
-  var_ += a * (o * o - var_);
-  const double on = var_ > 1e-12 ? o / std::sqrt(var_) : 0.0;
+  const double on = normalised(d, rate, mean_, var_);
   const auto slot = static_cast<size_t>(frame_ % ring_);
   onset_[slot] = on;
   // Forward DP: the best chain of beats ending here.
