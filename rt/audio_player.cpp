@@ -24,6 +24,8 @@ AudioPlayer::AudioPlayer(const std::string& path, double max_seconds) {
   }
   const PaDeviceInfo* info = Pa_GetDeviceInfo(dev);
   rate_ = info->defaultSampleRate > 0 ? info->defaultSampleRate : 48000.0;
+  const PaHostApiInfo* api = Pa_GetHostApiInfo(info->hostApi);
+  output_ = std::string(info->name) + " (" + (api ? api->name : "unknown host API") + ")";
   samples_ = read_audio_mono(path, rate_);
   PaStreamParameters out{};
   out.device = dev;

@@ -20,11 +20,15 @@ class AudioPlayer {
   double duration_s() const { return static_cast<double>(samples_.size()) / rate_; }
   void seek(double t);
   void set_paused(bool p) { paused_ = p; }
+  // The output device and its host API ("system (JACK Audio Connection Kit)"): PortAudio's default output,
+  // which is the JACK server whenever one runs.
+  const std::string& output() const { return output_; }
 
  private:
   static int on_audio(const void*, void* out, unsigned long frames, const void*, unsigned long, void* self);
   std::vector<float> samples_;
   double rate_ = 48000;
+  std::string output_;
   void* stream_ = nullptr;
   bool pa_ = false;
   std::atomic<size_t> pos_{0};

@@ -26,7 +26,7 @@ void save_screenshot(const MotionClip& clip, double at, const std::string& png, 
   win.save_png(png);
 }
 
-void play(const MotionClip& clip, const std::string& audio, WindowOptions wo) {
+PlaybackReport play(const MotionClip& clip, const std::string& audio, WindowOptions wo, double duration_s) {
   std::unique_ptr<AudioPlayer> player;
   if (!audio.empty()) {
     try {
@@ -57,7 +57,7 @@ void play(const MotionClip& clip, const std::string& audio, WindowOptions wo) {
     hud.paused = paused;
     const InputState in = win.frame(pose, hud, last < 0 ? 0.0 : std::max(0.0, t - last));
     last = t;
-    if (in.quit || in.closed) break;
+    if (in.quit || in.closed || (duration_s > 0 && t >= duration_s)) break;
     if (in.paused != paused) {
       paused = in.paused;
       if (player) player->set_paused(paused);
@@ -71,6 +71,7 @@ void play(const MotionClip& clip, const std::string& audio, WindowOptions wo) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(4));
   }
+  return {std::max(0.0, last), player ? "the audio output " + player->output() : "the wall clock"};
 }
 
 }  // namespace d2m::viewer

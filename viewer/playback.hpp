@@ -9,7 +9,13 @@
 namespace d2m::viewer {
 
 void save_screenshot(const MotionClip& clip, double at, const std::string& png, WindowOptions options);
-// Returns when the user quits or closes the window. `audio` may be empty.
-void play(const MotionClip& clip, const std::string& audio, WindowOptions options);
+struct PlaybackReport {
+  double played_s = 0;  // the clock's time when playback ended
+  std::string clock;    // "the audio output <device> (<host API>)" or "the wall clock"
+};
+
+// Returns when the user quits or closes the window, or when the clock reaches `duration_s` (> 0).
+// `audio` may be empty.
+PlaybackReport play(const MotionClip& clip, const std::string& audio, WindowOptions options, double duration_s = 0);
 
 }  // namespace d2m::viewer

@@ -31,7 +31,7 @@ void add_view(CLI::App& app) {
   cmd->add_option("--at", at, "With --screenshot: the time in seconds")->capture_default_str();
   cmd->add_option("--frames", frames_dir, "Render every frame to DIR/frame_000000.png ... and exit");
   cmd->add_option("--fps", fps, "With --frames: frames per second")->check(CLI::Range(1.0, 240.0))->capture_default_str();
-  cmd->add_option("--duration", duration, "With --frames: seconds to render (default: the whole dance)");
+  cmd->add_option("--duration", duration, "With --frames: seconds to render (default: the whole dance); playing: quit after this many seconds of the clock");
   cmd->add_option("--motion-fps", motion_fps, "The BVH's true frame rate, if its header is wrong")->check(CLI::PositiveNumber);
   cmd->add_flag("--fullscreen", fullscreen, "Full screen");
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
@@ -57,7 +57,8 @@ void add_view(CLI::App& app) {
       return;
     }
     if (frames_dir.empty()) {
-      viewer::play(clip, audio, wo);
+      const viewer::PlaybackReport r = viewer::play(clip, audio, wo, duration);
+      std::fprintf(stderr, "d2m view: played %.2f s of %s on %s\n", r.played_s, bvh.c_str(), r.clock.c_str());
       return;
     }
     viewer::ViewerWindow win(clip.skeleton, wo);

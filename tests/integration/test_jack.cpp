@@ -1,9 +1,10 @@
 // The live engine against a real JACK server (jackd with the dummy driver, started and stopped here):
-// beat events in JACK frames for a click track played by d2m's own player client, and the server dying
-// mid-run and coming back.
+// beat events in JACK frames for a click track played by d2m's own player client, the server dying
+// mid-run and coming back, and `d2m view` playing a song through JACK on JACK's clock (under Xvfb).
 #include <gtest/gtest.h>
 #include <jack/jack.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "rt/audio_file.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
+#include "xvfb.hpp"
 
 namespace d2m {
 namespace {
@@ -136,6 +138,38 @@ TEST(Jack, LiveFilePlayedIntoJackIsDancedOnJackTime) {
   }
   EXPECT_GE(beats, 8);
   EXPECT_GE(on, beats - 1) << "the song's own clock: beats on the clicks";
+  fs::remove_all(dir);
+}
+
+// Playback of a finished dance with its song: with a JACK server running, PortAudio's default output is
+// JACK, and the picture follows the frames JACK has played (an idle or missing clock would leave the
+// dance at 0 s, or end it early).
+TEST(Jack, ViewPlaysTheSongThroughJackOnItsClock) {
+  const auto dir = test::temp_dir("jack-view");
+  JackServer server(dir, 3);
+  ASSERT_TRUE(server.start()) << server.log();
+  test::Xvfb x(dir);
+  ASSERT_TRUE(x.ok()) << test::read_text(dir / "xvfb.log");
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 6, 0.5, 48000), 48000);
+  std::string bvh = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+                    "  End Site\n  {\n    OFFSET 0 50 0\n  }\n}\nMOTION\nFrames: 300\nFrame Time: 0.02\n";
+  for (int f = 0; f < 300; ++f) bvh += std::to_string(f * 0.1) + " 90 0 0 0 " + std::to_string(f * 1.2) + "\n";
+  test::write_text(dir / "d.bvh", bvh);
+  const auto t0 = std::chrono::steady_clock::now();
+  test::Process view(d2m_bin + " view " + (dir / "d.bvh").string() + " --audio " + (dir / "clicks.wav").string() + " --duration 2",
+                     (dir / "view.log").string());
+  const int rc = view.wait(kStartTimeout);  // a clock that never moves would keep the window open
+  if (rc < 0) view.signal(SIGKILL), view.wait(5);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string out = test::read_text(dir / "view.log");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("(JACK Audio Connection Kit)"), std::string::npos) << out;
+  const auto at = out.find("played ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const double played = std::stod(out.substr(at + 7));
+  EXPECT_GE(played, 2.0);
+  EXPECT_LT(played, 2.3) << "the window quits on the first frame past the duration";
+  EXPECT_GE(wall, 1.9) << "played in real time, at JACK's pace";
   fs::remove_all(dir);
 }
 
