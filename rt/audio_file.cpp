@@ -4,6 +4,8 @@
 #include <sndfile.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "atomic_file.hpp"
@@ -13,7 +15,24 @@ namespace d2m {
 
 namespace {
 constexpr size_t kBlock = 4096;  // source frames per read
+
+// A WAV whose data chunk promises more bytes than the file holds (a copy or a download cut short):
+// libsndfile plays what is there and only notes "data : N (should be M)" in its log. Streaming writers
+// that could not seek back leave 0 or all ones as the size: those are not truncation.
+std::string truncation(SNDFILE* f) {
+  char log[8192] = {};
+  sf_command(f, SFC_GET_LOG_INFO, log, sizeof log);
+  for (const char* p = log; (p = std::strstr(p, "data : ")) != nullptr; ++p) {
+    if (p != log && p[-1] != '\n') continue;
+    unsigned long long said = 0, is = 0;
+    if (std::sscanf(p, "data : %llu (should be %llu)", &said, &is) != 2) continue;
+    if (said == 0 || said >= 0x7fffffffULL) continue;
+    if (said > is + 64)
+      return "its header promises " + std::to_string(said) + " bytes of audio, the file holds " + std::to_string(is);
+  }
+  return {};
 }
+}  // namespace
 
 AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : path_(path), target_rate_(target_rate) {
   std::error_code ec;
@@ -37,6 +56,10 @@ AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : 
     sf_close(file_);
     throw InputError(path + ": no audio frames (zero length or truncated)");
   }
+  if (const std::string t = truncation(file_); !t.empty()) {
+    sf_close(file_);
+    throw InputError(path + ": truncated: " + t);
+  }
   int err = 0;
   src_ = src_new(SRC_SINC_FASTEST, 1, &err);
   if (!src_) {
@@ -58,7 +81,15 @@ size_t AudioFileReader::read(float* out, size_t max) {
   while (written < max) {
     if (mono_pos_ == mono_len_ && !eof_) {
       const sf_count_t got = sf_readf_float(file_, interleaved_.data(), static_cast<sf_count_t>(kBlock));
-      if (got <= 0) eof_ = true;
+      if (got <= 0) {
+        eof_ = true;
+        // A compressed file cut short (FLAC, Ogg) decodes up to the cut and then ends early: its header
+        // said how many frames there would be. (Small differences are encoders' padding, not truncation.)
+        if (read_frames_ + std::max<long long>(static_cast<long long>(kBlock), frames_ / 100) < frames_)
+          throw InputError(path_ + ": truncated: the header promises " + std::to_string(frames_) + " frames, the audio ends after " +
+                           std::to_string(read_frames_));
+      }
+      read_frames_ += std::max<sf_count_t>(got, 0);
       mono_len_ = static_cast<size_t>(std::max<sf_count_t>(got, 0));
       mono_pos_ = 0;
       for (size_t i = 0; i < mono_len_; ++i) {

@@ -32,7 +32,8 @@ class AudioFileReader {
   SRC_STATE* src_ = nullptr;
   double source_rate_ = 0, target_rate_ = 0;
   int channels_ = 0;
-  long long frames_ = 0;
+  long long frames_ = 0;       // as the header says
+  long long read_frames_ = 0;  // source frames read so far
   bool eof_ = false;
   std::vector<float> interleaved_, mono_;
   size_t mono_pos_ = 0, mono_len_ = 0;

@@ -193,6 +193,8 @@ bool OnlineBeatTracker::process(const float* hop, MusicEvent* beat) {
   std::int64_t last = frame_;
   for (std::int64_t t = frame_ - static_cast<std::int64_t>(std::round(period_)) + 1; t <= frame_; ++t)
     if (score_[static_cast<size_t>(t % ring_)] > score_[static_cast<size_t>(last % ring_)]) last = t;
+  // No onset at all in the chain (digital silence from the start): there is no beat to predict.
+  if (score_[static_cast<size_t>(last % ring_)] <= 0) return false;
   const double period_s = period_ * cfg_.hop / cfg_.sample_rate;
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
   const double hop_s = cfg_.hop / cfg_.sample_rate;

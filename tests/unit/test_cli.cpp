@@ -1,10 +1,14 @@
 // The d2m command as a user meets it: subcommands, --help, JSON output and exit codes.
 #include <gtest/gtest.h>
 
+#include <sndfile.h>
+
 #include <nlohmann/json.hpp>
 
 #include "offline/procedural_dancer.hpp"
+#include "rt/audio_file.hpp"
 #include "rt/bvh_writer.hpp"
+#include "synth_audio.hpp"
 #include "test_support.hpp"
 
 namespace d2m {
@@ -58,6 +62,36 @@ TEST(Cli, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(i.exit_code, 2);
   EXPECT_NE(i.output.find("bad magic"), std::string::npos) << i.output;
   EXPECT_EQ(test::run_d2m("motion-plot " + (dir / "nothing.bvh").string() + " -o " + (dir / "x.png").string()).exit_code, 2);
+}
+
+// A song file cut short (a copy or a download that stopped): libsndfile would play what is there, so the
+// reader checks the header's promise. WAV: the data chunk's size; FLAC: the frame count.
+TEST(Cli, TruncatedAudioIsAClearErrorAndWritesNothing) {
+  const auto dir = test::temp_dir("cli-cut-audio");
+  const std::vector<float> clicks = test::click_track(120, 8, 0.5, 44100);
+  write_wav_mono((dir / "song.wav").string(), clicks, 44100);
+  SF_INFO info{};
+  info.samplerate = 44100, info.channels = 1, info.format = SF_FORMAT_FLAC | SF_FORMAT_PCM_16;
+  SNDFILE* f = sf_open((dir / "song.flac").string().c_str(), SFM_WRITE, &info);
+  ASSERT_NE(f, nullptr) << sf_strerror(nullptr);
+  sf_writef_float(f, clicks.data(), static_cast<sf_count_t>(clicks.size()));
+  sf_close(f);
+  for (const char* ext : {"wav", "flac"}) {
+    const auto whole = dir / (std::string("song.") + ext), cut = dir / (std::string("cut.") + ext);
+    const std::string bytes = test::read_text(whole);
+    test::write_text(cut, bytes.substr(0, bytes.size() / 3));
+    const auto ok = test::run_d2m("dance " + whole.string() + " -o " + (dir / "whole.bvh").string());
+    EXPECT_EQ(ok.exit_code, 0) << ext << ": " << ok.output;
+    const auto out = dir / "cut.bvh";
+    for (const std::string cmd : {"dance " + cut.string() + " -o " + out.string(), "beats " + cut.string(),
+                                  "beats --online " + cut.string(), "live --file " + cut.string() + " --freewheel --headless -q"}) {
+      const auto r = test::run_d2m(cmd);
+      EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.output;
+      EXPECT_NE(r.output.find("truncated"), std::string::npos) << cmd << ": " << r.output;
+    }
+    EXPECT_FALSE(std::filesystem::exists(out)) << ext;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Cli, MotionPlotWritesAPng) {

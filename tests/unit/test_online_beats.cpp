@@ -61,6 +61,17 @@ std::vector<double> online_beats(const std::vector<float>& s, const OnlineBeatCo
   return beats;
 }
 
+// Digital silence, and silence before the music: no beat before there is an onset to follow.
+TEST(OnlineBeats, NoBeatInSilence) {
+  EXPECT_TRUE(online_beats(std::vector<float>(10 * 44100, 0.0f), {}, 0.0).empty());
+  std::vector<float> s(6 * 44100, 0.0f);
+  const auto clicks = click_track(120, 12, 0.3);
+  s.insert(s.end(), clicks.begin(), clicks.end());
+  const auto beats = online_beats(s, {}, 0.0);
+  ASSERT_FALSE(beats.empty());
+  EXPECT_GE(beats.front(), 6.3 - 0.05) << "the first beat is a click's, not one guessed in the silence";
+}
+
 // Swung accompaniment with the off-beat louder than the beat, and off-beat chords over a kick on the beat
 // (see the offline tests of the same names): after the first seconds the live tracker's beats are on the
 // beats, and without its swing or low-band check they are not.
