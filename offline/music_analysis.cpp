@@ -1,7 +1,10 @@
 #include "music_analysis.hpp"
 
+#include "rt/error.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "rt/audio_file.hpp"
 #include "rt/onset.hpp"
@@ -24,6 +27,14 @@ double peak_level_db(const float* x, int bins, int first, int last) {
   return 10.0 * std::log10(power + 1e-12);
 }
 
+namespace {
+std::string fmt_minutes(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
+  return buf;
+}
+}  // namespace
+
 MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress) {
   MusicAnalysis out;
   {
@@ -31,6 +42,9 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     out.sample_rate = probe.source_rate();
     out.duration_s = probe.duration_s();
   }
+  if (out.duration_s > kMaxSongSeconds)
+    throw InputError(path + ": " + fmt_minutes(out.duration_s) + " long; the full-song analysis takes songs up to " + fmt_minutes(kMaxSongSeconds) +
+                     " (cut it, or dance to it with d2m live --file SONG --freewheel)");
   auto report = [&](double f) {
     if (progress) progress(f);
   };

@@ -37,7 +37,14 @@ double peak_level_db(const float* magnitudes, int bins, int first_bin, int last_
 // The analysis CQT: C3-C6 semitones, long windows (neighbours 20 dB down), 46 ms hops at 22.05 kHz.
 ConstantQConfig analysis_cq_config();
 
-// `progress` (may be empty) is called with 0..1.
+// The longest song the full-song analysis takes. Its repetition structure compares every beat with
+// every other, so time and memory grow with the square of the length: an hour took 30 s and 1.3 GB
+// (70 s and 3 GB with the dance), ten hours would not fit in memory. Longer recordings: d2m live --file
+// SONG --freewheel, which runs in bounded memory.
+constexpr double kMaxSongSeconds = 3600.0;
+
+// `progress` (may be empty) is called with 0..1. Throws InputError for a file that does not open, is cut
+// short, or is longer than kMaxSongSeconds.
 MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress = {});
 
 }  // namespace d2m

@@ -94,6 +94,28 @@ TEST(Cli, TruncatedAudioIsAClearErrorAndWritesNothing) {
   std::filesystem::remove_all(dir);
 }
 
+// Ten hours of audio would not fit the full-song analysis in memory: a file over its limit is refused
+// from its header, before anything is read. (The file is sparse: 62 minutes of zeros, at 8 kHz.)
+TEST(Cli, SongLongerThanTheAnalysisTakesIsAClearError) {
+  const auto dir = test::temp_dir("cli-long-audio");
+  const auto wav = dir / "long.wav";
+  const std::uint32_t rate = 8000, bytes = rate * 2 * 62 * 60;
+  std::string h = "RIFF";
+  auto u32 = [&h](std::uint32_t v) { for (int i = 0; i < 4; ++i) h += static_cast<char>((v >> (8 * i)) & 0xff); };
+  auto u16 = [&h](std::uint16_t v) { h += static_cast<char>(v & 0xff), h += static_cast<char>(v >> 8); };
+  u32(36 + bytes), h += "WAVEfmt ", u32(16), u16(1), u16(1), u32(rate), u32(rate * 2), u16(2), u16(16), h += "data", u32(bytes);
+  test::write_text(wav, h);
+  std::filesystem::resize_file(wav, h.size() + bytes);
+  const auto out = dir / "d.bvh";
+  for (const std::string cmd : {"analyze " + wav.string(), "dance " + wav.string() + " -o " + out.string()}) {
+    const auto r = test::run_d2m(cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.output;
+    EXPECT_NE(r.output.find("62.0 min long"), std::string::npos) << cmd << ": " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, MotionPlotWritesAPng) {
   const auto dir = test::temp_dir("cli-plot");
   auto g = generate_dance_clip({.bpm = 100, .seconds = 8, .fps = 60, .seed = 2});
