@@ -1,7 +1,8 @@
 // Measures a generated dance against the music: BAS (the AIST++/Bailando beat-alignment score), the share
 // of music beats with a motion keyframe within 50 ms, joint acceleration at seams against the source
-// clips, foot skating against the source clips, and the Spearman correlation of segment intensities. Prints
-// one JSON object.
+// clips, joint acceleration over every frame (99th and 99.9th percentiles, against the source clips': a jump
+// anywhere shows), foot skating against the source clips, and the Spearman correlation of segment
+// intensities. Prints one JSON object. A live recording has no report: pass a file holding {"segments": []}.
 // Usage: dance_metrics DANCE.bvh BEATS REPORT.json [SOURCE_DIR_OR_DB [FPS]]
 #include <algorithm>
 #include <cctype>
@@ -167,7 +168,13 @@ int main(int argc, char** argv) {
       if (b > a) seg_music.push_back(seg["intensity_db"].get<double>()), seg_motion.push_back(w / (b - a));
     }
   }
-  double source_p99 = 0, source_skating = 0;
+  // Every frame: a jump anywhere (a live replan, a seam the report does not list) shows in the top 0.1 %.
+  std::vector<double> all_acc;
+  for (int f = 1; f + 1 < n; ++f) {
+    const auto a = accelerations(pos, fps, size, f);
+    all_acc.insert(all_acc.end(), a.begin(), a.end());
+  }
+  double source_p99 = 0, source_p999 = 0, source_skating = 0;
   if (argc >= 5) {
     LibrarySources src;
     src.paths = {argv[4]};
@@ -184,12 +191,16 @@ int main(int argc, char** argv) {
       }
     }
     source_p99 = percentile(acc, 0.99);
+    source_p999 = percentile(acc, 0.999);
     source_skating /= std::max(1, clips);
   }
   nlohmann::ordered_json out = {{"bas", bas},
                                 {"beats_with_keyframe_50ms", share},
                                 {"seam_accel_p99", percentile(seam_acc, 0.99)},
                                 {"source_accel_p99", source_p99},
+                                {"accel_p99", percentile(all_acc, 0.99)},
+                                {"accel_p999", percentile(all_acc, 0.999)},
+                                {"source_accel_p999", source_p999},
                                 {"intensity_spearman", spearman(seg_music, seg_motion)},
                                 {"foot_skating", foot_skating(dance, pos, size)},
                                 {"source_foot_skating", source_skating},

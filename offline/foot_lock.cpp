@@ -4,49 +4,15 @@
 #include <array>
 #include <cmath>
 
-#include "rt/humanoid_map.hpp"
+#include "rt/leg_ik.hpp"
 #include "rt/pose.hpp"
 
 namespace d2m {
 namespace {
 
-struct Leg {
-  int hip, knee, ankle;
-};
-
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
   return x * x * (3 - 2 * x);
-}
-
-// Moves the ankle of `leg` to `target` by rotating the hip and the knee, keeping the knee in the plane it
-// bends in now and the foot's world orientation. `g` and `r` are the pose's global positions/rotations.
-void two_bone_ik(const Skeleton& s, const Leg& leg, const Eigen::Vector3d& target, const std::vector<Eigen::Vector3d>& g,
-                 const std::vector<Eigen::Quaterniond>& r, Pose& pose) {
-  const auto H = g[static_cast<size_t>(leg.hip)], K = g[static_cast<size_t>(leg.knee)], A = g[static_cast<size_t>(leg.ankle)];
-  const double a = (K - H).norm(), b = (A - K).norm();
-  if (a < 1e-9 || b < 1e-9) return;
-  Eigen::Vector3d to = target - H;
-  double d = to.norm();
-  if (d < 1e-9) return;
-  d = std::clamp(d, std::abs(a - b) + 1e-6, a + b - 1e-6);
-  const Eigen::Vector3d u = to.normalized();
-  Eigen::Vector3d pole = (K - H) - (K - H).dot(u) * u;  // where the knee points now
-  if (pole.norm() < 1e-9) pole = (r[static_cast<size_t>(leg.hip)] * Eigen::Vector3d::UnitZ()) - u.dot(r[static_cast<size_t>(leg.hip)] * Eigen::Vector3d::UnitZ()) * u;
-  pole.normalize();
-  const double x = (a * a - b * b + d * d) / (2 * d);
-  const Eigen::Vector3d K2 = H + x * u + std::sqrt(std::max(0.0, a * a - x * x)) * pole;
-  const Eigen::Vector3d T2 = H + d * u;
-  const Eigen::Quaterniond R1 = Eigen::Quaterniond::FromTwoVectors(K - H, K2 - H);
-  const Eigen::Vector3d A1 = H + R1 * (A - H);
-  const Eigen::Quaterniond R2 = Eigen::Quaterniond::FromTwoVectors(A1 - K2, T2 - K2);
-  const auto hip = static_cast<size_t>(leg.hip), knee = static_cast<size_t>(leg.knee), ankle = static_cast<size_t>(leg.ankle);
-  const int hp = s.joints[hip].parent;
-  const Eigen::Quaterniond parent = hp >= 0 ? r[static_cast<size_t>(hp)] : Eigen::Quaterniond::Identity();
-  const Eigen::Quaterniond g_hip = R1 * r[hip], g_knee = R2 * R1 * r[knee];
-  pose.rotation[hip] = (parent.conjugate() * g_hip).normalized();
-  pose.rotation[knee] = (g_hip.conjugate() * g_knee).normalized();
-  pose.rotation[ankle] = (g_knee.conjugate() * r[ankle]).normalized();  // the foot keeps its orientation
 }
 
 }  // namespace
@@ -55,19 +21,7 @@ FootLockReport lock_feet(MotionClip& m, const FootLockOptions& o) {
   FootLockReport rep;
   const Skeleton& s = m.skeleton;
   if (m.frames < 3) return rep;
-  const auto names = unity_humanoid_names(s);
-  auto find = [&](const char* n) {
-    for (size_t j = 0; j < names.size(); ++j)
-      if (names[j] == n) return static_cast<int>(j);
-    return -1;
-  };
-  std::vector<Leg> legs;
-  for (const char* side : {"Left", "Right"}) {
-    const int hip = find((std::string(side) + "UpperLeg").c_str()), knee = find((std::string(side) + "LowerLeg").c_str()),
-              ankle = find((std::string(side) + "Foot").c_str());
-    if (hip >= 0 && knee >= 0 && ankle >= 0 && s.joints[static_cast<size_t>(ankle)].parent == knee && s.joints[static_cast<size_t>(knee)].parent == hip)
-      legs.push_back({hip, knee, ankle});
-  }
+  const std::vector<Leg> legs = find_legs(s);
   rep.legs = static_cast<int>(legs.size());
   if (legs.empty()) return rep;
   const double size = std::max(1e-9, s.rest_height()), fps = m.fps();

@@ -17,7 +17,9 @@ add_library(d2m_rt STATIC
   event_log.cpp
   energy_sections.cpp
   file_source.cpp
+  foot_planter.cpp
   humanoid_map.cpp
+  leg_ik.cpp
   osc_output.cpp
   jack_source.cpp
   live_analyzer.cpp

@@ -28,7 +28,7 @@ std::string fmt(const char* f, double v) {
 }  // namespace
 
 LiveEngine::LiveEngine(const MotionDatabase& db, const LiveEngineConfig& c)
-    : db_(db), cfg_(c), analyzer_(analyzer_config(c), queue_), planner_(db, c.planner) {
+    : db_(db), cfg_(c), analyzer_(analyzer_config(c), queue_), planner_(db, c.planner), feet_(db) {
   const size_t nj = db.skeleton.joints.size();
   bus_ = std::make_unique<PoseBus>(nj);
   pose_.resize(nj);
@@ -128,6 +128,7 @@ void LiveEngine::handle_events(double holdover) {
 void LiveEngine::publish(double t) {
   shown_.clear();
   planner_.sequencer().sample(t, pose_, &shown_);
+  if (cfg_.foot_lock) feet_.apply(t, planner_.sequencer().current_clip(), planner_.sequencer().current_src(), pose_);
   for (const ShownKeyframe& k : shown_) {
     ++keyframes_;
     if (k.beat_locked) ++locked_keyframes_;

@@ -21,6 +21,7 @@
 #include "bvh_recorder.hpp"
 #include "energy_sections.hpp"
 #include "event_log.hpp"
+#include "foot_planter.hpp"
 #include "live_analyzer.hpp"
 #include "motion_db.hpp"
 #include "planner.hpp"
@@ -36,6 +37,7 @@ struct LiveEngineConfig {
   bool freewheel = false;     // the source runs as fast as it can and waits for the engine between periods
   double stall_s = 0.25;      // no audio for this long: holdover on the wall clock
   PlannerConfig planner;
+  bool foot_lock = true;      // pin planted feet (rt/foot_planter); --no-foot-lock to compare
   std::string events_path;    // --events JSONL, empty for none
   std::string record_path;    // --record BVH, empty for none
   // Poses at or after this time are not recorded (0: no end): --duration's end, so that the recording
@@ -92,6 +94,7 @@ class LiveEngine {
   LiveEventQueue queue_;
   LiveAnalyzer analyzer_;
   Planner planner_;
+  FootPlanter feet_;
   std::unique_ptr<PoseBus> bus_;
   std::unique_ptr<EventLog> log_;
   std::unique_ptr<BvhRecorder> recorder_;

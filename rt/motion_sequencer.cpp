@@ -126,6 +126,7 @@ void MotionSequencer::sample(double t, Pose& out, std::vector<ShownKeyframe>* sh
   const MotionPiece& p = pieces_.front();
   const double src = std::clamp(src_at(p, t), std::min(p.src0, p.src1), std::max(p.src0, p.src1));
   world_pose(p, map_, src, out);
+  cur_clip_ = p.clip, cur_src_ = src;
   const double w = 1.0 - smootherstep((t - off_start_) / fade_s_);
   if (w > 0)
     for (size_t k = 0; k < out.rotation.size(); ++k) {

@@ -57,6 +57,9 @@ class MotionSequencer {
   // closing keyframes appended to `shown`.
   void sample(double t, Pose& out, std::vector<ShownKeyframe>* shown);
   double last_sample_time() const { return now_; }
+  // The clip and source time the last sample() played (-1 before the first).
+  int current_clip() const { return cur_clip_; }
+  double current_src() const { return cur_src_; }
 
  private:
   struct RootMap {
@@ -81,6 +84,8 @@ class MotionSequencer {
   std::vector<Eigen::Quaterniond> off_rot_;
   std::vector<Eigen::Vector3d> off_pos_;
   double off_start_ = -1e300;
+  int cur_clip_ = -1;
+  double cur_src_ = 0;
 };
 
 }  // namespace d2m

@@ -26,6 +26,7 @@ d2m_test(d2m_unit_tests
   unit/test_live_engine.cpp
   unit/test_stage_outputs.cpp
   unit/test_foot_lock.cpp
+  unit/test_foot_planter.cpp
   unit/test_onset_functions.cpp
 )
 d2m_test(d2m_audio_thread_tests

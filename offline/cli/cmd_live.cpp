@@ -57,7 +57,7 @@ void add_live(CLI::App& app) {
   cmd->add_option("--duration", duration, "Stop after this many seconds of audio time (0: until the input ends or Ctrl-C)");
   cmd->add_option("--seed", seed, "Seed of the planner's near-equal choices")->capture_default_str();
   cmd->add_flag("--headless", headless, "No window");
-  static bool view = false, fullscreen = false;
+  static bool view = false, fullscreen = false, no_foot_lock = false;
   static int monitor = 0;
   static std::string osc, vmc;
   cmd->add_option("--osc", osc, "Send /d2m/beat, /d2m/tempo, /d2m/intensity, /d2m/segment to HOST:PORT (OSC over UDP)");
@@ -66,6 +66,7 @@ void add_live(CLI::App& app) {
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen");
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_flag("-q,--quiet", quiet, "No status lines");
+  cmd->add_flag("--no-foot-lock", no_foot_lock, "Let planted feet slide (to compare)");
   cmd->callback([] {
     const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
     if (sources != 1) throw InputError("d2m live needs exactly one input: --jack, --device NAME or --file SONG");
@@ -80,6 +81,7 @@ void add_live(CLI::App& app) {
     cfg.record_path = record;
     cfg.record_until_s = duration;
     cfg.planner.seed = seed;
+    cfg.foot_lock = !no_foot_lock;
     cfg.verbose = !quiet;
     if (jack) {
       src = std::make_unique<JackSource>(client, connect);
