@@ -42,6 +42,13 @@ struct PlannerConfig {
   double extra_beat_penalty = 2.0;
   double fallback_penalty = 2.0;
   double repeat_penalty = 1.5;
+  // As offline (offline/dance_synthesis.hpp): a beat-locked join whose stop is shallow (W rises less than
+  // stop_depth median Ws out of the keyframe the next piece leaves, or into the keyframe it ends on)
+  // costs up to stop_weight per side: the dancer would glide through the beat. Live with the salsa
+  // library (bench/live_dance_quality.sh) BAS 0.245 without it, 0.257 at 3, 0.244 at 6; the built-in
+  // library's stops are all deep, and its alignment does not move.
+  double stop_weight = 3.0;
+  double stop_depth = 0.3;
   double jitter = 0.05;
   std::uint32_t seed = 1;
 };
@@ -77,6 +84,7 @@ class Planner {
   std::vector<size_t> trans_begin_;  // per (clip, key): first transition index; see planner.cpp
   std::vector<size_t> key_base_;     // per clip: index of its first keyframe in trans_begin_
   std::vector<std::vector<float>> piece_rank_;  // per clip and keyframe: intensity rank 0..1 of the piece
+  std::vector<std::vector<float>> arrive_, leave_;  // per clip and keyframe: W's rise into it and out of it, in median Ws
   std::vector<float> music_db_;      // ring of recent intensity values
   size_t music_n_ = 0;
   double music_rank_ = 0.5;
