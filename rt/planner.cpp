@@ -115,6 +115,61 @@ void Planner::update(double now) {
   extend(now);
 }
 
+int Planner::options_from(const MotionPiece& last, Option* opts) {
+  int n = 0;
+  const DbClip& lc = db_.clips[static_cast<size_t>(last.clip)];
+  if (static_cast<size_t>(last.to_key) + 1 < lc.keyframes.size()) opts[n++] = {last.clip, last.to_key, false, 0.0f};
+  const size_t kb = key_base_[static_cast<size_t>(last.clip)] + static_cast<size_t>(last.to_key);
+  for (size_t i = trans_begin_[kb]; i < trans_begin_[kb + 1] && n < kMaxOptions; ++i) {
+    const Transition& tr = db_.transitions[i];
+    if (tr.to_key + 1 >= db_.clips[tr.to_clip].keyframes.size()) continue;
+    const float sc = 0.5f * (tr.pose_cost / db_.thresholds.max_pose + tr.velocity_cost / db_.thresholds.max_velocity);
+    opts[n++] = {static_cast<int>(tr.to_clip), static_cast<int>(tr.to_key), true, sc};
+  }
+  return n;
+}
+
+double Planner::place(const Option& op, const MotionPiece& last, double T, bool lock, double noise, MotionPiece& best) const {
+  const double src0 = keyframe_s(op.clip, op.key), src1 = keyframe_s(op.clip, op.key + 1);
+  const double d = src1 - src0;
+  const double rank = piece_rank_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key)];
+  const std::int64_t id = op.clip * 65536LL + op.key;
+  const double repeat = std::count(recent_.begin(), recent_.end(), id) * cfg_.repeat_penalty;
+  const double base = cfg_.seam_weight * op.seam_cost + repeat + noise;
+  MotionPiece p;
+  p.clip = op.clip, p.from_key = op.key, p.to_key = op.key + 1, p.src0 = src0, p.src1 = src1, p.seam = op.seam;
+  p.intensity = db_.clips[static_cast<size_t>(op.clip)].intensity[static_cast<size_t>(op.key)];
+  if (!lock) {
+    best = p, best.t0 = T, best.t1 = T + d / cfg_.idle_scale;
+    return base + 4.0 * rank;  // idle: the calmest way on
+  }
+  double best_cost = 1e300;
+  // The first grid beat far enough after T for this piece, then up to three more.
+  double g = nearest_grid(T);
+  while (g < T + 0.3 * period_) g += period_;
+  const double music_cost = cfg_.intensity_weight * std::abs(rank - music_rank_);
+  // Shallow stops: out of the keyframe this piece leaves (the join on the beat just reached, if that
+  // was a beat) and into the keyframe it ends on (the beat it is fitted to).
+  auto shallow = [&](float depth) { return std::max(0.0, 1.0 - depth / cfg_.stop_depth); };
+  const double stop_cost = cfg_.stop_weight * ((last.beat_locked ? shallow(leave_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key)]) : 0.0) +
+                                               shallow(arrive_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key + 1)]));
+  for (int m = 0; m < 4; ++m, g += period_) {
+    const double s = d / (g - T);
+    const bool in_range = s >= cfg_.min_scale && s <= cfg_.max_scale;
+    const bool fallback = !in_range && s >= cfg_.fallback_min && s <= cfg_.fallback_max;
+    if (!in_range && !fallback) continue;
+    const double cost = base + music_cost + stop_cost + std::abs(std::log(s)) * 4.0 + m * cfg_.extra_beat_penalty + (fallback ? cfg_.fallback_penalty : 0.0);
+    if (cost < best_cost) {
+      best_cost = cost, best = p, best.t0 = T, best.t1 = g;
+      best.beat_locked = true, best.warp_fallback = fallback;
+    }
+  }
+  // Nothing fits the beat: natural speed, not locked (heavily penalised).
+  const double cost = base + music_cost + 20.0;
+  if (cost < best_cost) best_cost = cost, best = p, best.t0 = T, best.t1 = T + d;
+  return best_cost;
+}
+
 void Planner::extend(double now) {
   std::uniform_real_distribution<double> jitter(0.0, cfg_.jitter);
   const bool lock = locked(now);
@@ -134,68 +189,26 @@ void Planner::extend(double now) {
   while (seq_.planned_until() < now + cfg_.lookahead_s) {
     const MotionPiece last = seq_.back();
     const double T = seq_.planned_until();
-    struct Option {
-      int clip, key;
-      bool seam;
-      float seam_cost;
-    };
-    Option opts[65];
-    int n = 0;
-    const DbClip& lc = db_.clips[static_cast<size_t>(last.clip)];
-    if (static_cast<size_t>(last.to_key) + 1 < lc.keyframes.size()) opts[n++] = {last.clip, last.to_key, false, 0.0f};
-    const size_t kb = key_base_[static_cast<size_t>(last.clip)] + static_cast<size_t>(last.to_key);
-    for (size_t i = trans_begin_[kb]; i < trans_begin_[kb + 1] && n < 65; ++i) {
-      const Transition& tr = db_.transitions[i];
-      if (tr.to_key + 1 >= db_.clips[tr.to_clip].keyframes.size()) continue;
-      const float sc = 0.5f * (tr.pose_cost / db_.thresholds.max_pose + tr.velocity_cost / db_.thresholds.max_velocity);
-      opts[n++] = {static_cast<int>(tr.to_clip), static_cast<int>(tr.to_key), true, sc};
-    }
+    int n = options_from(last, opts_.data());
     if (n == 0) {
       // A dead end with no way out: jump to the calmest start of another clip (the seam blend hides it).
-      const int c = usable_[rng_() % usable_.size()];
-      opts[n++] = {c, 0, true, 2.0f};
+      opts_[0] = {usable_[rng_() % usable_.size()], 0, true, 2.0f};
+      n = 1;
     }
+    // Each way on is judged with the best piece that could follow it (a two-step look-ahead): a piece
+    // that fits this beat but leads where nothing fits the next is not worth it.
     double best_cost = 1e300;
-    MotionPiece best;
+    MotionPiece best, second;
     for (int o = 0; o < n; ++o) {
-      const Option& op = opts[o];
-      const double src0 = keyframe_s(op.clip, op.key), src1 = keyframe_s(op.clip, op.key + 1);
-      const double d = src1 - src0;
-      const double rank = piece_rank_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key)];
-      const std::int64_t id = op.clip * 65536LL + op.key;
-      const double repeat = std::count(recent_.begin(), recent_.end(), id) * cfg_.repeat_penalty;
-      const double base = cfg_.seam_weight * op.seam_cost + repeat + jitter(rng_);
       MotionPiece p;
-      p.clip = op.clip, p.from_key = op.key, p.to_key = op.key + 1, p.src0 = src0, p.src1 = src1, p.seam = op.seam;
-      p.intensity = db_.clips[static_cast<size_t>(op.clip)].intensity[static_cast<size_t>(op.key)];
-      if (!lock) {
-        const double cost = base + 4.0 * rank;  // idle: the calmest way on
-        if (cost < best_cost) best_cost = cost, best = p, best.t0 = T, best.t1 = T + d / cfg_.idle_scale;
-        continue;
+      double cost = place(opts_[static_cast<size_t>(o)], last, T, lock, jitter(rng_), p);
+      if (lock && cfg_.lookahead_weight > 0) {
+        const int n2 = options_from(p, opts2_.data());
+        double next = n2 ? 1e300 : 10.0;  // a dead end costs a jump
+        for (int o2 = 0; o2 < n2; ++o2) next = std::min(next, place(opts2_[static_cast<size_t>(o2)], p, p.t1, lock, 0.0, second));
+        cost += cfg_.lookahead_weight * next;
       }
-      // The first grid beat far enough after T for this piece, then up to three more.
-      double g = nearest_grid(T);
-      while (g < T + 0.3 * period_) g += period_;
-      const double music_cost = cfg_.intensity_weight * std::abs(rank - music_rank_);
-      // Shallow stops: out of the keyframe this piece leaves (the join on the beat just reached, if that
-      // was a beat) and into the keyframe it ends on (the beat it is fitted to).
-      auto shallow = [&](float depth) { return std::max(0.0, 1.0 - depth / cfg_.stop_depth); };
-      const double stop_cost = cfg_.stop_weight * ((last.beat_locked ? shallow(leave_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key)]) : 0.0) +
-                                                   shallow(arrive_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key + 1)]));
-      for (int m = 0; m < 4; ++m, g += period_) {
-        const double s = d / (g - T);
-        const bool in_range = s >= cfg_.min_scale && s <= cfg_.max_scale;
-        const bool fallback = !in_range && s >= cfg_.fallback_min && s <= cfg_.fallback_max;
-        if (!in_range && !fallback) continue;
-        const double cost = base + music_cost + stop_cost + std::abs(std::log(s)) * 4.0 + m * cfg_.extra_beat_penalty + (fallback ? cfg_.fallback_penalty : 0.0);
-        if (cost < best_cost) {
-          best_cost = cost, best = p, best.t0 = T, best.t1 = g;
-          best.beat_locked = true, best.warp_fallback = fallback;
-        }
-      }
-      // Nothing fits the beat: natural speed, not locked (heavily penalised).
-      const double cost = base + music_cost + 20.0;
-      if (cost < best_cost) best_cost = cost, best = p, best.t0 = T, best.t1 = T + d;
+      if (cost < best_cost) best_cost = cost, best = p;
     }
     seq_.append(best);
     recent_.push_back(best.clip * 65536LL + best.from_key);

@@ -5,6 +5,9 @@
 // only through the database's connectable transitions, each time-warped so that its closing keyframe
 // lands on a predicted beat.
 //
+// Choice: every way on (the clip continuing, or a transition) is placed on the grid and scored, together
+// with the best piece that could follow it (a two-step look-ahead), and the cheapest is appended.
+//
 // Time warp: a piece spanning m beats (m = 1..4) plays at scale s = source duration / (m * period). The
 // planner prefers s in [min_scale, max_scale] (paper eq. 10). When no continuation fits, the documented
 // fallback is the closest fit within [fallback_min, fallback_max], still landing on the beat and flagged
@@ -18,6 +21,7 @@
 // Idle: when no beat event has arrived for `lost_after_s` (silence, speech, a dead input) the planner
 // picks its calmest pieces and plays them slowed by `idle_scale`: the dancer sways, and locks in again
 // on the first beats that return.
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -50,6 +54,11 @@ struct PlannerConfig {
   double stop_weight = 3.0;
   double stop_depth = 0.3;
   double jitter = 0.05;
+  // Weight of the best next piece's cost in judging a piece (0: greedy, one piece at a time). With the
+  // salsa library live (21 reference songs), true beats with a beat-locked keyframe within 50 ms: 60.8 %
+  // greedy, 65.7 % at 0.25, 68.4 % at 0.5, 67.3 % at 1; unlocked pieces 339 -> 137; BAS 0.257 -> 0.280.
+  // The built-in library fits every beat either way (77.7 %).
+  double lookahead_weight = 0.5;
   std::uint32_t seed = 1;
 };
 
@@ -72,6 +81,17 @@ class Planner {
 
  private:
   double nearest_grid(double t) const;
+  struct Option {
+    int clip, key;
+    bool seam;
+    float seam_cost;
+  };
+  static constexpr int kMaxOptions = 65;
+  // The ways on from the end of `last`: its clip continuing, and the database's transitions.
+  int options_from(const MotionPiece& last, Option* opts);
+  // The best placement of `op` after `last` at time T (its closing keyframe on one of the next four
+  // beats, or unlocked at natural speed), into `best`; returns its cost.
+  double place(const Option& op, const MotionPiece& last, double T, bool lock, double noise, MotionPiece& best) const;
   void extend(double now);
   void snap_to_grid(double now);
   double keyframe_s(int clip, int key) const;
@@ -93,6 +113,7 @@ class Planner {
   double planned_period_ = 0;  // the period the planned pieces were fitted to
   bool planned_locked_ = false;
   std::vector<std::int64_t> recent_;  // clip * 65536 + key of the last pieces
+  std::array<Option, kMaxOptions> opts_{}, opts2_{};
   std::uint64_t replans_ = 0;
 };
 
