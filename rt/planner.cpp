@@ -33,18 +33,18 @@ Planner::Planner(const MotionDatabase& db, const PlannerConfig& c)
   // How clearly each keyframe is a stop (as offline, offline/dance_synthesis.cpp): how far W rises from it
   // since the keyframe before and until the keyframe after, in units of the library's median W.
   std::vector<float> all_w;
-  for (const DbClip& c : db.clips) all_w.insert(all_w.end(), c.effort.begin(), c.effort.end());
+  for (const DbClip& clip : db.clips) all_w.insert(all_w.end(), clip.effort.begin(), clip.effort.end());
   float median_w = 1.0f;
   if (!all_w.empty()) {
     std::nth_element(all_w.begin(), all_w.begin() + static_cast<long>(all_w.size() / 2), all_w.end());
     median_w = std::max(1e-6f, all_w[all_w.size() / 2]);
   }
   arrive_.resize(db.clips.size()), leave_.resize(db.clips.size());
-  for (size_t c = 0; c < db.clips.size(); ++c) {
-    const DbClip& clip = db.clips[c];
+  for (size_t ci = 0; ci < db.clips.size(); ++ci) {
+    const DbClip& clip = db.clips[ci];
     const int nk = static_cast<int>(clip.keyframes.size());
-    arrive_[c].assign(static_cast<size_t>(nk), 1e3f);
-    leave_[c].assign(static_cast<size_t>(nk), 1e3f);
+    arrive_[ci].assign(static_cast<size_t>(nk), 1e3f);
+    leave_[ci].assign(static_cast<size_t>(nk), 1e3f);
     if (clip.effort.empty()) continue;
     const int last = static_cast<int>(clip.effort.size()) - 1;
     for (int k = 0; k < nk; ++k) {
@@ -54,8 +54,8 @@ Planner::Planner(const MotionDatabase& db, const PlannerConfig& c)
       float up_in = 0, up_out = 0;
       for (int g = a; g <= f; ++g) up_in = std::max(up_in, clip.effort[static_cast<size_t>(g)] - clip.effort[static_cast<size_t>(f)]);
       for (int g = f; g <= b; ++g) up_out = std::max(up_out, clip.effort[static_cast<size_t>(g)] - clip.effort[static_cast<size_t>(f)]);
-      arrive_[c][static_cast<size_t>(k)] = up_in / median_w;
-      leave_[c][static_cast<size_t>(k)] = up_out / median_w;
+      arrive_[ci][static_cast<size_t>(k)] = up_in / median_w;
+      leave_[ci][static_cast<size_t>(k)] = up_out / median_w;
     }
   }
 }

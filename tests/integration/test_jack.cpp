@@ -151,10 +151,11 @@ TEST(Jack, ViewPlaysTheSongThroughJackOnItsClock) {
   test::Xvfb x(dir);
   ASSERT_TRUE(x.ok()) << test::read_text(dir / "xvfb.log");
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 6, 0.5, 48000), 48000);
-  std::string bvh = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                    "  End Site\n  {\n    OFFSET 0 50 0\n  }\n}\nMOTION\nFrames: 300\nFrame Time: 0.02\n";
-  for (int f = 0; f < 300; ++f) bvh += std::to_string(f * 0.1) + " 90 0 0 0 " + std::to_string(f * 1.2) + "\n";
-  test::write_text(dir / "d.bvh", bvh);
+  std::ostringstream bvh;
+  bvh << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+         "  End Site\n  {\n    OFFSET 0 50 0\n  }\n}\nMOTION\nFrames: 300\nFrame Time: 0.02\n";
+  for (int f = 0; f < 300; ++f) bvh << f * 0.1 << " 90 0 0 0 " << f * 1.2 << "\n";
+  test::write_text(dir / "d.bvh", bvh.str());
   const auto t0 = std::chrono::steady_clock::now();
   test::Process view(d2m_bin + " view " + (dir / "d.bvh").string() + " --audio " + (dir / "clicks.wav").string() + " --duration 2",
                      (dir / "view.log").string());

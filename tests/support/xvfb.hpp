@@ -15,7 +15,8 @@ class Xvfb {
     for (int n = 90 + ::getpid() % 200; n < 400 && !proc_; ++n) {
       if (std::filesystem::exists("/tmp/.X11-unix/X" + std::to_string(n)) || std::filesystem::exists("/tmp/.X" + std::to_string(n) + "-lock"))
         continue;
-      display_ = ":" + std::to_string(n);
+      display_ = ":";
+      display_ += std::to_string(n);  // not ":" + ...: GCC 12 -O3 reports a false -Wrestrict there
       auto p = std::make_unique<Process>("Xvfb " + display_ + " -screen 0 1280x720x24 -nolisten tcp", (dir / "xvfb.log").string());
       for (int i = 0; i < 50 && p->running(); ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -83,7 +83,7 @@ TEST(Cli, TruncatedAudioIsAClearErrorAndWritesNothing) {
     const auto ok = test::run_d2m("dance " + whole.string() + " -o " + (dir / "whole.bvh").string());
     EXPECT_EQ(ok.exit_code, 0) << ext << ": " << ok.output;
     const auto out = dir / "cut.bvh";
-    for (const std::string cmd : {"dance " + cut.string() + " -o " + out.string(), "beats " + cut.string(),
+    for (const std::string& cmd : {"dance " + cut.string() + " -o " + out.string(), "beats " + cut.string(),
                                   "beats --online " + cut.string(), "live --file " + cut.string() + " --freewheel --headless -q"}) {
       const auto r = test::run_d2m(cmd);
       EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.output;
@@ -107,7 +107,7 @@ TEST(Cli, SongLongerThanTheAnalysisTakesIsAClearError) {
   test::write_text(wav, h);
   std::filesystem::resize_file(wav, h.size() + bytes);
   const auto out = dir / "d.bvh";
-  for (const std::string cmd : {"analyze " + wav.string(), "dance " + wav.string() + " -o " + out.string()}) {
+  for (const std::string& cmd : {"analyze " + wav.string(), "dance " + wav.string() + " -o " + out.string()}) {
     const auto r = test::run_d2m(cmd);
     EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("62.0 min long"), std::string::npos) << cmd << ": " << r.output;
