@@ -8,6 +8,7 @@
 #include <random>
 
 #include "foot_lock.hpp"
+#include "rt/stop_depth.hpp"
 #include "motion_db_builder.hpp"
 #include "rt/rotation.hpp"
 #include "rt/rotation.hpp"
@@ -108,39 +109,10 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
   const std::vector<double> motion_rank = ranks01(all);
   auto piece_rank = [&](int c, int k) { return motion_rank[offset[static_cast<size_t>(c)] + static_cast<size_t>(k)]; };
 
-  // How clearly each keyframe is a stop: how far W rises from it on the way in (since the keyframe
-  // before) and on the way out (to the keyframe after), in units of the library's median W. Each join of
-  // two pieces at a keyframe (a seam between clips, or a clip continuing) puts one piece's way in before
-  // the next one's way out; if either is shallow, the dance does not visibly stop on that beat (and the
-  // motion analysis of the dance finds no keyframe there).
-  std::vector<std::vector<float>> arrive(db.clips.size()), leave(db.clips.size());
-  {
-    std::vector<float> all_w;
-    for (const auto& c : db.clips) all_w.insert(all_w.end(), c.effort.begin(), c.effort.end());
-    float median_w = 1.0f;
-    if (!all_w.empty()) {
-      std::nth_element(all_w.begin(), all_w.begin() + static_cast<long>(all_w.size() / 2), all_w.end());
-      median_w = std::max(1e-6f, all_w[all_w.size() / 2]);
-    }
-    for (size_t c = 0; c < db.clips.size(); ++c) {
-      const auto& clip = db.clips[c];
-      const int nk = static_cast<int>(clip.keyframes.size());
-      arrive[c].assign(static_cast<size_t>(nk), 0.0f);
-      leave[c].assign(static_cast<size_t>(nk), 0.0f);
-      if (clip.effort.empty()) continue;
-      const int last = static_cast<int>(clip.effort.size()) - 1;
-      for (int k = 0; k < nk; ++k) {
-        const int f = std::clamp(static_cast<int>(clip.keyframes[static_cast<size_t>(k)]), 0, last);
-        const int a = k > 0 ? std::clamp(static_cast<int>(clip.keyframes[static_cast<size_t>(k - 1)]), 0, last) : 0;
-        const int b = k + 1 < nk ? std::clamp(static_cast<int>(clip.keyframes[static_cast<size_t>(k + 1)]), 0, last) : last;
-        float up_in = 0, up_out = 0;
-        for (int g = a; g <= f; ++g) up_in = std::max(up_in, clip.effort[static_cast<size_t>(g)] - clip.effort[static_cast<size_t>(f)]);
-        for (int g = f; g <= b; ++g) up_out = std::max(up_out, clip.effort[static_cast<size_t>(g)] - clip.effort[static_cast<size_t>(f)]);
-        arrive[c][static_cast<size_t>(k)] = up_in / median_w;
-        leave[c][static_cast<size_t>(k)] = up_out / median_w;
-      }
-    }
-  }
+  // How clearly each keyframe is a stop (rt/stop_depth.hpp).
+  const StopDepths stops = stop_depths(db);
+  const auto& arrive = stops.arrive;
+  const auto& leave = stops.leave;
 
   std::vector<Node> nodes;
   const bool matched = !opt.random_selection && B.size() >= 4;

@@ -6,16 +6,9 @@
 
 #include "rt/leg_ik.hpp"
 #include "rt/pose.hpp"
+#include "rt/smoothing.hpp"
 
 namespace d2m {
-namespace {
-
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3 - 2 * x);
-}
-
-}  // namespace
 
 FootLockReport lock_feet(MotionClip& m, const FootLockOptions& o) {
   FootLockReport rep;
@@ -40,34 +33,20 @@ FootLockReport lock_feet(MotionClip& m, const FootLockOptions& o) {
   long corr_n = 0;
   for (size_t l = 0; l < legs.size(); ++l) {
     const auto an = static_cast<size_t>(legs[l].ankle);
-    double low = 1e300;
-    for (size_t f = 0; f < nf; ++f) low = std::min(low, g[f][an].y());
-    std::vector<char> contact(nf, 0);
-    for (size_t f = 1; f + 1 < nf; ++f) {
-      const Eigen::Vector3d v = (g[f + 1][an] - g[f - 1][an]) * (0.5 * fps / size);
-      contact[f] = (g[f][an].y() - low) / size < o.max_height && std::abs(v.y()) < o.max_vertical && std::hypot(v.x(), v.z()) < o.max_horizontal;
-    }
+    std::vector<Eigen::Vector3d> ankle(nf);
+    for (size_t f = 0; f < nf; ++f) ankle[f] = g[f][an];
     const int fade = std::max(1, static_cast<int>(std::lround(o.fade_s * fps)));
-    for (size_t a = 0; a < nf;) {
-      if (!contact[a]) {
-        ++a;
-        continue;
+    for (const auto& [a, b] : planted_intervals(ankle, fps, size, {o.max_height, o.max_vertical, o.max_horizontal, o.min_contact_s})) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (size_t f = a; f <= b; ++f) mean += g[f][an];
+      mean /= static_cast<double>(b - a + 1);
+      ++rep.contacts;
+      const long lo = static_cast<long>(a) - fade, hi = static_cast<long>(b) + fade;
+      for (long f = std::max(0L, lo); f <= std::min(static_cast<long>(nf) - 1, hi); ++f) {
+        const double w = f < static_cast<long>(a) ? smoothstep(static_cast<double>(f - lo) / fade)
+                         : f > static_cast<long>(b) ? smoothstep(static_cast<double>(hi - f) / fade) : 1.0;
+        if (w > weight[l][static_cast<size_t>(f)]) weight[l][static_cast<size_t>(f)] = w, target[l][static_cast<size_t>(f)] = mean;
       }
-      size_t b = a;
-      while (b + 1 < nf && contact[b + 1]) ++b;
-      if ((b - a + 1) / fps >= o.min_contact_s) {
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (size_t f = a; f <= b; ++f) mean += g[f][an];
-        mean /= static_cast<double>(b - a + 1);
-        ++rep.contacts;
-        const long lo = static_cast<long>(a) - fade, hi = static_cast<long>(b) + fade;
-        for (long f = std::max(0L, lo); f <= std::min(static_cast<long>(nf) - 1, hi); ++f) {
-          const double w = f < static_cast<long>(a) ? smoothstep(static_cast<double>(f - lo) / fade)
-                           : f > static_cast<long>(b) ? smoothstep(static_cast<double>(hi - f) / fade) : 1.0;
-          if (w > weight[l][static_cast<size_t>(f)]) weight[l][static_cast<size_t>(f)] = w, target[l][static_cast<size_t>(f)] = mean;
-        }
-      }
-      a = b + 1;
     }
     for (size_t f = 0; f < nf; ++f) {
       const double w = weight[l][f];

@@ -34,6 +34,7 @@ add_library(d2m_rt STATIC
   rotation.cpp
   skeleton.cpp
   smoothing.cpp
+  stop_depth.cpp
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT

@@ -3,15 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "smoothing.hpp"
+
 namespace d2m {
-namespace {
-
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3 - 2 * x);
-}
-
-}  // namespace
 
 FootPlanter::FootPlanter(const MotionDatabase& db, const FootPlanterOptions& o)
     : db_(db), opt_(o), size_(std::max(1e-9, db.skeleton.rest_height())), legs_(find_legs(db.skeleton)), state_(legs_.size()) {
@@ -31,28 +25,9 @@ FootPlanter::FootPlanter(const MotionDatabase& db, const FootPlanterOptions& o)
       for (size_t l = 0; l < legs_.size(); ++l) ankle[l][f] = g_[static_cast<size_t>(legs_[l].ankle)];
     }
     contact_[c].assign(nf, 0);
-    const int min_run = std::max(1, static_cast<int>(std::lround(opt_.min_contact_s * clip.fps)));
-    for (size_t l = 0; l < legs_.size(); ++l) {
-      double low = 1e300;
-      for (const auto& p : ankle[l]) low = std::min(low, p.y());
-      std::vector<char> on(nf, 0);
-      for (size_t f = 1; f + 1 < nf; ++f) {
-        const Eigen::Vector3d v = (ankle[l][f + 1] - ankle[l][f - 1]) * (0.5 * clip.fps / size_);
-        on[f] = (ankle[l][f].y() - low) / size_ < opt_.max_height && std::abs(v.y()) < opt_.max_vertical &&
-                std::hypot(v.x(), v.z()) < opt_.max_horizontal;
-      }
-      for (size_t a = 0; a < nf;) {
-        if (!on[a]) {
-          ++a;
-          continue;
-        }
-        size_t b = a;
-        while (b + 1 < nf && on[b + 1]) ++b;
-        if (static_cast<int>(b - a + 1) >= min_run)
-          for (size_t f = a; f <= b; ++f) contact_[c][f] |= static_cast<std::uint8_t>(1u << l);
-        a = b + 1;
-      }
-    }
+    for (size_t l = 0; l < legs_.size(); ++l)
+      for (const auto& [a, b] : planted_intervals(ankle[l], clip.fps, size_, {opt_.max_height, opt_.max_vertical, opt_.max_horizontal, opt_.min_contact_s}))
+        for (size_t f = a; f <= b; ++f) contact_[c][f] |= static_cast<std::uint8_t>(1u << l);
   }
 }
 

@@ -41,12 +41,6 @@ JackSource::JackSource(const std::string& name, const std::string& connect) : na
   client_ = open_client(name);
   rate_ = jack_get_sample_rate(client_);
   period_ = static_cast<int>(jack_get_buffer_size(client_));
-  port_ = jack_port_register(client_, "in", JACK_DEFAULT_AUDIO_TYPE, JackPortIsInput, 0);
-  if (!port_) {
-    jack_client_close(client_);
-    client_ = nullptr;
-    throw InputError("cannot register a JACK input port");
-  }
   jack_set_process_callback(client_, &JackSource::on_process, this);
   jack_set_xrun_callback(client_, &JackSource::on_xrun, this);
   jack_on_info_shutdown(client_, [](jack_status_t, const char*, void* a) { static_cast<JackSource*>(a)->alive_ = false; }, this);
@@ -58,10 +52,16 @@ void JackSource::start(AudioCallback cb) {
   callback_ = std::move(cb);
   alive_ = true;
   if (jack_activate(client_) != 0) throw InputError("cannot activate the JACK client");
+  // The port appears only now, with the client active and the engine ready: whoever sees it (a player, a
+  // patchbay, the tests) can connect to it at once. (Registered before activation, it was visible while
+  // the engine was still being built, and connecting then failed: "d2m-live is not active".)
+  jack_port_t* port = jack_port_register(client_, "in", JACK_DEFAULT_AUDIO_TYPE, JackPortIsInput, 0);
+  if (!port) throw InputError("cannot register a JACK input port");
+  port_.store(port);
   if (!connect_.empty()) {
     const std::string src = resolve_source_port(client_, connect_, JackPortIsOutput);
-    const int r = jack_connect(client_, src.c_str(), jack_port_name(port_));
-    if (r != 0 && r != EEXIST) throw InputError("cannot connect JACK port " + src + " to " + jack_port_name(port_));
+    const int r = jack_connect(client_, src.c_str(), jack_port_name(port));
+    if (r != 0 && r != EEXIST) throw InputError("cannot connect JACK port " + src + " to " + jack_port_name(port));
   }
 }
 
@@ -80,8 +80,10 @@ std::string JackSource::describe() const {
 
 int JackSource::on_process(unsigned nframes, void* arg) {
   auto* self = static_cast<JackSource*>(arg);
+  jack_port_t* port = self->port_.load(std::memory_order_acquire);
+  if (!port) return 0;  // active, the port not registered yet
   if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(jack_last_frame_time(self->client_));
-  const float* buf = static_cast<const float*>(jack_port_get_buffer(self->port_, nframes));
+  const float* buf = static_cast<const float*>(jack_port_get_buffer(port, nframes));
   if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes));
   return 0;
 }

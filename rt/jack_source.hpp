@@ -33,7 +33,7 @@ class JackSource : public AudioSource {
 
   std::string name_, connect_;
   jack_client_t* client_ = nullptr;
-  jack_port_t* port_ = nullptr;
+  std::atomic<jack_port_t*> port_{nullptr};  // registered in start(), once the client is active
   double rate_ = 0;
   int period_ = 0;
   AudioCallback callback_;

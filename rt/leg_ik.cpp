@@ -25,6 +25,30 @@ std::vector<Leg> find_legs(const Skeleton& s) {
   return legs;
 }
 
+std::vector<std::pair<size_t, size_t>> planted_intervals(const std::vector<Eigen::Vector3d>& ankle, double fps, double size,
+                                                         const ContactTest& t) {
+  const size_t nf = ankle.size();
+  double low = 1e300;
+  for (const auto& p : ankle) low = std::min(low, p.y());
+  std::vector<char> on(nf, 0);
+  for (size_t f = 1; f + 1 < nf; ++f) {
+    const Eigen::Vector3d v = (ankle[f + 1] - ankle[f - 1]) * (0.5 * fps / size);
+    on[f] = (ankle[f].y() - low) / size < t.max_height && std::abs(v.y()) < t.max_vertical && std::hypot(v.x(), v.z()) < t.max_horizontal;
+  }
+  std::vector<std::pair<size_t, size_t>> out;
+  for (size_t a = 0; a < nf;) {
+    if (!on[a]) {
+      ++a;
+      continue;
+    }
+    size_t b = a;
+    while (b + 1 < nf && on[b + 1]) ++b;
+    if ((b - a + 1) / fps >= t.min_contact_s - 1e-9) out.push_back({a, b});
+    a = b + 1;
+  }
+  return out;
+}
+
 void two_bone_ik(const Skeleton& s, const Leg& leg, const Eigen::Vector3d& target, const std::vector<Eigen::Vector3d>& g,
                  const std::vector<Eigen::Quaterniond>& r, Pose& pose) {
   const auto H = g[static_cast<size_t>(leg.hip)], K = g[static_cast<size_t>(leg.knee)], A = g[static_cast<size_t>(leg.ankle)];

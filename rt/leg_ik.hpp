@@ -1,7 +1,9 @@
 #pragma once
-// Legs and two-bone IK, shared by the offline foot lock (offline/foot_lock) and the live one
-// (rt/foot_planter): legs are found by their Unity humanoid names (rt/humanoid_map), and an ankle is
-// moved by rotating the hip and the knee only.
+// Legs, planted feet and two-bone IK, shared by the offline foot lock (offline/foot_lock) and the live one
+// (rt/foot_planter): legs are found by their Unity humanoid names (rt/humanoid_map), a foot is planted
+// where its ankle stays near its lowest point without stepping, and an ankle is moved by rotating the hip
+// and the knee only.
+#include <utility>
 #include <vector>
 
 #include "pose.hpp"
@@ -16,6 +18,17 @@ struct Leg {
 // The left and right legs whose upper leg, lower leg and foot form a parent chain; none for a skeleton
 // without recognisable legs.
 std::vector<Leg> find_legs(const Skeleton& skeleton);
+
+struct ContactTest {
+  double max_height;      // above the ankle's lowest point, in skeleton sizes
+  double max_vertical;    // vertical speed, sizes per second
+  double max_horizontal;  // horizontal speed beyond which the foot is stepping, not planted
+  double min_contact_s;   // shorter contacts do not count
+};
+
+// The intervals [first, last] of frames where an ankle (its world positions at `fps`) is planted.
+std::vector<std::pair<size_t, size_t>> planted_intervals(const std::vector<Eigen::Vector3d>& ankle, double fps, double size,
+                                                         const ContactTest& test);
 
 // Moves the ankle of `leg` to `target` by rotating the hip and the knee, keeping the knee in the plane it
 // bends in now and the foot's world orientation (a target out of reach is approached as far as the leg

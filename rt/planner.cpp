@@ -30,34 +30,7 @@ Planner::Planner(const MotionDatabase& db, const PlannerConfig& c)
   if (usable_.empty()) throw InputError("the motion library is unusable live: no clip has two keyframes");
   for (size_t i = 0; i < all.size(); ++i)
     piece_rank_[all[i].second.first][all[i].second.second] = all.size() > 1 ? static_cast<float>(i) / static_cast<float>(all.size() - 1) : 0.5f;
-  // How clearly each keyframe is a stop (as offline, offline/dance_synthesis.cpp): how far W rises from it
-  // since the keyframe before and until the keyframe after, in units of the library's median W.
-  std::vector<float> all_w;
-  for (const DbClip& clip : db.clips) all_w.insert(all_w.end(), clip.effort.begin(), clip.effort.end());
-  float median_w = 1.0f;
-  if (!all_w.empty()) {
-    std::nth_element(all_w.begin(), all_w.begin() + static_cast<long>(all_w.size() / 2), all_w.end());
-    median_w = std::max(1e-6f, all_w[all_w.size() / 2]);
-  }
-  arrive_.resize(db.clips.size()), leave_.resize(db.clips.size());
-  for (size_t ci = 0; ci < db.clips.size(); ++ci) {
-    const DbClip& clip = db.clips[ci];
-    const int nk = static_cast<int>(clip.keyframes.size());
-    arrive_[ci].assign(static_cast<size_t>(nk), 1e3f);
-    leave_[ci].assign(static_cast<size_t>(nk), 1e3f);
-    if (clip.effort.empty()) continue;
-    const int last = static_cast<int>(clip.effort.size()) - 1;
-    for (int k = 0; k < nk; ++k) {
-      const int f = std::clamp(static_cast<int>(clip.keyframes[static_cast<size_t>(k)]), 0, last);
-      const int a = k > 0 ? std::clamp(static_cast<int>(clip.keyframes[static_cast<size_t>(k - 1)]), 0, last) : 0;
-      const int b = k + 1 < nk ? std::clamp(static_cast<int>(clip.keyframes[static_cast<size_t>(k + 1)]), 0, last) : last;
-      float up_in = 0, up_out = 0;
-      for (int g = a; g <= f; ++g) up_in = std::max(up_in, clip.effort[static_cast<size_t>(g)] - clip.effort[static_cast<size_t>(f)]);
-      for (int g = f; g <= b; ++g) up_out = std::max(up_out, clip.effort[static_cast<size_t>(g)] - clip.effort[static_cast<size_t>(f)]);
-      arrive_[ci][static_cast<size_t>(k)] = up_in / median_w;
-      leave_[ci][static_cast<size_t>(k)] = up_out / median_w;
-    }
-  }
+  stops_ = stop_depths(db);  // see rt/stop_depth.hpp
 }
 
 double Planner::keyframe_s(int c, int k) const {
@@ -151,8 +124,8 @@ double Planner::place(const Option& op, const MotionPiece& last, double T, bool 
   // Shallow stops: out of the keyframe this piece leaves (the join on the beat just reached, if that
   // was a beat) and into the keyframe it ends on (the beat it is fitted to).
   auto shallow = [&](float depth) { return std::max(0.0, 1.0 - depth / cfg_.stop_depth); };
-  const double stop_cost = cfg_.stop_weight * ((last.beat_locked ? shallow(leave_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key)]) : 0.0) +
-                                               shallow(arrive_[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key + 1)]));
+  const double stop_cost = cfg_.stop_weight * ((last.beat_locked ? shallow(stops_.leave[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key)]) : 0.0) +
+                                               shallow(stops_.arrive[static_cast<size_t>(op.clip)][static_cast<size_t>(op.key + 1)]));
   for (int m = 0; m < 4; ++m, g += period_) {
     const double s = d / (g - T);
     const bool in_range = s >= cfg_.min_scale && s <= cfg_.max_scale;

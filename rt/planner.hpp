@@ -28,6 +28,7 @@
 
 #include "motion_db.hpp"
 #include "motion_sequencer.hpp"
+#include "stop_depth.hpp"
 
 namespace d2m {
 
@@ -104,7 +105,7 @@ class Planner {
   std::vector<size_t> trans_begin_;  // per (clip, key): first transition index; see planner.cpp
   std::vector<size_t> key_base_;     // per clip: index of its first keyframe in trans_begin_
   std::vector<std::vector<float>> piece_rank_;  // per clip and keyframe: intensity rank 0..1 of the piece
-  std::vector<std::vector<float>> arrive_, leave_;  // per clip and keyframe: W's rise into it and out of it, in median Ws
+  StopDepths stops_;
   std::vector<float> music_db_;      // ring of recent intensity values
   size_t music_n_ = 0;
   double music_rank_ = 0.5;
