@@ -88,7 +88,7 @@ void Planner::update(double now) {
   extend(now);
 }
 
-int Planner::options_from(const MotionPiece& last, Option* opts) {
+int Planner::options_from(const MotionPiece& last, Option* opts) const {
   int n = 0;
   const DbClip& lc = db_.clips[static_cast<size_t>(last.clip)];
   if (static_cast<size_t>(last.to_key) + 1 < lc.keyframes.size()) opts[n++] = {last.clip, last.to_key, false, 0.0f};

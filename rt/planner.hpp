@@ -89,7 +89,7 @@ class Planner {
   };
   static constexpr int kMaxOptions = 65;
   // The ways on from the end of `last`: its clip continuing, and the database's transitions.
-  int options_from(const MotionPiece& last, Option* opts);
+  int options_from(const MotionPiece& last, Option* opts) const;
   // The best placement of `op` after `last` at time T (its closing keyframe on one of the next four
   // beats, or unlocked at natural speed), into `best`; returns its cost.
   double place(const Option& op, const MotionPiece& last, double T, bool lock, double noise, MotionPiece& best) const;

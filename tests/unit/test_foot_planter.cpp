@@ -1,6 +1,6 @@
 // The live foot lock: a chain of built-in pieces joined through seams, played at 100 Hz as the live engine
-// plays it, skates less with rt/foot_planter than without, keeps the feet's orientation and the legs'
-// lengths, and a skeleton without legs is left alone.
+// plays it, skates less with rt/foot_planter than without, leaves lifted feet (steps) alone, keeps the
+// feet's orientation and the legs' lengths, and a skeleton without legs is left alone.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -21,7 +21,7 @@ const MotionDatabase& builtin_db() {
 // (so that every join is a seam whose fading offset moves the body), played at natural speed.
 std::vector<MotionPiece> seamed_chain(const MotionDatabase& db, double seconds) {
   std::vector<MotionPiece> out;
-  int clip = 0, key = 0;
+  int clip = static_cast<int>(db.clips.size()) - 1, key = 0;  // its feet lift off the floor
   double t = 0;
   while (t < seconds) {
     const DbClip& c = db.clips[static_cast<size_t>(clip)];
@@ -49,6 +49,7 @@ struct Played {
   std::vector<std::vector<Eigen::Vector3d>> g;
   std::vector<std::vector<Eigen::Quaterniond>> r;
   int seams = 0;
+  std::uint64_t pins = 0;
 };
 
 Played play(const MotionDatabase& db, bool lock) {
@@ -68,6 +69,7 @@ Played play(const MotionDatabase& db, bool lock) {
     out.g.emplace_back(), out.r.emplace_back();
     forward_kinematics(db.skeleton, pose, out.g.back(), out.r.back());
   }
+  out.pins = feet.pins();
   return out;
 }
 
@@ -98,6 +100,24 @@ TEST(FootPlanter, PlantedFeetSkateLessThroughSeams) {
   ASSERT_GT(a, 0.05) << "the seams do make planted feet slide";
   std::printf("[ feet ] skating %.3f sizes/s without the lock, %.3f with it, over %d seams\n", a, b, free.seams);
   EXPECT_LT(b, 0.5 * a) << a << " -> " << b;
+  EXPECT_GE(held.pins, 2u) << "each foot is pinned";
+  // Steps still step: while the free ankle is lifted (a step, not a slide along the floor), the held one
+  // travels as far. (The built-in dancer's feet slide along the floor too, 0.18-0.37 sizes/s in its own
+  // clips: those slides are what the lock holds.)
+  double free_step = 0, held_step = 0;
+  const double size = db.skeleton.rest_height();
+  for (const Leg& leg : find_legs(db.skeleton)) {
+    const auto an = static_cast<size_t>(leg.ankle);
+    double low = 1e300;
+    for (const auto& f : free.g) low = std::min(low, f[an].y());
+    for (size_t f = 1; f < free.g.size(); ++f) {
+      if ((free.g[f][an].y() - low) / size < 0.06) continue;
+      free_step += (free.g[f][an] - free.g[f - 1][an]).norm() / size, held_step += (held.g[f][an] - held.g[f - 1][an]).norm() / size;
+    }
+  }
+  std::printf("[ feet ] ankle travel while lifted: %.3f free, %.3f held (sizes)\n", free_step, held_step);
+  ASSERT_GT(free_step, 0.0);
+  EXPECT_GT(held_step, 0.8 * free_step);
   // The feet keep their world orientation and the legs their lengths: IK turns the hip and the knee only.
   double turn = 0, stretch = 0;
   for (const Leg& leg : find_legs(db.skeleton)) {
