@@ -1,12 +1,11 @@
 #include "music_analysis.hpp"
 
-#include "rt/error.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "rt/audio_file.hpp"
+#include "rt/error.hpp"
 #include "rt/onset.hpp"
 
 namespace d2m {
