@@ -21,6 +21,3 @@ target_link_libraries(dance_metrics PRIVATE d2m_offline)
 add_executable(live_stream live_stream.cpp)
 target_link_libraries(live_stream PRIVATE d2m_offline)
 
-add_executable(beat_sweep beat_sweep.cpp)
-target_link_libraries(beat_sweep PRIVATE d2m_offline)
-target_compile_definitions(beat_sweep PRIVATE D2M_SOURCE_DIR="${PROJECT_SOURCE_DIR}" QM_BEATS="$<TARGET_FILE_DIR:dance_metrics>/qm_beats")

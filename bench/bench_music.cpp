@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <random>
 
-#include "offline/beat_tracker.hpp"
+#include "offline/onset_curve.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
 #include "rt/live_analyzer.hpp"
-#include "rt/online_beat_tracker.hpp"
+#include "rt/beat/online_bar_tracker.hpp"
 #include "rt/onset.hpp"
 
 using namespace d2m;
@@ -45,7 +45,7 @@ void BM_OnlineTrackerHop(benchmark::State& st) {
   DemoSongSpec spec;
   spec.rate = 44100;
   const DemoSong song = generate_demo_song(spec);
-  OnlineBeatTracker tracker;
+  OnlineBarTracker tracker;
   MusicEvent e;
   size_t pos = 0;
   for (auto _ : st) {

@@ -1,6 +1,8 @@
 # offline/: what runs ahead of time, on top of rt/.
 add_library(d2m_offline STATIC
-  beat_tracker.cpp
+  bar_beat_tracker.cpp
+  onset_curve.cpp
+  rhythm_training.cpp
   bvh_reader.cpp
   dance_synthesis.cpp
   foot_lock.cpp

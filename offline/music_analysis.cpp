@@ -47,25 +47,46 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   auto report = [&](double f) {
     if (progress) progress(f);
   };
-  // Pass 1: onsets and beats.
+  // Pass 1: the onset curve of the figures and the beat tracker's features, from one read at 44.1 kHz.
+  FluxFeatures flux_features;
   {
     const double rate = 2 * beat_cq_config().sample_rate;  // see onset_curve_of_file
+    const BandFluxConfig fc;
+    BandFlux flux(fc);
+    flux_features.frame_rate = flux.frame_rate();
+    flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
+    std::vector<float> hop(static_cast<size_t>(fc.hop));
+    size_t hop_fill = 0;
+    double sq = 0;
     AudioFileReader r(path, rate);
     size_t done = 0;
     const double total = std::max(1.0, out.duration_s * rate);
     out.onsets = onset_curve_of_samples_source(
         [&](float* buf, size_t n) {
           const size_t k = r.read(buf, n);
+          for (size_t i = 0; i < k; ++i) {
+            sq += static_cast<double>(buf[i]) * buf[i];
+            hop[hop_fill++] = buf[i];
+            if (hop_fill == hop.size()) flux_features.frames.push_back(flux.process(hop.data())), hop_fill = 0;
+          }
+          if (k == 0 && hop_fill > 0) {
+            std::fill(hop.begin() + static_cast<long>(hop_fill), hop.end(), 0.0f);
+            flux_features.frames.push_back(flux.process(hop.data())), hop_fill = 0;
+          }
           done += k;
           if ((done / n) % 200 == 0) report(0.5 * static_cast<double>(done) / total);
           return k;
         },
         beat_cq_config(), rate);
+    flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
-  const BeatResult beats = track_beats(out.onsets);
+  const BarBeats beats = track_bar_beats(flux_features);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;
   out.beats = beats.beats;
+  out.beat_in_bar = beats.beat_in_bar;
+  out.downbeats = beats.downbeats;
+  out.meter = beats.meter;
 
   // Pass 2: the analysis CQT, accumulated per beat interval, and the intensity curve per frame.
   const ConstantQConfig cfg = analysis_cq_config();
@@ -114,14 +135,6 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
       frames[i] = count[b] ? comp_sum[i] / static_cast<float>(count[b]) : 0.0f;
     }
   out.structure = analyze_structure(frames, bins);
-
-  // Downbeats, assuming four beats a bar: the phase at which the beat-to-beat change of harmony is largest.
-  double phase_score[4] = {0, 0, 0, 0};
-  for (size_t b = 1; b < nb; ++b) {
-    phase_score[b % 4] += timbre_robust_distance(&frames[(b - 1) * static_cast<size_t>(bins)], &frames[b * static_cast<size_t>(bins)], bins);
-  }
-  const size_t phase = static_cast<size_t>(std::max_element(phase_score, phase_score + 4) - phase_score);
-  for (size_t b = phase; b < out.beats.size(); b += 4) out.downbeats.push_back(out.beats[b]);
 
   for (const auto& s : out.structure.segments) {
     std::vector<float> mean(static_cast<size_t>(bins), 0.0f);

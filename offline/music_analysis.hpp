@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "beat_tracker.hpp"
+#include "bar_beat_tracker.hpp"
+#include "onset_curve.hpp"
 #include "structure.hpp"
 
 namespace d2m {
@@ -23,7 +24,9 @@ struct MusicAnalysis {
   double sample_rate = 0;  // of the source file
   double tempo_bpm = 0;
   bool silent = false;
-  std::vector<double> beats, downbeats;
+  std::vector<double> beats, downbeats;  // downbeats and meter from the same model as the beats
+  std::vector<int> beat_in_bar;           // per beat, 1 = downbeat
+  int meter = 0;                          // beats per bar of most bars
   std::vector<MusicSegment> segments;
   double intensity_hop_s = 0;
   std::vector<double> intensity_curve;  // dB

@@ -10,9 +10,13 @@ add_library(d2m_rt STATIC
   atomic_file.cpp
   audio_file.cpp
   audio_player.cpp
+  beat/band_flux.cpp
+  beat/bar_pointer.cpp
+  beat/bar_pointer_filter.cpp
+  beat/online_bar_tracker.cpp
+  beat/rhythm_model.cpp
   bvh_recorder.cpp
   bvh_writer.cpp
-  complex_onset.cpp
   constant_q.cpp
   event_log.cpp
   energy_sections.cpp
@@ -27,7 +31,6 @@ add_library(d2m_rt STATIC
   motion_db.cpp
   motion_sequencer.cpp
   onset.cpp
-  online_beat_tracker.cpp
   planner.cpp
   portaudio_source.cpp
   pose.cpp

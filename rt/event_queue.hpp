@@ -17,6 +17,13 @@ struct MusicEvent {
   float confidence = 0;
   float value = 0;          // intensity in dB for Intensity events
   char label = 0;           // section label for Segment events
+  // Beat and Downbeat events: the beat's place in its bar (1 = downbeat), the bar's index since the
+  // tracker locked, and the beats per bar. Tempo events: level_change when the tracker moved to another
+  // tempo octave or meter (after sustained evidence), so the planner can plan afresh.
+  std::int32_t bar = 0;
+  std::int8_t beat_in_bar = 0;
+  std::int8_t meter = 0;
+  bool level_change = false;
 };
 
 template <std::size_t Capacity = 1024>

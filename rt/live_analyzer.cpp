@@ -112,13 +112,26 @@ void LiveAnalyzer::run_hop() {
   hop_power_[hop_power_at_] = p / static_cast<double>(hop_.size());
   hop_power_at_ = (hop_power_at_ + 1) % hop_power_.size();
   level_db_ = 10.0 * std::log10(*std::max_element(hop_power_.begin(), hop_power_.end()) + 1e-12);
-  MusicEvent e;
-  const bool beat = tracker_.process(hop_.data(), &e);
+  const bool quiet = level_db_ <= cfg_.silence_dbfs;
+  if (quiet && !quiet_) tracker_.reset();
+  quiet_ = quiet;
+  MusicEvent e, level;
+  bool level_changed = false;
+  const bool beat = tracker_.process(hop_.data(), &e, &level, &level_changed);
   const double to_input_s = -resampler_delay_s_;
-  if (beat && level_db_ > cfg_.silence_dbfs) {
+  if (beat && !quiet) {
     e.frame = frames_;
     e.time_s += to_input_s;
     out_.push(e);
+    if (e.beat_in_bar == 1) {
+      e.kind = MusicEvent::Kind::Downbeat;
+      out_.push(e);
+    }
+  }
+  if (level_changed) {
+    level.frame = frames_;
+    level.time_s += to_input_s;
+    out_.push(level);
   }
   // Live intensity: the constant-Q level over C4-C6 (paper eq. 9's range), smoothed over ~0.5 s.
   double m = 0;
@@ -144,6 +157,7 @@ void LiveAnalyzer::run_hop() {
     te.frame = frames_;
     te.time_s = static_cast<double>(tracker_.samples_seen()) / cfg_.tracker.sample_rate + to_input_s;
     te.bpm = tracker_.bpm();
+    te.meter = static_cast<std::int8_t>(tracker_.meter());
     out_.push(te);
   }
 }

@@ -1,7 +1,8 @@
 #pragma once
 // Everything the audio callback does, in one object: mix the period's channels to mono, resample to the
 // tracker's rate (libsamplerate, when the device rate differs), run the causal beat tracker hop by hop,
-// measure live intensity, and push beat, tempo and intensity events to the lock-free queue.
+// measure live intensity, and push beat, downbeat, tempo and intensity events to the lock-free queue. A
+// pause (1.5 s below silence_dbfs) ends a song: the tracker starts afresh on what comes next.
 //
 // Everything is allocated at construction. process() allocates nothing, takes no lock, makes no system
 // call, and its work per period is bounded by the period's length (at most max_period frames).
@@ -9,7 +10,7 @@
 #include <vector>
 
 #include "event_queue.hpp"
-#include "online_beat_tracker.hpp"
+#include "beat/online_bar_tracker.hpp"
 
 typedef struct SRC_STATE_tag SRC_STATE;
 
@@ -23,7 +24,7 @@ struct LiveAnalyzerConfig {
   double silence_dbfs = -55.0;     // below this (the loudest hop of the last 1.5 s), beats are not reported: nobody dances to silence
   double intensity_every_s = 0.1;
   double tempo_every_s = 1.0;
-  OnlineBeatConfig tracker;        // its sample_rate is the analysis rate (44.1 kHz by default)
+  OnlineBarConfig tracker;         // its sample_rate is the analysis rate (44.1 kHz by default)
 };
 
 class LiveAnalyzer {
@@ -49,7 +50,8 @@ class LiveAnalyzer {
 
   LiveAnalyzerConfig cfg_;
   LiveEventQueue& out_;
-  OnlineBeatTracker tracker_;
+  OnlineBarTracker tracker_;
+  bool quiet_ = false;  // the input has been below silence_dbfs long enough to reset the tracker
   SRC_STATE* src_ = nullptr;
   double ratio_ = 1.0;
   double resampler_delay_s_ = 0;

@@ -21,22 +21,6 @@ OnsetDetector::OnsetDetector(int bins)
 
 float OnsetDetector::compress(float m) { return std::log1p(1000.0f * m); }
 
-LowBandOnset::LowBandOnset(const ConstantQConfig& c) {
-  int bins = 0;
-  while (bins < c.bins && c.min_hz * std::pow(2.0, bins / static_cast<double>(c.bins_per_octave)) < kLowOnsetHz) ++bins;
-  prev_.assign(static_cast<size_t>(bins), 0.0f);
-}
-
-float LowBandOnset::push(const float* m) {
-  float flux = 0;
-  for (size_t k = 0; k < prev_.size(); ++k) {
-    const float x = OnsetDetector::compress(m[k]);
-    flux += std::max(0.0f, x - prev_[k]);
-    prev_[k] = x;
-  }
-  return flux;
-}
-
 void OnsetDetector::reset() {
   std::fill(prev_.begin(), prev_.end(), 0.0f);
   std::fill(cur_.begin(), cur_.end(), 0.0f);

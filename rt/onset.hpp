@@ -17,22 +17,6 @@ namespace d2m {
 // announce their onsets 130 ms early), 256-sample hops. Offline and live use the same one.
 ConstantQConfig onset_cq_config(double sample_rate = 22050.0, int hop = 256);
 
-// Upper edge of the band (from C2: the kick drum and the bass) whose onsets check the beat's phase,
-// offline and live: C2-B2.
-constexpr double kLowOnsetHz = 125.0;
-
-// The low band's onsets: the summed rise of the log-compressed magnitudes of the constant-Q bins below
-// kLowOnsetHz from one frame to the next. Allocates at construction only.
-class LowBandOnset {
- public:
-  explicit LowBandOnset(const ConstantQConfig& config);
-  // Feeds the frame's raw magnitudes (all bins); returns the flux since the previous frame.
-  float push(const float* magnitudes);
-
- private:
-  std::vector<float> prev_;  // compressed magnitudes of the low bins, previous frame
-};
-
 class OnsetDetector {
  public:
   explicit OnsetDetector(int bins);

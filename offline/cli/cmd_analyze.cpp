@@ -19,7 +19,9 @@ nlohmann::ordered_json analysis_json(const MusicAnalysis& a) {
   j["tempo_bpm"] = a.tempo_bpm;
   j["silent"] = a.silent;
   if (a.silent) j["note"] = "no beats: the signal is silent or has no onsets";
+  j["meter"] = a.meter;
   j["beats"] = a.beats;
+  j["beat_in_bar"] = a.beat_in_bar;
   j["downbeats"] = a.downbeats;
   j["segments"] = nlohmann::ordered_json::array();
   for (const auto& s : a.segments)
@@ -52,8 +54,8 @@ void add_analyze(CLI::App& app) {
       std::printf("%s: %.1f s, silent: no beats\n", song.c_str(), a.duration_s);
       return;
     }
-    std::printf("%s: %.1f s, %.1f bpm, %zu beats, %zu downbeats, segments:", song.c_str(), a.duration_s, a.tempo_bpm,
-                a.beats.size(), a.downbeats.size());
+    std::printf("%s: %.1f s, %.1f bpm, %zu beats, %zu downbeats (%d a bar), segments:", song.c_str(), a.duration_s, a.tempo_bpm,
+                a.beats.size(), a.downbeats.size(), a.meter);
     for (const auto& s : a.segments) std::printf(" %s[%.1f-%.1f %.0fdB]", s.label.c_str(), s.start_s, s.end_s, s.intensity_db);
     std::printf("\n");
   });

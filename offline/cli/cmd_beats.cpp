@@ -1,26 +1,38 @@
-// d2m beats SONG: one beat time in seconds per line (offline tracker).
-#include <cstdio>
-
-#include "commands.hpp"
+// d2m beats SONG: one beat time in seconds per line (offline Viterbi, or the causal live tracker).
 #include <algorithm>
+#include <cstdio>
 #include <vector>
 
-#include "offline/beat_tracker.hpp"
+#include "commands.hpp"
+#include "offline/bar_beat_tracker.hpp"
 #include "rt/audio_file.hpp"
-#include "rt/online_beat_tracker.hpp"
+#include "rt/beat/online_bar_tracker.hpp"
 
 namespace d2m::cli {
 
 void add_beats(CLI::App& app) {
   auto* cmd = app.add_subcommand("beats", "Print the beat times of a song, one per line, in seconds");
-  static std::string song;
-  static bool online = false;
-  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF)")->required();
+  static std::string song, model_path;
+  static bool online = false, bars = false;
+  static BarPointerConfig bar_cfg;
+  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF, MP3)")->required();
   cmd->add_flag("--online", online, "Run the causal live tracker in freewheel: each beat as committed before it happened");
+  cmd->add_flag("--bars", bars, "Print each beat's place in its bar beside it (1 = downbeat)");
+  cmd->add_option("--rhythm-model", model_path, "A rhythm model from `d2m rhythm-model train` instead of the built-in one");
+  cmd->add_option("--tempo-prior", bar_cfg.prior_weight, "Weight of the preferred-tempo prior at every beat (0: at the start only)")
+      ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--lambda", bar_cfg.transition_lambda, "Tempo transition lambda: higher keeps the tempo steadier")->check(CLI::Range(1.0, 10000.0));
+  cmd->add_option("--observation-weight", bar_cfg.observation_weight, "Scale of the observations' log-likelihoods")->check(CLI::Range(0.01, 10.0));
   cmd->callback([] {
+    const RhythmModel model = model_path.empty() ? RhythmModel::builtin() : RhythmModel::load(model_path);
+    auto print = [](double t, int in_bar) {
+      if (bars) std::printf("%.3f\t%d\n", t, in_bar);
+      else std::printf("%.3f\n", t);
+    };
     if (online) {
-      const OnlineBeatConfig cfg;
-      OnlineBeatTracker tracker(cfg);
+      OnlineBarConfig cfg;
+      cfg.space = bar_cfg;
+      OnlineBarTracker tracker(cfg, model);
       AudioFileReader reader(song, cfg.sample_rate);
       std::vector<float> hop(static_cast<size_t>(cfg.hop));
       MusicEvent e;
@@ -29,18 +41,19 @@ void add_beats(CLI::App& app) {
         const size_t got = reader.read(hop.data(), hop.size());
         if (got == 0) break;
         std::fill(hop.begin() + static_cast<long>(got), hop.end(), 0.0f);
-        if (tracker.process(hop.data(), &e)) std::printf("%.3f\n", e.time_s), ++n;
+        if (tracker.process(hop.data(), &e)) print(e.time_s, e.beat_in_bar), ++n;
       }
-      std::fprintf(stderr, "%zu beats committed online, tempo %.1f bpm, latency %d samples\n", n, tracker.bpm(), tracker.latency_samples());
+      std::fprintf(stderr, "%zu beats committed online, tempo %.1f bpm, %d beats a bar, %d level changes, latency %d samples\n", n,
+                   tracker.bpm(), tracker.meter(), tracker.level_changes(), tracker.latency_samples());
       return;
     }
-    const BeatResult r = track_beats(onset_curve_of_file(song));
+    const BarBeats r = track_bar_beats(flux_features_of_file(song), model, bar_cfg);
     if (r.silent) {
       std::fprintf(stderr, "d2m: %s: no beats: the signal is silent or has no onsets\n", song.c_str());
       return;
     }
-    for (double b : r.beats) std::printf("%.3f\n", b);
-    std::fprintf(stderr, "%zu beats, tempo %.1f bpm\n", r.beats.size(), r.tempo_bpm);
+    for (size_t i = 0; i < r.beats.size(); ++i) print(r.beats[i], r.beat_in_bar[i]);
+    std::fprintf(stderr, "%zu beats, tempo %.1f bpm, %d beats a bar\n", r.beats.size(), r.tempo_bpm, r.meter);
   });
 }
 

@@ -16,5 +16,6 @@ void add_live(CLI::App& app);
 void add_play(CLI::App& app);
 void add_devices(CLI::App& app);
 void add_view(CLI::App& app);
+void add_rhythm_model(CLI::App& app);
 
 }  // namespace d2m::cli

@@ -1,4 +1,4 @@
-// The audio-callback discipline, checked: over a whole song, OnlineBeatTracker::process() and the live
+// The audio-callback discipline, checked: over a whole song, OnlineBarTracker::process() and the live
 // engine's callback (mixing, libsamplerate, tracker, intensity, event queue) allocate nothing. Every
 // operator new in this program is counted while the flag is up, and so is every malloc, calloc and
 // realloc (C libraries such as libsamplerate allocate with those) unless a sanitizer owns malloc.
@@ -14,7 +14,7 @@
 #include "offline/demo_song.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/live_engine.hpp"
-#include "rt/online_beat_tracker.hpp"
+#include "rt/beat/online_bar_tracker.hpp"
 
 namespace {
 // Per thread: only the thread that plays the audio callback counts (the engine thread may allocate).
@@ -77,7 +77,7 @@ TEST(AudioThread, OnlineTrackerProcessAllocatesNothing) {
   DemoSongSpec spec;
   spec.rate = 44100;
   const DemoSong song = generate_demo_song(spec);
-  OnlineBeatTracker tracker;
+  OnlineBarTracker tracker;
   MusicEvent e;
   int beats = 0;
   g_allocations = 0;

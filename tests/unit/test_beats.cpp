@@ -1,11 +1,11 @@
-// Onsets and offline beats on generated music with known beats, and bad audio files.
+// The onset curve of the figures on generated clicks, and bad audio files.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include "offline/beat_tracker.hpp"
+#include "offline/onset_curve.hpp"
 #include "rt/audio_file.hpp"
 #include "rt/error.hpp"
 #include "synth_audio.hpp"
@@ -42,83 +42,6 @@ TEST(Onsets, PeakAtEachClick) {
     ASSERT_GE(best, 0);
     EXPECT_NEAR(oc.time_offset + best / oc.frame_rate, t, 0.025) << "click at " << t;
   }
-}
-
-class ClickTempo : public ::testing::TestWithParam<double> {};
-
-TEST_P(ClickTempo, BeatsOnTheClicks) {
-  const double bpm = GetParam();
-  const double first = 0.37;
-  const auto r = track_beats(onset_curve_of_samples(clicks(bpm, 20, first)));
-  ASSERT_FALSE(r.silent);
-  EXPECT_NEAR(r.tempo_bpm, bpm, bpm * 0.04);
-  // Every click after the first two seconds has a beat within 40 ms, and no beat is off a click.
-  const double period = 60.0 / bpm;
-  int hits = 0, clicks_n = 0;
-  for (double t = first; t < 19.5; t += period) {
-    if (t < 2.0) continue;
-    ++clicks_n;
-    for (double b : r.beats)
-      if (std::abs(b - t) < 0.04) {
-        ++hits;
-        break;
-      }
-  }
-  EXPECT_GE(hits, clicks_n - 1);
-  for (double b : r.beats) {
-    if (b < 2.0 || b > 19.5) continue;
-    const double phase = std::fmod(b - first + 10 * period, period);
-    EXPECT_LT(std::min(phase, period - phase), 0.04) << "beat at " << b;
-  }
-}
-
-INSTANTIATE_TEST_SUITE_P(Tempi, ClickTempo, ::testing::Values(72.0, 100.0, 128.0, 150.0));
-
-// Swung accompaniment whose loud off-beats draw the tracker: the swing check must put the beats back on
-// the beats (and without it they stay off, so the check is what is being tested).
-TEST(Beats, SwungOffBeatsAreNotTakenForTheBeat) {
-  const double bpm = 150, first = 0.5, seconds = 20;
-  const OnsetCurve oc = onset_curve_of_samples(test::swung_off_beats(bpm, seconds, first, 22050));
-  const BeatResult r = track_beats(oc);
-  EXPECT_NEAR(r.tempo_bpm, bpm, bpm * 0.04);
-  EXPECT_GT(test::share_on_grid(r.beats, first, 60 / bpm, 3.0, seconds - 1), 0.9);
-  BeatTrackerParams no_check;
-  no_check.swing_ratio = 0;
-  EXPECT_LT(test::share_on_grid(track_beats(oc, no_check).beats, first, 60 / bpm, 3.0, seconds - 1), 0.1);
-}
-
-// Off-beat chords over a kick on the beat: the chords draw the tracker; the low band's check must put the
-// beats back on the kick (and without it they stay on the chords).
-TEST(Beats, OffBeatAccentsOverAKickAreNotTakenForTheBeat) {
-  const double bpm = 120, first = 0.5, seconds = 20;
-  const OnsetCurve oc = onset_curve_of_samples(test::kick_and_off_beat_chords(bpm, seconds, first, 22050));
-  EXPECT_GT(test::share_on_grid(track_beats(oc).beats, first, 60 / bpm, 3.0, seconds - 1), 0.9);
-  BeatTrackerParams no_check;
-  no_check.low_ratio = 0;
-  EXPECT_LT(test::share_on_grid(track_beats(oc, no_check).beats, first, 60 / bpm, 3.0, seconds - 1), 0.1);
-}
-
-// The phase checks on no evidence at all (a band that is silent throughout): nothing moves.
-TEST(Beats, PhaseChecksLeaveBeatsAloneWithoutEvidence) {
-  std::vector<int> beats;
-  for (int f = 10; f < 2000; f += 40) beats.push_back(f);
-  const std::vector<double> silent(2100, 0.0);
-  std::vector<int> b = beats;
-  swing_phase_check(b, silent, 2.0);
-  EXPECT_EQ(b, beats);
-  low_phase_check(b, silent, 1.5);
-  EXPECT_EQ(b, beats);
-  // And with evidence only halfway between the beats, the low-band check does move them there.
-  std::vector<double> between(2100, 0.0);
-  for (int f : beats) between[static_cast<size_t>(f + 20)] = 1.0;
-  low_phase_check(b, between, 1.5);
-  EXPECT_EQ(b[3], beats[3] + 20);
-}
-
-TEST(Beats, SilenceHasNoBeats) {
-  const auto r = track_beats(onset_curve_of_samples(std::vector<float>(22050 * 5, 0.0f)));
-  EXPECT_TRUE(r.silent);
-  EXPECT_TRUE(r.beats.empty());
 }
 
 TEST(AudioFile, BadFilesAreClearErrors) {

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <vector>
 
-#include "rt/complex_onset.hpp"
+#include "rt/beat/band_flux.hpp"
 #include "rt/halfband.hpp"
 
 namespace d2m {
@@ -29,26 +29,52 @@ TEST(Halfband, PassesTheLowerHalfAndStopsTheUpper) {
   EXPECT_LT(20 * std::log10(tone_gain(20000, 44100)), -40.0);
 }
 
-TEST(ComplexOnset, PeaksAtAnOnsetAndIsQuietOnASteadyTone) {
+// The beat tracker's features: a bass thump moves the low region, a bright burst the high one, a steady
+// tone moves neither, and a chord change moves the harmonic change; each at the right time.
+TEST(BandFlux, EachFeatureAnswersItsOwnEvent) {
   const double rate = 44100;
   const int hop = 512;
-  std::vector<float> s(static_cast<size_t>(4 * rate), 0.0f);
-  // A steady tone from the start, and a click-like burst of another pitch at 2.0 s.
-  for (size_t i = 0; i < s.size(); ++i) s[i] = static_cast<float>(0.3 * std::sin(2 * std::numbers::pi * 440 * static_cast<double>(i) / rate));
-  const auto at = static_cast<size_t>(2.0 * rate);
-  for (size_t i = 0; i < 4000; ++i)
-    s[at + i] += static_cast<float>(0.5 * std::exp(-static_cast<double>(i) / 600.0) * std::sin(2 * std::numbers::pi * 2500 * static_cast<double>(i) / rate));
-  ComplexOnset co(2 * hop, hop);
-  std::vector<float> v;
-  for (size_t i = 0; i + hop <= s.size(); i += hop) v.push_back(co.process(&s[i]));
-  size_t peak = 10;
-  for (size_t i = 10; i < v.size(); ++i)
-    if (v[i] > v[peak]) peak = i;
-  // Push i's frame is centred at hop * i samples.
-  EXPECT_NEAR(static_cast<double>(peak) * hop / rate, 2.0, 0.03);
-  double steady = 0;
-  for (size_t i = 20; i < 150; ++i) steady = std::max(steady, static_cast<double>(v[i]));
-  EXPECT_LT(steady, 0.05 * v[peak]) << "a steady tone is predicted, not an onset";
+  std::vector<float> s(static_cast<size_t>(6 * rate), 0.0f);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = static_cast<double>(i) / rate;
+    const double f = t < 4.0 ? 440.0 : 587.3;  // a held tone that changes pitch at 4.0 s
+    s[i] = static_cast<float>(0.2 * std::sin(2 * std::numbers::pi * f * t));
+  }
+  auto burst = [&](double at, double hz) {
+    const auto a0 = static_cast<size_t>(at * rate);
+    // A 5 ms attack: a sine that starts at full amplitude clicks across the whole spectrum.
+    for (size_t i = 0; i < 6000; ++i)
+      s[a0 + i] += static_cast<float>(0.6 * std::min(1.0, static_cast<double>(i) / 220.0) * std::exp(-static_cast<double>(i) / 1500.0) *
+                                      std::sin(2 * std::numbers::pi * hz * static_cast<double>(i) / rate));
+  };
+  burst(2.0, 60.0);    // low
+  burst(3.0, 5000.0);  // high
+  BandFlux flux;
+  std::vector<FluxFrame> v;
+  for (size_t i = 0; i + hop <= s.size(); i += hop) v.push_back(flux.process(&s[i]));
+  auto time_of = [&](size_t k) { return (static_cast<double>(k + 1) * hop - flux.latency_samples()) / rate; };
+  auto peak = [&](int feature, double from, double to) {
+    size_t best = 0;
+    float val = -1;
+    for (size_t k = 0; k < v.size(); ++k)
+      if (time_of(k) >= from && time_of(k) < to && v[k][static_cast<size_t>(feature)] > val) val = v[k][static_cast<size_t>(feature)], best = k;
+    return std::pair<double, float>(time_of(best), val);
+  };
+  EXPECT_NEAR(peak(0, 1.5, 2.5).first, 2.0, 0.03);
+  EXPECT_NEAR(peak(1, 2.5, 3.5).first, 3.0, 0.03);
+  EXPECT_NEAR(peak(2, 3.5, 4.5).first, 4.0, 0.06);
+  // The steady tone between 1.0 and 1.8 s: next to nothing in any feature, against each event.
+  for (int f = 0; f < 3; ++f) {
+    const float steady = peak(f, 1.0, 1.8).second;
+    const float event = f == 0 ? peak(0, 1.5, 2.5).second : f == 1 ? peak(1, 2.5, 3.5).second : peak(2, 3.5, 4.5).second;
+    EXPECT_LT(steady, 0.25f * event) << "feature " << f;
+  }
+  // The thump is low, the burst high: the low region's share of the response is larger for the thump.
+  // (Each region is divided by its own running mean, and log(1 + |X|) counts the faint spectral leakage
+  // of a loud note, so a region hears the other's events too; the model weighs the two together.)
+  const double thump = peak(0, 1.9, 2.1).second / peak(1, 1.9, 2.1).second;
+  const double bright = peak(0, 2.9, 3.1).second / peak(1, 2.9, 3.1).second;
+  EXPECT_GT(thump, 1.5 * bright);
 }
 
 }  // namespace

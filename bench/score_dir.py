@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""Scores a folder of beat files against the reference clips with mir_eval, in one process.
+Usage: score_dir.py DATA_AUDIO_DIR EST_DIR [--per-clip]
+EST_DIR/X.beats has `time` or `time<TAB>beat_in_bar` lines. Prints per-clip rows (with --per-clip) and the
+means: beat F, CMLt, AMLt; off-beat share (estimated beats half a period from the nearest true beat); downbeat
+F (when positions are given) and whether the meter (most common bar length) matches the reference's."""
+import collections
+import glob
+import os
+import sys
+
+import mir_eval
+import numpy as np
+
+
+def load(path):
+    rows = [l.split() for l in open(path) if l.strip() and not l.startswith("#")]
+    t = np.array([float(r[0]) for r in rows]) if rows else np.array([])
+    p = np.array([int(r[1]) if len(r) > 1 else 0 for r in rows], dtype=int) if rows else np.array([], dtype=int)
+    return t, p
+
+
+def meter_of(pos):
+    bars = collections.Counter()
+    run = 0
+    for p in pos:
+        if p == 1 and run:
+            bars[run] += 1
+            run = 0
+        run += 1 if p else 0
+    return bars.most_common(1)[0][0] if bars else 0
+
+
+def offbeat_share(ref, est):
+    if len(ref) < 2 or len(est) == 0:
+        return 0.0
+    n = 0
+    for e in est:
+        i = np.searchsorted(ref, e)
+        if i <= 0 or i >= len(ref):
+            continue
+        period = ref[i] - ref[i - 1]
+        phase = (e - ref[i - 1]) / period
+        n += abs(phase - 0.5) < 0.125
+    return n / len(est)
+
+
+def main():
+    data, est_dir = sys.argv[1], sys.argv[2]
+    per_clip = "--per-clip" in sys.argv
+    rows = []
+    for ref_path in sorted(glob.glob(os.path.join(data, "*", "*.beats"))):
+        name = os.path.basename(ref_path)[:-6]
+        est_path = os.path.join(est_dir, name + ".beats")
+        if not os.path.exists(est_path):
+            continue
+        rt, rp = load(ref_path)
+        et, ep = load(est_path)
+        ref = mir_eval.beat.trim_beats(rt)
+        est = mir_eval.beat.trim_beats(et)
+        f = mir_eval.beat.f_measure(ref, est)
+        _, cmlt, _, amlt = mir_eval.beat.continuity(ref, est)
+        off = offbeat_share(ref, est)
+        df, mok = float("nan"), float("nan")
+        if ep.size and ep.max() > 0:
+            rd = mir_eval.beat.trim_beats(rt[rp == 1])
+            ed = mir_eval.beat.trim_beats(et[ep == 1])
+            df = mir_eval.beat.f_measure(rd, ed)
+            mok = float(meter_of(ep) == meter_of(rp))
+        rows.append((name, f, cmlt, amlt, off, df, mok))
+        if per_clip:
+            print(f"{name:45s} F {f:.3f} CMLt {cmlt:.3f} AMLt {amlt:.3f} off {off:.3f} down {df:.3f} meter {mok:.0f} ({meter_of(ep)}/{meter_of(rp)})")
+    a = np.array([r[1:] for r in rows], dtype=float)
+    m = np.nanmean(a, axis=0)
+    print(f"mean over {len(rows)} clips: F {m[0]:.3f} CMLt {m[1]:.3f} AMLt {m[2]:.3f} off-beat {m[3]:.3f} downbeat F {m[4]:.3f} meter {m[5]:.3f}")
+
+
+main()

@@ -1,0 +1,82 @@
+#include "bar_beat_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "rt/audio_file.hpp"
+
+namespace d2m {
+
+namespace {
+FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const BandFluxConfig& cfg) {
+  BandFlux flux(cfg);
+  FluxFeatures out;
+  out.frame_rate = flux.frame_rate();
+  // Frame k ends with sample (k + 1) hop; it describes the instant latency_samples() before that.
+  out.time_offset = (cfg.hop - flux.latency_samples()) / cfg.sample_rate;
+  std::vector<float> hop(static_cast<size_t>(cfg.hop));
+  double sq = 0;
+  size_t total = 0;
+  for (;;) {
+    const size_t n = read(hop.data(), hop.size());
+    if (n == 0) break;
+    std::fill(hop.begin() + static_cast<long>(n), hop.end(), 0.0f);
+    for (size_t i = 0; i < n; ++i) sq += static_cast<double>(hop[i]) * hop[i];
+    total += n;
+    out.frames.push_back(flux.process(hop.data()));
+  }
+  out.rms = total ? std::sqrt(sq / static_cast<double>(total)) : 0.0;
+  return out;
+}
+}  // namespace
+
+FluxFeatures flux_features_of_file(const std::string& path, const BandFluxConfig& cfg) {
+  AudioFileReader r(path, cfg.sample_rate);
+  return run_flux([&](float* b, size_t n) { return r.read(b, n); }, cfg);
+}
+
+FluxFeatures flux_features_of_samples(const std::vector<float>& s, const BandFluxConfig& cfg) {
+  size_t at = 0;
+  return run_flux(
+      [&](float* b, size_t n) {
+        const size_t k = std::min(n, s.size() - at);
+        std::copy(s.begin() + static_cast<long>(at), s.begin() + static_cast<long>(at + k), b);
+        at += k;
+        return k;
+      },
+      cfg);
+}
+
+BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const BarPointerConfig& config) {
+  BarBeats out;
+  // Digital silence or near it (below -70 dBFS RMS over the song): no beats to find.
+  if (f.rms < 3e-4 || f.frames.size() < 8) {
+    out.silent = true;
+    return out;
+  }
+  BarPointerConfig c = config;
+  c.frame_rate = f.frame_rate;
+  const BarPointerSpace space(c, model);
+  const std::vector<DecodedBeat> d = bar_pointer_decode(space, model, f.frames);
+  std::map<int, int> meters;
+  std::vector<double> bpm;
+  for (const DecodedBeat& b : d) {
+    const double t = f.frame_time(static_cast<size_t>(b.frame)) + model.offset_s();
+    if (t < 0) continue;
+    out.beats.push_back(t);
+    out.beat_in_bar.push_back(b.beat_in_bar);
+    if (b.beat_in_bar == 1) out.downbeats.push_back(t), ++meters[b.meter];
+    bpm.push_back(b.bpm);
+  }
+  if (!meters.empty())
+    out.meter = std::max_element(meters.begin(), meters.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+  if (!bpm.empty()) {
+    std::nth_element(bpm.begin(), bpm.begin() + static_cast<long>(bpm.size() / 2), bpm.end());
+    out.tempo_bpm = bpm[bpm.size() / 2];
+  }
+  return out;
+}
+
+}  // namespace d2m

@@ -1,0 +1,38 @@
+#pragma once
+// Offline beats, downbeats and meter from one model (rt/beat): the band-flux features of the whole
+// song, decoded by Viterbi through the bar-pointer state space with the rhythm model as observations.
+// The live tracker (rt/beat/online_bar_tracker) forward-filters the same space on the same features.
+#include <string>
+#include <vector>
+
+#include "rt/beat/bar_pointer.hpp"
+#include "rt/beat/band_flux.hpp"
+#include "rt/beat/rhythm_model.hpp"
+
+namespace d2m {
+
+struct FluxFeatures {
+  double frame_rate = 0;
+  double time_offset = 0;  // seconds of frame 0
+  std::vector<FluxFrame> frames;
+  double rms = 0;           // of the whole signal, to tell silence from music
+  double frame_time(size_t k) const { return time_offset + static_cast<double>(k) / frame_rate; }
+};
+
+// Streams the file at 44.1 kHz through BandFlux. Throws InputError for unreadable audio.
+FluxFeatures flux_features_of_file(const std::string& path, const BandFluxConfig& config = {});
+FluxFeatures flux_features_of_samples(const std::vector<float>& samples, const BandFluxConfig& config = {});
+
+struct BarBeats {
+  std::vector<double> beats;       // seconds
+  std::vector<int> beat_in_bar;    // 1 = downbeat, per beat
+  std::vector<double> downbeats;   // seconds
+  int meter = 0;                   // the meter most of the song's bars have
+  double tempo_bpm = 0;            // median
+  bool silent = false;
+};
+
+BarBeats track_bar_beats(const FluxFeatures& features, const RhythmModel& model = RhythmModel::builtin(),
+                         const BarPointerConfig& config = {});
+
+}  // namespace d2m

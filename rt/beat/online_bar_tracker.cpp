@@ -1,0 +1,216 @@
+#include "online_bar_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "rt/onset.hpp"
+
+namespace d2m {
+
+namespace {
+BandFluxConfig flux_config(const OnlineBarConfig& c) {
+  BandFluxConfig f;
+  f.sample_rate = c.sample_rate;
+  f.hop = c.hop;
+  return f;
+}
+OnlineBarConfig with_env(OnlineBarConfig c) {
+  if (const char* v = std::getenv("D2M_REPHASE")) c.rephase_periods = std::atof(v);
+  return c;
+}
+BarPointerConfig space_config(const OnlineBarConfig& c) {
+  BarPointerConfig s = c.space;
+  s.frame_rate = c.sample_rate / c.hop;
+  return s;
+}
+}  // namespace
+
+OnlineBarTracker::OnlineBarTracker(const OnlineBarConfig& config, const RhythmModel& model)
+    : cfg_(with_env(config)), model_(model), flux_(flux_config(cfg_)), space_(space_config(cfg_), model), filter_(space_, model, cfg_.reset_probability),
+      cq_(onset_cq_config(cfg_.sample_rate / 2, cfg_.hop / 2)), half_hop_(static_cast<size_t>(cfg_.hop / 2)),
+      mags_(static_cast<size_t>(cq_.bins())) {
+  period_mass_.assign(static_cast<size_t>(space_.max_period() + 1), 0.0);
+  meter_mass_.assign(model.meters().size(), 0.0);
+  for (const auto& m : model.meters()) max_beats_ = std::max(max_beats_, m.beats);
+  lead_ = (flux_.latency_samples() + cfg_.hop - 1) / cfg_.hop;
+  hist_.assign(static_cast<size_t>(space_.max_period() + lead_ + 1), 0.0);
+  bib_hist_.assign(hist_.size() * static_cast<size_t>(max_beats_), 0.0);
+}
+
+void OnlineBarTracker::reset() {
+  flux_.reset();
+  filter_.reset();
+  heard_ = false;
+  period_ = meter_ = rival_period_ = rival_meter_ = 0;
+  rival_s_ = rival_meter_s_ = 0;
+  bpm_ = 0;
+  last_beat_s_ = -1e9, next_beat_s_ = -1, disagree_s_ = 0;
+  bar_ = 0;
+}
+
+double OnlineBarTracker::frame_time(std::int64_t f) const {
+  return (static_cast<double>(f + 1) * cfg_.hop - flux_.latency_samples()) / cfg_.sample_rate;
+}
+
+int OnlineBarTracker::update_hypothesis(double hop_s) {
+  // Posterior per period (meters summed), and the strongest tempo hypothesis.
+  std::fill(period_mass_.begin(), period_mass_.end(), 0.0);
+  const auto& blocks = space_.blocks();
+  const auto& mass = filter_.block_mass();
+  for (size_t b = 0; b < blocks.size(); ++b) period_mass_[static_cast<size_t>(blocks[b].period)] += mass[b];
+  auto group = [&](int centre) {
+    double s = 0;
+    const int lo = std::max(space_.min_period(), static_cast<int>(std::floor(centre * (1 - cfg_.tempo_group))));
+    const int hi = std::min(space_.max_period(), static_cast<int>(std::ceil(centre * (1 + cfg_.tempo_group))));
+    for (int p = lo; p <= hi; ++p) s += period_mass_[static_cast<size_t>(p)];
+    return s;
+  };
+  int best = space_.min_period();
+  double best_mass = -1;
+  for (int p = space_.min_period(); p <= space_.max_period(); ++p) {
+    const double g = period_mass_[static_cast<size_t>(p - 1 > 0 ? p - 1 : p)] + period_mass_[static_cast<size_t>(p)] +
+                     (p + 1 <= space_.max_period() ? period_mass_[static_cast<size_t>(p + 1)] : 0.0);
+    if (g > best_mass) best_mass = g, best = p;
+  }
+  int changed = 0;
+  auto same = [&](int a, int b) { return std::abs(static_cast<double>(a) / b - 1.0) <= cfg_.tempo_group; };
+  // Until the first beat is out the hypothesis follows the posterior freely: nobody dances yet.
+  const bool committed = last_beat_s_ > -1e8;
+  if (period_ == 0 || !committed) {
+    period_ = best;
+  } else if (same(best, period_) || (best < 1.25 * period_ && best * 1.25 > period_)) {
+    // The same metrical level, or a tempo change within it: followed at once.
+    period_ = best;
+    rival_s_ = 0;
+  } else if (group(best) > group(period_)) {
+    rival_s_ = rival_period_ && same(best, rival_period_) ? rival_s_ + hop_s : hop_s;
+    rival_period_ = best;
+    if (rival_s_ >= cfg_.level_change_s) period_ = best, rival_s_ = 0, changed |= kTempoLevel;
+  } else {
+    rival_s_ = 0;
+  }
+  // The meter within the tempo hypothesis, with the same patience.
+  std::fill(meter_mass_.begin(), meter_mass_.end(), 0.0);
+  const auto& meters = model_.meters();
+  for (size_t b = 0; b < blocks.size(); ++b)
+    if (same(blocks[b].period, period_))
+      for (size_t m = 0; m < meters.size(); ++m)
+        if (meters[m].beats == blocks[b].meter) meter_mass_[m] += mass[b];
+  const int top = meters[static_cast<size_t>(std::max_element(meter_mass_.begin(), meter_mass_.end()) - meter_mass_.begin())].beats;
+  if (meter_ == 0 || top == meter_ || !committed) {
+    meter_ = top;
+    rival_meter_s_ = 0;
+  } else {
+    rival_meter_s_ = rival_meter_ == top ? rival_meter_s_ + hop_s : hop_s;
+    rival_meter_ = top;
+    if (rival_meter_s_ >= cfg_.meter_change_s) meter_ = top, rival_meter_s_ = 0, changed |= kMeter;
+  }
+  return changed;
+}
+
+bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* level, bool* changed) {
+  if (changed) *changed = false;
+  samples_ += cfg_.hop;
+  const FluxFrame f = flux_.process(hop);
+  half_.process(hop, static_cast<size_t>(cfg_.hop), half_hop_.data());
+  cq_.process(half_hop_.data(), mags_.data());
+  ++frame_;
+  // Until the first onset (digital silence from the start) there is nothing to filter.
+  if (!heard_) {
+    if (f[0] <= 0 && f[1] <= 0) return false;
+    heard_ = true;
+  }
+  filter_.step(f);
+  const double hop_s = cfg_.hop / cfg_.sample_rate;
+  if (const int what = update_hypothesis(hop_s)) {
+    if (what & kTempoLevel) ++level_changes_;
+    if (what & kMeter) ++meter_changes_;
+    if (level && changed) {
+      *level = MusicEvent{};
+      level->kind = MusicEvent::Kind::Tempo;
+      level->frame = samples_;
+      level->time_s = static_cast<double>(samples_) / cfg_.sample_rate;
+      level->bpm = space_.bpm_of_period(period_);
+      level->meter = static_cast<std::int8_t>(meter_);
+      level->level_change = true;
+      *changed = true;
+    }
+  }
+  // Frames to the next beat, for every state of the hypothesis: its position advances one a frame, and
+  // its next beat begins where the position reaches a multiple of its period (at least lead_ frames on,
+  // so that the beat is still ahead of the newest sample).
+  std::fill(hist_.begin(), hist_.end(), 0.0);
+  std::fill(bib_hist_.begin(), bib_hist_.end(), 0.0);
+  const auto& post = filter_.posterior();
+  double wp = 0, w = 0;
+  for (const auto& b : space_.blocks()) {
+    if (b.meter != meter_ || std::abs(static_cast<double>(b.period) / period_ - 1.0) > cfg_.tempo_group) continue;
+    for (int j = 0; j < b.length; ++j) {
+      const double a = post[static_cast<size_t>(b.offset + j)];
+      int dd = (b.period - j % b.period) % b.period;
+      if (dd < lead_) dd += b.period;
+      const int next_beat = ((j + dd) / b.period) % b.meter;
+      hist_[static_cast<size_t>(dd)] += a;
+      bib_hist_[static_cast<size_t>(dd * max_beats_ + next_beat)] += a;
+      wp += a * b.period, w += a;
+    }
+  }
+  if (w <= 0) return false;
+  const double period = wp / w;
+  bpm_ = 60.0 * cfg_.sample_rate / cfg_.hop / period;
+  int mode = lead_;
+  double mode_mass = -1;
+  for (size_t d = static_cast<size_t>(lead_); d < hist_.size(); ++d)
+    if (hist_[d] > mode_mass) mode_mass = hist_[d], mode = static_cast<int>(d);
+  const double* bh = &bib_hist_[static_cast<size_t>(mode * max_beats_)];
+  const int bib = static_cast<int>(std::max_element(bh, bh + max_beats_) - bh);
+  // Sub-frame: the posterior's mean over a quarter period either side of the mode.
+  double sm = 0, sd = 0;
+  const int half = std::max(1, static_cast<int>(period / 4));
+  for (int d = std::max(lead_, mode - half); d <= std::min(static_cast<int>(hist_.size()) - 1, mode + half); ++d)
+    sm += hist_[static_cast<size_t>(d)], sd += hist_[static_cast<size_t>(d)] * d;
+  const double period_s = period * hop_s;
+  const double predicted = frame_time(frame_) + (sm > 0 ? sd / sm : mode) * hop_s + model_.offset_s();
+  const double now = static_cast<double>(samples_) / cfg_.sample_rate;
+  // A schedule: the next beat follows the prediction while the two agree within a quarter period, so
+  // that a prediction already moving on to the beat after (as the posterior's peak passes) does not
+  // skip the one due; when they disagree for a whole period, the prediction's phase is taken.
+  if (next_beat_s_ < 0) {
+    next_beat_s_ = predicted;
+  } else {
+    const double k = std::round((predicted - next_beat_s_) / period_s);
+    const double near = predicted - k * period_s;
+    if (std::abs(near - next_beat_s_) <= 0.25 * period_s) {
+      next_beat_s_ = std::max(near, now);
+      disagree_s_ = 0;
+    } else if ((disagree_s_ += hop_s) >= cfg_.rephase_periods * period_s) {
+      next_beat_s_ = predicted;
+      while (next_beat_s_ - last_beat_s_ < 0.5 * period_s) next_beat_s_ += period_s;
+      disagree_s_ = 0;
+    }
+  }
+  if (next_beat_s_ > now + hop_s) return false;
+  const double t = std::max(next_beat_s_, now);
+  // Its place in the bar: the prediction's, counted back to this beat.
+  const int back = static_cast<int>(std::lround((predicted - t) / period_s));
+  const int in_bar = ((bib - back) % meter_ + meter_) % meter_;
+  if (in_bar == 0) ++bar_;
+  last_beat_s_ = t;
+  next_beat_s_ = t + period_s;
+  if (beat) {
+    *beat = MusicEvent{};
+    beat->kind = MusicEvent::Kind::Beat;
+    beat->frame = samples_;
+    beat->time_s = t;
+    beat->bpm = bpm_;
+    beat->confidence = static_cast<float>(std::clamp(mode_mass / w, 0.0, 1.0));
+    beat->beat_in_bar = static_cast<std::int8_t>(in_bar + 1);
+    beat->bar = bar_;
+    beat->meter = static_cast<std::int8_t>(meter_);
+  }
+  return true;
+}
+
+}  // namespace d2m

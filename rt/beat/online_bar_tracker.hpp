@@ -1,0 +1,95 @@
+#pragma once
+// The causal beat, downbeat and meter tracker of the audio callback: band-flux features
+// (rt/beat/band_flux), the bar-pointer space forward-filtered (rt/beat/bar_pointer_filter) with the
+// rhythm model the offline tracker decodes by Viterbi, and a prediction: every state of the current
+// hypothesis is advanced along its deterministic path to where its next beat begins, and the most
+// probable of those instants is the next beat, committed in the hop before it happens.
+//
+// The hypothesis (tempo level and meter) changes only when another one has held more of the posterior
+// for level_change_s (meter_change_s): a change of level (a period 1.25 times the current one or more,
+// or 0.8 or less: 4:3, 3:2, 2:1) needs sustained evidence, and Tempo events say when one happens. Within
+// a level the tempo is followed at once.
+// The constant-Q magnitudes for live intensity are computed here too, on the signal halved.
+//
+// Everything is allocated at construction; process() allocates nothing, takes no lock, makes no system
+// call, and does a bounded amount of work.
+#include <cstdint>
+#include <vector>
+
+#include "bar_pointer_filter.hpp"
+#include "rt/constant_q.hpp"
+#include "rt/event_queue.hpp"
+#include "rt/halfband.hpp"
+
+namespace d2m {
+
+struct OnlineBarConfig {
+  double sample_rate = 44100.0;  // input rate; the constant-Q transform runs at half of it
+  int hop = 512;                 // input samples per hop (11.6 ms), one feature frame
+  BarPointerConfig space;        // its frame_rate is set from sample_rate / hop
+  // Mixing the start distribution back in every frame lets lost hypotheses regrow, but on the reference
+  // clips (online F, in-sample model) any amount cost accuracy: 1e-4 0.733, 1e-9 0.792, 1e-15 0.829, 0
+  // 0.854, since the off-beat regrows as fast as a new song would. A pause resets instead (reset()).
+  double reset_probability = 0.0;
+  double level_change_s = 2.0;   // a new tempo octave must hold more of the posterior this long
+  double meter_change_s = 4.0;   // and a new meter this long (bars are slower evidence than beats)
+  double tempo_group = 0.08;
+  double rephase_periods = 1.0;     // periods within this relative distance are one tempo hypothesis
+};
+
+class OnlineBarTracker {
+ public:
+  explicit OnlineBarTracker(const OnlineBarConfig& config = {}, const RhythmModel& model = RhythmModel::builtin());
+
+  // One hop of `hop` samples at sample_rate. Returns true and fills `beat` when a beat is committed in
+  // this hop: beat->time_s is the predicted beat time (within the next hop), with beat_in_bar, bar and
+  // meter. `tempo` (may be null) is filled, and *tempo_changed set, when the hypothesis changed level.
+  bool process(const float* hop_samples, MusicEvent* beat, MusicEvent* level_change = nullptr, bool* changed = nullptr);
+  // Forget the song: the next sound is heard as a new one (its tempo, phase and meter found afresh).
+  void reset();
+  // From the newest sample to the instant the newest feature frame describes.
+  int latency_samples() const { return flux_.latency_samples(); }
+  double bpm() const { return bpm_; }
+  int meter() const { return meter_; }
+  // Changes of tempo octave (a period outside the current hypothesis took over), and of meter.
+  int level_changes() const { return level_changes_; }
+  int meter_changes() const { return meter_changes_; }
+  std::int64_t samples_seen() const { return samples_; }
+  // The constant-Q magnitudes of the latest hop (onset_cq_config() at half the input rate: semitones from
+  // C2), for live intensity.
+  const float* magnitudes() const { return mags_.data(); }
+  int bins() const { return cq_.bins(); }
+
+ private:
+  double frame_time(std::int64_t frame) const;
+  static constexpr int kTempoLevel = 1, kMeter = 2;
+  int update_hypothesis(double hop_s);  // which of the two changed
+
+  OnlineBarConfig cfg_;
+  const RhythmModel& model_;
+  BandFlux flux_;
+  BarPointerSpace space_;
+  BarPointerFilter filter_;
+  HalfbandDecimator half_;
+  ConstantQ cq_;
+  std::vector<float> half_hop_, mags_;
+  std::vector<double> period_mass_;  // posterior per period, meters summed
+  std::vector<double> meter_mass_;   // per meter of the model, within the hypothesis
+  std::vector<double> hist_;         // posterior per frames-to-next-beat, and the same per beat in bar
+  std::vector<double> bib_hist_;
+  int lead_ = 0, max_beats_ = 1;
+  std::int64_t samples_ = 0, frame_ = -1;
+  bool heard_ = false;
+  int period_ = 0;        // the hypothesis: period in frames (0: none yet) and meter
+  int meter_ = 0;
+  int rival_period_ = 0;  // a hypothesis outside the current one that holds more of the posterior
+  double rival_s_ = 0;
+  int rival_meter_ = 0;
+  double rival_meter_s_ = 0;
+  int level_changes_ = 0, meter_changes_ = 0;
+  double bpm_ = 0;
+  double last_beat_s_ = -1e9, next_beat_s_ = -1, disagree_s_ = 0;
+  std::int32_t bar_ = 0;
+};
+
+}  // namespace d2m

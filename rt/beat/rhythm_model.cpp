@@ -1,0 +1,181 @@
+#include "rhythm_model.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+#include "rt/error.hpp"
+
+namespace d2m {
+
+namespace {
+#include "rhythm_model_builtin.inc"  // const char kBuiltinRhythmModel[]
+}  // namespace
+
+RhythmModel::RhythmModel(int cells, int components, std::vector<Meter> meters, std::vector<Component> parameters)
+    : cells_(cells), components_(components), meters_(std::move(meters)), params_(std::move(parameters)) {
+  kinds_ = static_cast<int>(params_.size()) / (cells_ * components_);
+  prepare();
+}
+
+namespace {
+using Mat = Eigen::Matrix<double, RhythmModel::kDim, RhythmModel::kDim>;
+Mat full(const float* tri) {
+  Mat m;
+  int k = 0;
+  for (int i = 0; i < RhythmModel::kDim; ++i)
+    for (int j = i; j < RhythmModel::kDim; ++j) m(i, j) = m(j, i) = tri[k++];
+  return m;
+}
+}  // namespace
+
+bool RhythmModel::positive_definite(const float* cov) {
+  Eigen::LLT<Mat> llt(full(cov));
+  return llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 1e-6;
+}
+
+void RhythmModel::prepare() {
+  const size_t n = params_.size();
+  log_norm_.assign(n, 0.0f);
+  inv_.assign(kCov * n, 0.0f);
+  for (size_t i = 0; i < n; ++i) {
+    const Component& c = params_[i];
+    const Mat cov = full(c.cov);
+    const Mat inv = cov.inverse();
+    int k = 0;
+    for (int r = 0; r < kDim; ++r)
+      for (int q = r; q < kDim; ++q) inv_[kCov * i + static_cast<size_t>(k++)] = static_cast<float>(inv(r, q));
+    log_norm_[i] = static_cast<float>(std::log(std::max(1e-12f, c.weight)) - 0.5 * kDim * std::log(2 * std::numbers::pi) -
+                                      0.5 * std::log(cov.determinant()));
+  }
+}
+
+void RhythmModel::log_likelihoods(const FluxFrame& f, float* out) const {
+  for (int k = 0; k < classes(); ++k) {
+    // log-sum-exp over the class's components.
+    float terms[16];
+    float best = -std::numeric_limits<float>::infinity();
+    const int g0 = k * components_;
+    for (int g = 0; g < components_; ++g) {
+      const auto i = static_cast<size_t>(g0 + g);
+      float d[kDim];
+      for (int r = 0; r < kDim; ++r) d[r] = f[static_cast<size_t>(r)] - params_[i].mean[r];
+      const float* iv = &inv_[kCov * i];
+      float q = 0;
+      int t = 0;
+      for (int r = 0; r < kDim; ++r)
+        for (int c = r; c < kDim; ++c) q += (r == c ? 1.0f : 2.0f) * iv[t++] * d[r] * d[c];
+      terms[g] = log_norm_[i] - 0.5f * q;
+      best = std::max(best, terms[g]);
+    }
+    float s = 0;
+    for (int g = 0; g < components_; ++g) s += std::exp(terms[g] - best);
+    out[k] = best + std::log(s);
+  }
+}
+
+std::string RhythmModel::to_text() const {
+  std::ostringstream o;
+  o.precision(6);
+  o << "d2m-rhythm-model 2\ncells " << cells_ << " components " << components_ << " kinds " << kinds_ << "\n";
+  o << "offset " << offset_s_ << "\n";
+  for (const Meter& m : meters_) {
+    o << "meter " << m.beats << " kinds";
+    for (int k : m.kinds) o << ' ' << k;
+    o << '\n';
+  }
+  for (const Component& c : params_) {
+    o << c.weight;
+    for (float v : c.mean) o << ' ' << v;
+    for (float v : c.cov) o << ' ' << v;
+    o << '\n';
+  }
+  return o.str();
+}
+
+RhythmModel RhythmModel::parse(const std::string& text, const std::string& where) {
+  std::istringstream in(text);
+  std::string line, word;
+  int line_no = 0;
+  auto fail = [&](const std::string& what) { throw InputError(where + ":" + std::to_string(line_no) + ": " + what); };
+  ++line_no;
+  if (!std::getline(in, line) || line != "d2m-rhythm-model 2") fail("not a d2m rhythm model (expected 'd2m-rhythm-model 2')");
+  ++line_no;
+  int cells = 0, components = 0, kinds = 0;
+  {
+    if (!std::getline(in, line)) fail("missing 'cells N components G kinds K'");
+    std::istringstream h(line);
+    std::string a, b, c;
+    if (!(h >> a >> cells >> b >> components >> c >> kinds) || a != "cells" || b != "components" || c != "kinds")
+      fail("expected 'cells N components G kinds K'");
+    if (cells < 2 || cells > 64 || components < 1 || components > 16 || kinds < 1 || kinds > 32)
+      fail("cells must be 2-64, components 1-16 and kinds 1-32");
+  }
+  double offset = 0;
+  if (in.peek() == 'o') {
+    ++line_no;
+    std::getline(in, line);
+    std::istringstream l(line);
+    std::string a;
+    if (!(l >> a >> offset) || a != "offset" || !std::isfinite(offset) || std::abs(offset) > 0.2) fail("expected 'offset S' with |S| <= 0.2 s");
+  }
+  std::vector<Meter> meters;
+  while (in.peek() == 'm') {
+    ++line_no;
+    std::getline(in, line);
+    std::istringstream l(line);
+    std::string a, b;
+    Meter m{0, {}};
+    if (!(l >> a >> m.beats >> b) || a != "meter" || b != "kinds" || m.beats < 1 || m.beats > 12) fail("expected 'meter N kinds K1 .. KN' with N 1-12");
+    int k;
+    while (l >> k) {
+      if (k < 0 || k >= kinds) fail("a meter names a kind the model does not have");
+      m.kinds.push_back(k);
+    }
+    if (static_cast<int>(m.kinds.size()) != m.beats) fail("a meter of N beats needs N kinds");
+    if (meters.size() >= 8) fail("more than 8 meters");
+    meters.push_back(std::move(m));
+  }
+  if (meters.empty()) fail("no meter");
+  std::vector<Component> p;
+  const size_t want = static_cast<size_t>(kinds * cells * components);
+  while (p.size() < want && std::getline(in, line)) {
+    ++line_no;
+    std::istringstream l(line);
+    Component c{};
+    bool ok = static_cast<bool>(l >> c.weight) && std::isfinite(c.weight);
+    for (float& v : c.mean) ok = ok && (l >> v) && std::isfinite(v);
+    for (float& v : c.cov) ok = ok && (l >> v) && std::isfinite(v);
+    if (!ok) fail("expected " + std::to_string(1 + kDim + kCov) + " finite numbers: weight, mean, covariance");
+    if (c.weight < 0 || c.weight > 1) fail("a weight is outside 0-1");
+    if (!positive_definite(c.cov)) fail("a covariance is not positive definite");
+    p.push_back(c);
+  }
+  if (p.size() < want) fail("the file ends after " + std::to_string(p.size()) + " of " + std::to_string(want) + " components");
+  RhythmModel m(cells, components, std::move(meters), std::move(p));
+  m.set_offset_s(offset);
+  return m;
+}
+
+RhythmModel RhythmModel::load(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path + ": cannot open");
+  std::string text;
+  char buf[4096];
+  while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+    text.append(buf, static_cast<size_t>(f.gcount()));
+    if (text.size() > (1u << 20)) throw InputError(path + ": larger than any rhythm model (1 MiB)");
+  }
+  return parse(text, path);
+}
+
+const RhythmModel& RhythmModel::builtin() {
+  static const RhythmModel m = parse(kBuiltinRhythmModel, "builtin rhythm model");
+  return m;
+}
+
+}  // namespace d2m

@@ -1,0 +1,68 @@
+#pragma once
+// The observation model of the bar-pointer tracker (after Krebs, Böck & Widmer, "Rhythmic pattern
+// modeling for beat and downbeat tracking in musical audio", ISMIR 2013): how the band-flux
+// features (rt/beat/band_flux.hpp) are distributed at each position within a beat, for each beat of
+// the bar. A beat is cut into `cells` equal parts; each (beat kind, cell) has a Gaussian mixture over
+// the features, learned from annotated music (offline/rhythm_training). Each meter the model knows
+// maps its beats to kinds, one per beat (4/4's backbeat differs from its downbeat); the tracker
+// considers exactly the meters its model has.
+//
+// The model d2m ships was trained on every annotated clip of the reference set; bench/beat_accuracy.sh
+// reports the cross-validated figures (each fold decoded with a model trained without it).
+#include <string>
+#include <vector>
+
+#include "band_flux.hpp"
+
+namespace d2m {
+
+class RhythmModel {
+ public:
+  static constexpr int kDim = kFluxBands;
+  static constexpr int kCov = kDim * (kDim + 1) / 2;  // the covariance's upper triangle, row by row
+  struct Component {
+    float weight;
+    float mean[kDim];
+    float cov[kCov];
+  };
+  struct Meter {
+    int beats;               // per bar
+    std::vector<int> kinds;  // per beat of the bar
+  };
+
+  RhythmModel() = default;
+  RhythmModel(int cells, int components, std::vector<Meter> meters, std::vector<Component> parameters);
+  // The model built into d2m.
+  static const RhythmModel& builtin();
+  // The text form written by to_text(). Throws InputError, naming `where` and the line, when malformed.
+  static RhythmModel parse(const std::string& text, const std::string& where);
+  static RhythmModel load(const std::string& path);
+  std::string to_text() const;
+
+  int cells() const { return cells_; }
+  // Seconds to add to a decoded beat so that it sits on the onset it hears: the annotations a model
+  // learns from may mark note-ons that sound later (sampled instruments speak 6-17 ms after theirs), so
+  // training measures the model on clicks and stores the median offset.
+  double offset_s() const { return offset_s_; }
+  void set_offset_s(double s) { offset_s_ = s; }
+  int components() const { return components_; }
+  int kinds() const { return kinds_; }
+  const std::vector<Meter>& meters() const { return meters_; }
+  // Observation classes: kind * cells + cell.
+  int classes() const { return kinds_ * cells_; }
+  // Log-likelihood of `f` under each class, into out[classes()]. Allocates nothing.
+  void log_likelihoods(const FluxFrame& f, float* out) const;
+  const std::vector<Component>& parameters() const { return params_; }
+  static bool positive_definite(const float* cov_upper_triangle);
+
+ private:
+  void prepare();
+  int cells_ = 0, components_ = 0, kinds_ = 0;
+  double offset_s_ = 0;
+  std::vector<Meter> meters_;
+  std::vector<Component> params_;  // [kind][cell][component]
+  // Per component: log weight - log|2 pi C| / 2, and the inverse covariance (upper triangle).
+  std::vector<float> log_norm_, inv_;
+};
+
+}  // namespace d2m

@@ -1,0 +1,112 @@
+#!/usr/bin/python3
+"""Makes annotated training music for the beat tracker's rhythm model from Debian packages alone: chord
+charts in many meters and styles, arranged by MMA (Musical MIDI Accompaniment, Debian `mma`: its groove
+library has waltzes, 6/8 marches and ballads in 2, rock, swing, latin, reggae, folk, ...) and rendered with
+FluidSynth and the FluidR3 GM soundfont (`fluidsynth`, `fluid-soundfont-gm`).
+
+Each song X gets X.wav and X.beats (`time<TAB>position in bar`, exact: MMA plays on a fixed tempo grid from
+time 0). Deterministic for a seed. Nothing here is committed: it is made where it is needed.
+
+Usage: make_training_music.py OUT_DIR [--songs N] [--seed S] [--jobs J]
+"""
+import argparse
+import concurrent.futures
+import glob
+import os
+import random
+import re
+import subprocess
+
+STDLIB = "/usr/share/mma/lib/stdlib"
+SOUNDFONT = "/usr/share/sounds/sf2/FluidR3_GM.sf2"
+SKIP = re.compile(r"intro|end|fill|metronome|break|sus\d|count", re.I)
+
+PROGRESSIONS = [
+    ["I", "IV", "V", "I"], ["I", "vi", "IV", "V"], ["ii", "V", "I", "I"], ["I", "V", "vi", "IV"],
+    ["vi", "IV", "I", "V"], ["I", "I", "IV", "IV", "I", "I", "V", "V"], ["I", "bVII", "IV", "I"],
+    ["I", "iii", "IV", "V"], ["i", "bVI", "bIII", "bVII"], ["i", "iv", "V", "i"],
+    ["I", "I", "I", "I", "IV", "IV", "I", "I", "V", "IV", "I", "V"],  # 12-bar blues
+]
+KEYS = ["C", "Db", "D", "Eb", "E", "F", "Gb", "G", "Ab", "A", "Bb", "B"]
+STEPS = {"I": 0, "ii": 2, "iii": 4, "IV": 5, "V": 7, "vi": 9, "bVII": 10, "i": 0, "iv": 5, "bVI": 8, "bIII": 3}
+
+
+def chord(key, degree, seventh):
+    root = KEYS[(KEYS.index(key) + STEPS[degree]) % 12]
+    minor = degree in ("ii", "iii", "vi", "i", "iv")
+    if degree == "V" and seventh:
+        return root + "7"
+    return root + ("m" if minor else "") + ("7" if seventh and minor else "")
+
+
+def grooves():
+    """(file, felt beats per bar, MMA beats per felt beat, [groove names]) for every stdlib groove file in
+    2, 3 or 4, and in 6 (six eighths: 6/8 felt in 2, a beat every three)."""
+    out = []
+    for path in sorted(glob.glob(os.path.join(STDLIB, "*.mma"))):
+        text = open(path, errors="replace").read()
+        m = re.search(r"^Time\s+(\d+)", text, re.M)
+        if not m or int(m.group(1)) not in (2, 3, 4, 6):
+            continue
+        names = [g for g in re.findall(r"^DefGroove\s+(\S+)", text, re.M) if not SKIP.search(g)]
+        n = int(m.group(1))
+        if names:
+            out.append((path, 2, 3, names) if n == 6 else (path, n, 1, names))
+    return out
+
+
+def make(job):
+    out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh = job
+    mma_path = os.path.join(out_dir, name + ".mma")
+    lines = [f"Tempo {tempo * sub}", f"Groove {groove_names[0]}"]
+    for b in range(bars):
+        if b % 8 == 0 and b:
+            lines.append(f"Groove {groove_names[(b // 8) % len(groove_names)]}")
+        lines.append(f"{b + 1} {chord(key, progression[b % len(progression)], seventh)}")
+    open(mma_path, "w").write("\n".join(lines) + "\n")
+    mid = os.path.join(out_dir, name + ".mid")
+    wav = os.path.join(out_dir, name + ".wav")
+    subprocess.run(["mma", "-f", mid, mma_path], check=True, capture_output=True)
+    subprocess.run(["fluidsynth", "-ni", "-q", "-F", wav + ".tmp", "-T", "wav", "-r", "44100", SOUNDFONT, mid],
+                   check=True, capture_output=True)
+    os.replace(wav + ".tmp", wav)
+    with open(os.path.join(out_dir, name + ".beats"), "w") as f:
+        period = 60.0 / tempo
+        for k in range(bars * beats_per_bar):
+            f.write(f"{k * period:.4f}\t{k % beats_per_bar + 1}\n")
+    return name
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("out")
+    ap.add_argument("--songs", type=int, default=120)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    rng = random.Random(a.seed)
+    gs = grooves()
+    # Half the songs in 4, a quarter in 3 and a quarter in 2 (6/8 felt in 2, 2/4), whatever the library's
+    # shares: every meter needs bars to learn from. Within a meter, its groove files in turn, shuffled.
+    by_meter = {n: [g for g in gs if g[1] == n] for n in (2, 3, 4)}  # in 2: the 6/8 march and the files in six
+    order = []
+    for n, share in ((4, 0.5), (3, 0.25), (2, 0.25)):
+        files = by_meter[n]
+        order += [files[i % len(files)] for i in range(round(a.songs * share))]
+    rng.shuffle(order)
+    jobs = []
+    for i, (path, n, sub, names) in enumerate(order):
+        base = os.path.splitext(os.path.basename(path))[0]
+        picks = rng.sample(names, min(2, len(names)))
+        lo, hi = (50, 120) if n == 2 else (72, 180)
+        tempo = round(lo * (hi / lo) ** rng.random())
+        bars = max(8, round(40.0 / (n * 60.0 / tempo)))  # about 40 s
+        jobs.append((a.out, f"mma{i:03d}_{base}", picks, n, sub, tempo, rng.choice(KEYS), rng.choice(PROGRESSIONS), bars,
+                     rng.random() < 0.5))
+    with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
+        done = list(ex.map(make, jobs))
+    print(f"{len(done)} songs in {a.out}")
+
+
+main()
