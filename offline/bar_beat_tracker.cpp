@@ -60,11 +60,19 @@ BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const 
   c.frame_rate = f.frame_rate;
   const BarPointerSpace space(c, model);
   const std::vector<DecodedBeat> d = bar_pointer_decode(space, model, f.frames);
+  // The path runs through the whole file; beats are kept only while music plays (from the first onset to
+  // half a beat after the last, an onset being a frame whose flux is half its running mean or more: a
+  // silent tail has features of exactly zero, a ringing one small ones).
+  auto onset = [&](size_t k) { return f.frames[k][0] + f.frames[k][1] > 0.5f; };
+  size_t first = 0, last = f.frames.size() - 1;
+  while (first < last && !onset(first)) ++first;
+  while (last > first && !onset(last)) --last;
   std::map<int, int> meters;
   std::vector<double> bpm;
   for (const DecodedBeat& b : d) {
     const double t = f.frame_time(static_cast<size_t>(b.frame)) + model.offset_s();
-    if (t < 0) continue;
+    const double half_beat = 30.0 / b.bpm;
+    if (t < 0 || t < f.frame_time(first) - half_beat || t > f.frame_time(last) + half_beat) continue;
     out.beats.push_back(t);
     out.beat_in_bar.push_back(b.beat_in_bar);
     if (b.beat_in_bar == 1) out.downbeats.push_back(t), ++meters[b.meter];

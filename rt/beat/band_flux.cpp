@@ -50,8 +50,9 @@ BandFlux::BandFlux(const BandFluxConfig& c) : cfg_(c) {
     const bool single = semitone[i] - semitone[i - 1] == 1 && semitone[i + 1] - semitone[i] == 1;
     pitch_class_.push_back(single && hz >= 260.0 && hz <= 3500.0 ? semitone[i] % 12 : -1);
   }
-  const int chroma_frames = std::max(1, static_cast<int>(std::lround(c.chroma_s * c.sample_rate / c.hop)));
-  chroma_ring_.assign(static_cast<size_t>(12 * chroma_frames), 0.0f);
+  recent_frames_ = std::max(1, static_cast<int>(std::lround(c.chroma_recent_s * c.sample_rate / c.hop)));
+  const int past = std::max(1, static_cast<int>(std::lround(c.chroma_s * c.sample_rate / c.hop)));
+  chroma_ring_.assign(static_cast<size_t>(12 * (recent_frames_ + past)), 0.0f);
   bands_.assign(lo_.size(), 0.0f);
   prev_.assign(lo_.size(), 0.0f);
 }
@@ -63,6 +64,7 @@ void BandFlux::reset() {
   std::fill(prev_.begin(), prev_.end(), 0.0f);
   std::fill(chroma_ring_.begin(), chroma_ring_.end(), 0.0f);
   chroma_sum_ = {};
+  recent_sum_ = {};
   chroma_at_ = 0;
   mean_ = {};
   frames_ = 0;
@@ -91,16 +93,22 @@ FluxFrame BandFlux::process(const float* hop_samples) {
     if (pitch_class_[b] >= 0) chroma[static_cast<size_t>(pitch_class_[b])] += bands_[b];
   }
   std::swap(prev_, bands_);
-  // Harmonic change against the mean chroma of the last chroma_s seconds (a running sum over a ring).
+  // Harmonic change: the chroma of the last chroma_recent_s seconds against that of the chroma_s
+  // seconds before them (running sums over one ring: a frame leaves the recent window into the past one).
   {
-    double dot = 0, na = 0, nm = 0;
+    const int ring = static_cast<int>(chroma_ring_.size() / 12);
+    float* slot = &chroma_ring_[static_cast<size_t>(12 * chroma_at_)];  // the oldest frame: leaves the past window
+    const float* moving = &chroma_ring_[static_cast<size_t>(12 * ((chroma_at_ + ring - recent_frames_) % ring))];  // recent -> past
     for (size_t k = 0; k < 12; ++k) {
-      dot += chroma[k] * chroma_sum_[k], na += chroma[k] * chroma[k], nm += chroma_sum_[k] * chroma_sum_[k];
+      chroma_sum_[k] += moving[k] - slot[k];
+      recent_sum_[k] += chroma[k] - moving[k];
+      slot[k] = chroma[k];
     }
+    chroma_at_ = (chroma_at_ + 1) % ring;
+    double dot = 0, na = 0, nm = 0;
+    for (size_t k = 0; k < 12; ++k)
+      dot += recent_sum_[k] * chroma_sum_[k], na += recent_sum_[k] * recent_sum_[k], nm += chroma_sum_[k] * chroma_sum_[k];
     flux[2] = na > 1e-9 && nm > 1e-9 ? std::max(0.0, 1.0 - dot / std::sqrt(na * nm)) : 0.0;
-    float* slot = &chroma_ring_[static_cast<size_t>(12 * chroma_at_)];
-    for (size_t k = 0; k < 12; ++k) chroma_sum_[k] += chroma[k] - slot[k], slot[k] = chroma[k];
-    chroma_at_ = (chroma_at_ + 1) % static_cast<int>(chroma_ring_.size() / 12);
   }
   // The running mean is exact over the first mean_s seconds, then forgets at that rate.
   ++frames_;

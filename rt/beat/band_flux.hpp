@@ -6,8 +6,8 @@
 //   A0 to 17 kHz on the FFT bins (bands narrower than a bin merged), log(1 + |X|), and the half-wave
 //   rectified rise over the previous frame's band maximum of three neighbours (SuperFlux, Böck & Widmer
 //   2013: vibrato does not count as onsets);
-// - harmonic change: the cosine distance between the frame's chroma (the semitone bands of 260 Hz-
-//   3.5 kHz folded into 12 pitch classes) and the mean chroma of the last half second. Chords change
+// - harmonic change: the cosine distance between the chroma (the semitone bands of 260 Hz-3.5 kHz
+//   folded into 12 pitch classes) of the last 0.2 s and that of the half second before. Chords change
 //   on downbeats far more often than elsewhere, and onsets alone barely tell a downbeat from beat 3.
 // Each feature is divided by a causal running mean of itself and compressed, log(1 + x / mean), so that
 // loudness and mix do not move the tracker. Hann frames of 2048 samples every hop (512 at 44.1 kHz: 86
@@ -30,7 +30,8 @@ struct BandFluxConfig {
   int hop = 512;
   double split_hz = 250.0;  // low region below, high region above (Krebs, Böck & Widmer 2013)
   double mean_s = 5.0;      // memory of the running mean the features are measured against
-  double chroma_s = 0.5;    // the harmonic change compares each frame with this much of the past
+  double chroma_s = 0.5;         // the harmonic change compares the recent chroma with this much before it
+  double chroma_recent_s = 0.2;  // the recent window (one frame's chroma is a melody note, not a chord)
 };
 
 class BandFlux {
@@ -60,7 +61,8 @@ class BandFlux {
   std::vector<int> pitch_class_;  // per band: 0-11, or -1 outside the chroma range
   std::vector<float> bands_, prev_;
   std::vector<float> chroma_ring_;  // chroma of the last chroma_s seconds, 12 per frame
-  std::array<double, 12> chroma_sum_{};
+  std::array<double, 12> chroma_sum_{}, recent_sum_{};  // the past and recent windows
+  int recent_frames_ = 1;
   int chroma_at_ = 0;
   std::array<double, kFluxBands> mean_{};
   long frames_ = 0;

@@ -62,11 +62,14 @@ TEST(BandFlux, EachFeatureAnswersItsOwnEvent) {
   };
   EXPECT_NEAR(peak(0, 1.5, 2.5).first, 2.0, 0.03);
   EXPECT_NEAR(peak(1, 2.5, 3.5).first, 3.0, 0.03);
-  EXPECT_NEAR(peak(2, 3.5, 4.5).first, 4.0, 0.06);
+  // The harmonic change peaks after the change, by the time its recent window (0.2 s) holds only the
+  // new pitch.
+  EXPECT_GT(peak(2, 3.5, 4.7).first, 4.0 - 0.03);
+  EXPECT_LT(peak(2, 3.5, 4.7).first, 4.0 + BandFluxConfig{}.chroma_recent_s + 0.05);
   // The steady tone between 1.0 and 1.8 s: next to nothing in any feature, against each event.
   for (int f = 0; f < 3; ++f) {
     const float steady = peak(f, 1.0, 1.8).second;
-    const float event = f == 0 ? peak(0, 1.5, 2.5).second : f == 1 ? peak(1, 2.5, 3.5).second : peak(2, 3.5, 4.5).second;
+    const float event = f == 0 ? peak(0, 1.5, 2.5).second : f == 1 ? peak(1, 2.5, 3.5).second : peak(2, 3.5, 4.7).second;
     EXPECT_LT(steady, 0.25f * event) << "feature " << f;
   }
   // The thump is low, the burst high: the low region's share of the response is larger for the thump.
