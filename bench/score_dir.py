@@ -1,9 +1,12 @@
 #!/usr/bin/python3
 """Scores a folder of beat files against the reference clips with mir_eval, in one process.
 Usage: score_dir.py DATA_AUDIO_DIR EST_DIR [--per-clip]
-EST_DIR/X.beats has `time` or `time<TAB>beat_in_bar` lines. Prints per-clip rows (with --per-clip) and the
-means: beat F, CMLt, AMLt; off-beat share (estimated beats half a period from the nearest true beat); downbeat
-F (when positions are given) and whether the meter (most common bar length) matches the reference's."""
+EST_DIR/X.beats has `time` or `time<TAB>beat_in_bar` lines; EST_DIR/X.levels, if present, the number of
+metrical-level changes the tracker made. Prints per-clip rows (with --per-clip) and the means: beat F, CMLt,
+AMLt; off-beat share (estimated beats half a period from the nearest true beat); downbeat F (when positions
+are given) and whether the meter (most common bar length) matches the reference's; lock-in (seconds from the
+first true beat to the first of 4 estimated beats in a row within 70 ms of true ones; median over clips);
+and the median number of level changes."""
 import collections
 import glob
 import os
@@ -45,6 +48,16 @@ def offbeat_share(ref, est):
     return n / len(est)
 
 
+def lock_in(ref, est):
+    if len(ref) == 0:
+        return float("nan")
+    ok = [np.min(np.abs(ref - e)) <= 0.07 for e in est]
+    for i in range(len(est) - 3):
+        if all(ok[i:i + 4]):
+            return max(0.0, est[i] - ref[0])
+    return float("nan")
+
+
 def main():
     data, est_dir = sys.argv[1], sys.argv[2]
     per_clip = "--per-clip" in sys.argv
@@ -67,12 +80,20 @@ def main():
             ed = mir_eval.beat.trim_beats(et[ep == 1])
             df = mir_eval.beat.f_measure(rd, ed)
             mok = float(meter_of(ep) == meter_of(rp))
-        rows.append((name, f, cmlt, amlt, off, df, mok))
+        lock = lock_in(rt, et)
+        lv_path = os.path.join(est_dir, name + ".levels")
+        levels = float(open(lv_path).read().strip() or "nan") if os.path.exists(lv_path) else float("nan")
+        rows.append((name, f, cmlt, amlt, off, df, mok, lock, levels))
         if per_clip:
-            print(f"{name:45s} F {f:.3f} CMLt {cmlt:.3f} AMLt {amlt:.3f} off {off:.3f} down {df:.3f} meter {mok:.0f} ({meter_of(ep)}/{meter_of(rp)})")
+            print(f"{name:45s} F {f:.3f} CMLt {cmlt:.3f} AMLt {amlt:.3f} off {off:.3f} down {df:.3f} meter {mok:.0f} "
+                  f"({meter_of(ep)}/{meter_of(rp)}) lockin {lock:.2f} levels {levels:.0f}")
     a = np.array([r[1:] for r in rows], dtype=float)
-    m = np.nanmean(a, axis=0)
-    print(f"mean over {len(rows)} clips: F {m[0]:.3f} CMLt {m[1]:.3f} AMLt {m[2]:.3f} off-beat {m[3]:.3f} downbeat F {m[4]:.3f} meter {m[5]:.3f}")
+    with np.errstate(all="ignore"):
+        m = np.nanmean(a, axis=0) if len(a) else np.full(8, np.nan)
+        med_lock = np.nanmedian(a[:, 6]) if len(a) else float("nan")
+        med_levels = np.nanmedian(a[:, 7]) if len(a) and not np.all(np.isnan(a[:, 7])) else float("nan")
+    print(f"mean over {len(rows)} clips: F {m[0]:.3f} CMLt {m[1]:.3f} AMLt {m[2]:.3f} off-beat {m[3]:.3f} downbeat F {m[4]:.3f} "
+          f"meter {m[5]:.3f} lock-in median {med_lock:.2f} s level changes median {med_levels:.0f}")
 
 
 main()

@@ -14,6 +14,8 @@ PACKAGES=(
   # real services and peers the tests and benches start: JACK with the dummy driver, an X server,
   # OSC tools, the beat trackers we measure against, and the scorer
   jackd2 xvfb xauth libgl1-mesa-dri liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
+  # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
+  mma fluidsynth fluid-soundfont-gm bc
 )
 
 missing=()
