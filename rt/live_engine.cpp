@@ -92,7 +92,8 @@ void LiveEngine::handle_events(double holdover) {
         if (log_)
           log_->line("{\"type\":\"beat\",\"t\":" + fmt("%.4f", t) + ",\"emitted_t\":" + fmt("%.4f", emitted) +
                      ",\"bpm\":" + fmt("%.2f", e.bpm) + ",\"confidence\":" + fmt("%.3f", e.confidence) +
-                     ",\"frame\":" + std::to_string(origin + static_cast<std::int64_t>(std::llround(e.time_s * rate))) +
+                     ",\"beat_in_bar\":" + std::to_string(e.beat_in_bar) + ",\"bar\":" + std::to_string(e.bar) +
+                     ",\"meter\":" + std::to_string(e.meter) + ",\"frame\":" + std::to_string(origin + static_cast<std::int64_t>(std::llround(e.time_s * rate))) +
                      ",\"emitted_frame\":" + std::to_string(origin + e.frame) + "}");
         break;
       case MusicEvent::Kind::Intensity:
@@ -109,10 +110,14 @@ void LiveEngine::handle_events(double holdover) {
         }
         break;
       case MusicEvent::Kind::Tempo:
-        if (log_) log_->line("{\"type\":\"tempo\",\"t\":" + fmt("%.4f", t) + ",\"bpm\":" + fmt("%.2f", e.bpm) + "}");
+        if (log_)
+          log_->line("{\"type\":\"tempo\",\"t\":" + fmt("%.4f", t) + ",\"bpm\":" + fmt("%.2f", e.bpm) + ",\"meter\":" +
+                     std::to_string(e.meter) + ",\"level_change\":" + (e.level_change ? "true" : "false") + "}");
         break;
       case MusicEvent::Kind::Downbeat:
-        if (log_) log_->line("{\"type\":\"downbeat\",\"t\":" + fmt("%.4f", t) + "}");
+        if (log_)
+          log_->line("{\"type\":\"downbeat\",\"t\":" + fmt("%.4f", t) + ",\"bar\":" + std::to_string(e.bar) + ",\"meter\":" +
+                     std::to_string(e.meter) + "}");
         break;
       case MusicEvent::Kind::Segment:
         break;
