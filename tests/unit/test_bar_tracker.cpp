@@ -154,7 +154,9 @@ TEST_P(OnlineMeter, MeterAndDownbeats) {
   EXPECT_EQ(tr.level_changes(), 0) << "a steady band: no change of tempo level once dancing";
   EXPECT_EQ(ev.back().meter, meter);
   EXPECT_GE(recall(times(ev), beats, 5.0), 0.9);
-  if (meter == 4) EXPECT_GE(recall(times(ev, true), downs, 8.0), 0.8);  // see OfflineMeter
+  if (meter == 4) {
+    EXPECT_GE(recall(times(ev, true), downs, 8.0), 0.8);  // see OfflineMeter
+  }
   int last_bar = 0;
   for (const auto& e : ev) {
     EXPECT_GE(e.bar, last_bar);
