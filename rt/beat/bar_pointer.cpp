@@ -41,6 +41,11 @@ BarPointerSpace::BarPointerSpace(const BarPointerConfig& c, const RhythmModel& m
       class_[static_cast<size_t>(b.offset + j)] = static_cast<std::uint8_t>(kind * cells + pos * cells / b.period);
     }
   }
+  for (int st = 0; st < states_; ++st)
+    if (runs_.empty() || runs_.back().cls != class_[static_cast<size_t>(st)] || st == blocks_[static_cast<size_t>(block_of(st))].offset)
+      runs_.push_back({st, st + 1, class_[static_cast<size_t>(st)]});
+    else
+      runs_.back().end = st + 1;
   // Start: the tempo prior over blocks, meters alike, uniform over positions.
   double z = 0;
   for (const Block& b : blocks_) z += std::exp(log_tempo_prior(c, bpm_of_period(b.period)));
@@ -110,7 +115,6 @@ std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const Rhy
   const auto& blocks = sp.blocks();
   const auto& entries = sp.entries();
   const auto& arcs = sp.arcs();
-  const auto& cls = sp.classes();
   const size_t ns = static_cast<size_t>(sp.states()), ne = entries.size();
   std::vector<float> prev(ns), cur(ns), ll(static_cast<size_t>(model.classes()));
   // Only the states where a beat begins have a choice of predecessor; store which arc won.
@@ -118,7 +122,7 @@ std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const Rhy
   const auto kappa = static_cast<float>(sp.config().observation_weight);
   model.log_likelihoods(frames[0], ll.data());
   for (auto& v : ll) v *= kappa;
-  for (size_t s = 0; s < ns; ++s) prev[s] = sp.initial_log()[s] + ll[cls[s]];
+  for (size_t s = 0; s < ns; ++s) prev[s] = sp.initial_log()[s] + ll[sp.classes()[s]];
   for (size_t t = 1; t < n; ++t) {
     for (const auto& b : blocks)
       std::copy(prev.begin() + b.offset, prev.begin() + b.offset + b.length - 1, cur.begin() + b.offset + 1);
@@ -136,9 +140,14 @@ std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const Rhy
     model.log_likelihoods(frames[t], ll.data());
     for (auto& v : ll) v *= kappa;
     float top = -std::numeric_limits<float>::infinity();
-    for (size_t s = 0; s < ns; ++s) {
-      cur[s] += ll[cls[s]];
-      top = std::max(top, cur[s]);
+    for (const auto& r : sp.runs()) {
+      const float l = ll[static_cast<size_t>(r.cls)];
+      float m = -std::numeric_limits<float>::infinity();
+      for (int s = r.begin; s < r.end; ++s) {
+        cur[static_cast<size_t>(s)] += l;
+        m = std::max(m, cur[static_cast<size_t>(s)]);
+      }
+      top = std::max(top, m);
     }
     // Keep the scores near zero so float precision lasts any length of song.
     for (size_t s = 0; s < ns; ++s) cur[s] -= top;

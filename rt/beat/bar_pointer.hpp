@@ -60,6 +60,12 @@ class BarPointerSpace {
   const std::vector<Arc>& arcs() const { return arcs_; }
   // The observation class of each state (RhythmModel: kind * cells + cell).
   const std::vector<std::uint8_t>& classes() const { return class_; }
+  // The same as runs of consecutive states of one class (a cell of a beat): the inner loops multiply or
+  // add one number over a run, which vectorises, instead of looking each state's class up.
+  struct Run {
+    int begin, end, cls;
+  };
+  const std::vector<Run>& runs() const { return runs_; }
   // Log probability of each state at the start: the tempo prior over blocks, uniform within a block.
   const std::vector<float>& initial_log() const { return init_log_; }
   double bpm_of_period(int period) const { return 60.0 * cfg_.frame_rate / period; }
@@ -73,6 +79,7 @@ class BarPointerSpace {
   std::vector<Entry> entries_;
   std::vector<Arc> arcs_;
   std::vector<std::uint8_t> class_;
+  std::vector<Run> runs_;
   std::vector<float> init_log_;
 };
 

@@ -43,25 +43,45 @@ void BarPointerFilter::step(const FluxFrame& f) {
   const float top = *std::max_element(ll_.begin(), ll_.end());
   const auto kappa = static_cast<float>(space_.config().observation_weight);
   for (size_t k = 0; k < ll_.size(); ++k) lik_[k] = std::exp(std::max(-80.0f, kappa * (ll_[k] - top)));
-  const auto& cls = space_.classes();
-  double sum = 0;
-  for (size_t s = 0; s < cur_.size(); ++s) {
-    cur_[s] *= lik_[cls[s]];
-    sum += cur_[s];
+  // One pass over runs of one class: multiply, and sum per block (four lanes, so that it vectorises).
+  const auto& runs = space_.runs();
+  std::fill(block_mass_.begin(), block_mass_.end(), 0.0f);
+  double total = 0;
+  size_t bi = 0;
+  for (const auto& r : runs) {
+    while (r.begin >= blocks[bi].offset + blocks[bi].length) ++bi;
+    const float l = lik_[static_cast<size_t>(r.cls)];
+    float acc[4] = {0, 0, 0, 0};
+    int s = r.begin;
+    for (; s + 4 <= r.end; s += 4)
+      for (int k = 0; k < 4; ++k) acc[k] += (cur_[static_cast<size_t>(s + k)] *= l);
+    for (; s < r.end; ++s) acc[0] += (cur_[static_cast<size_t>(s)] *= l);
+    const float m = acc[0] + acc[1] + acc[2] + acc[3];
+    block_mass_[bi] += m;
+    total += m;
   }
-  const float keep = sum > 1e-30 ? static_cast<float>((1.0 - reset_) / sum) : 0.0f;
-  const float mix = sum > 1e-30 ? static_cast<float>(reset_) : 1.0f;
-  for (size_t bi = 0; bi < blocks.size(); ++bi) {
-    const auto& b = blocks[bi];
-    double m = 0;
-    for (int j = b.offset; j < b.offset + b.length; ++j) {
-      const auto s = static_cast<size_t>(j);
-      // Hypotheses below 1e-30 are dropped: denormal floats would slow every later step many times over.
-      const float v = keep * cur_[s] + mix * init_[s];
-      cur_[s] = v > 1e-30f ? v : 0.0f;
-      m += cur_[s];
+  // Normalise (with the start distribution mixed in when asked); hypotheses below 1e-30 are dropped:
+  // denormal floats would slow every later step many times over.
+  const float keep = total > 1e-30 ? static_cast<float>((1.0 - reset_) / total) : 0.0f;
+  const float mix = total > 1e-30 ? static_cast<float>(reset_) : 1.0f;
+  if (mix == 0.0f) {
+    for (auto& v : cur_) {
+      v *= keep;
+      v = v > 1e-30f ? v : 0.0f;
     }
-    block_mass_[bi] = static_cast<float>(m);
+    for (auto& m : block_mass_) m *= keep;
+  } else {
+    for (size_t b2 = 0; b2 < blocks.size(); ++b2) {
+      const auto& b = blocks[b2];
+      double m = 0;
+      for (int j = b.offset; j < b.offset + b.length; ++j) {
+        const auto st = static_cast<size_t>(j);
+        const float v = keep * cur_[st] + mix * init_[st];
+        cur_[st] = v > 1e-30f ? v : 0.0f;
+        m += cur_[st];
+      }
+      block_mass_[b2] = static_cast<float>(m);
+    }
   }
 }
 
