@@ -15,7 +15,7 @@ ClipSettings Manifest::settings_for(const std::string& clip_name) const {
     if (fnmatch(r.pattern.c_str(), clip_name.c_str(), 0) != 0) continue;
     if (r.settings.fps) s.fps = r.settings.fps;
     if (!r.settings.style.empty()) s.style = r.settings.style;
-    s.exclude = r.settings.exclude;
+    if (r.sets_exclude) s.exclude = r.settings.exclude;
   }
   return s;
 }
@@ -46,6 +46,7 @@ Manifest read_manifest(const std::string& path) {
       } else if (key == "exclude") {
         if (!val.is_boolean()) throw InputError(path + ": \"" + pattern + "\".exclude must be true or false");
         r.settings.exclude = val.get<bool>();
+        r.sets_exclude = true;
       } else if (key != "note") {
         throw InputError(path + ": unknown key \"" + key + "\" in \"" + pattern + "\" (fps, style, exclude, note)");
       }

@@ -19,6 +19,7 @@ struct Manifest {
   struct Rule {
     std::string pattern;
     ClipSettings settings;
+    bool sets_exclude = false;  // whether the rule says "exclude" at all: a rule that does not leaves it as it was
   };
   std::vector<Rule> rules;
 

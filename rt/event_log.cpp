@@ -6,6 +6,24 @@
 
 namespace d2m {
 
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 EventLog::EventLog(const std::string& path) : path_(path), tmp_(path + "." + std::to_string(::getpid()) + ".tmp") {
   f_ = std::fopen(tmp_.c_str(), "wb");
   if (!f_) throw InputError("cannot write " + path + ": its directory is not writable");

@@ -6,6 +6,10 @@
 
 namespace d2m {
 
+// `text` as a JSON string literal, quotes included: quotes, backslashes and control characters escaped
+// (a clip's name can hold any of them).
+std::string json_string(const std::string& text);
+
 class EventLog {
  public:
   explicit EventLog(const std::string& path);  // throws InputError if it cannot be created

@@ -140,7 +140,7 @@ void LiveEngine::publish(double t) {
     if (log_)
       log_->line("{\"type\":\"keyframe\",\"t\":" + fmt("%.4f", k.t) + ",\"beat_locked\":" + (k.beat_locked ? "true" : "false") +
                  ",\"warp_fallback\":" + (k.warp_fallback ? "true" : "false") + ",\"scale\":" + fmt("%.3f", k.scale) +
-                 ",\"clip\":\"" + db_.clips[static_cast<size_t>(k.clip)].name + "\",\"frame\":" + std::to_string(k.frame) + "}");
+                 ",\"clip\":" + json_string(db_.clips[static_cast<size_t>(k.clip)].name) + ",\"frame\":" + std::to_string(k.frame) + "}");
   }
   for (size_t j = 0; j < pose_.rotation.size(); ++j) {
     float* p = packed_.data() + j * 7;

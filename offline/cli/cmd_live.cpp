@@ -2,6 +2,7 @@
 // player for tests and rehearsals; d2m devices: the audio devices PortAudio sees.
 #include <chrono>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -71,6 +72,9 @@ void add_live(CLI::App& app) {
     const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
     if (sources != 1) throw InputError("d2m live needs exactly one input: --jack, --device NAME or --file SONG");
     if (freewheel && file.empty()) throw InputError("--freewheel needs --file");
+    // A range check alone lets NaN through (every comparison with it is false).
+    if (!std::isfinite(rate) || rate < 8000 || rate > 384000) throw InputError("--rate must be a sample rate of 8000-384000 Hz");
+    if (!std::isfinite(output_latency_ms) || !std::isfinite(duration)) throw InputError("--output-latency and --duration must be finite numbers");
     const MotionDatabase db = open_motion_library(motions, fps);
     std::unique_ptr<AudioSource> src;
     std::unique_ptr<LiveEngine> engine;

@@ -21,6 +21,12 @@ TEST(Cli, HelpOnEverySubcommandAndUsageErrors) {
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
   }
   EXPECT_EQ(test::run_d2m("").exit_code, 2);
+  // NaN passes a range check (every comparison with it is false): it must still be exit 2, said clearly.
+  for (const char* rate : {"nan", "inf", "-5", "1e9"}) {
+    const auto r = test::run_d2m(std::string("live --file ") + D2M_BINARY + " --headless --rate " + rate);  // any existing file: the rate is checked first
+    EXPECT_EQ(r.exit_code, 2) << rate;
+    EXPECT_NE(r.output.find("--rate"), std::string::npos) << rate << ": " << r.output;
+  }
   EXPECT_EQ(test::run_d2m("no-such-command").exit_code, 2);
   EXPECT_EQ(test::run_d2m("motion-db build").exit_code, 2);  // missing inputs and -o
 }

@@ -21,6 +21,20 @@ TEST(Manifest, GlobsLaterRulesOverride) {
   EXPECT_FALSE(m.settings_for("61_01").fps.has_value());
 }
 
+// A later rule that sets only fps or style leaves an earlier exclusion alone (it used to reset it).
+TEST(Manifest, ALaterRuleWithoutExcludeKeepsAnExclusion) {
+  const auto dir = test::temp_dir("manifest-exclude");
+  test::write_text(dir / "m.json", R"({"clips": {"60_06*": {"exclude": true}, "60_*": {"fps": 60}, "*": {"style": "salsa"}}})");
+  const auto m = read_manifest((dir / "m.json").string());
+  EXPECT_TRUE(m.settings_for("60_06_scaled").exclude);
+  EXPECT_EQ(*m.settings_for("60_06_scaled").fps, 60.0);
+  EXPECT_FALSE(m.settings_for("60_01").exclude);
+  // And a later rule that says so explicitly does include it again.
+  test::write_text(dir / "m2.json", R"({"clips": {"60_*": {"exclude": true}, "60_06*": {"exclude": false}}})");
+  EXPECT_FALSE(read_manifest((dir / "m2.json").string()).settings_for("60_06_scaled").exclude);
+  EXPECT_TRUE(read_manifest((dir / "m2.json").string()).settings_for("60_01").exclude);
+}
+
 TEST(Manifest, BadManifestsAreErrors) {
   const auto dir = test::temp_dir("manifest-bad");
   for (const char* text : {"{", R"({"clips": []})", R"({"clips": {"a": {"fps": -1}}})", R"({"clips": {"a": {"speed": 2}}})"}) {

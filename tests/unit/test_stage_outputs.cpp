@@ -2,10 +2,14 @@
 // we meet, and the live energy sections.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <map>
 
 #include "rt/energy_sections.hpp"
 #include "rt/humanoid_map.hpp"
+
+#include "rt/event_log.hpp"
 
 namespace d2m {
 namespace {
@@ -83,6 +87,14 @@ TEST(HumanoidMap, CmuClassicBandaiAndCharacterCreatorNames) {
   EXPECT_EQ(cc.at("CC_Base_R_Clavicle"), "RightShoulder");
   EXPECT_EQ(cc.at("CC_Base_R_Upperarm"), "RightUpperArm");
   EXPECT_EQ(cc.at("CC_Base_R_Index1"), "");
+}
+
+// Clip names reach the --events log as JSON strings: quotes, backslashes and newlines escaped.
+TEST(EventLog, NamesAreEscaped) {
+  EXPECT_EQ(json_string("plain"), "\"plain\"");
+  EXPECT_EQ(json_string("a\"b\\c\nd\te"), "\"a\\\"b\\\\c\\u000ad\\u0009e\"");
+  const nlohmann::json parsed = nlohmann::json::parse(json_string("x\"\n\x01y"));
+  EXPECT_EQ(parsed.get<std::string>(), "x\"\n\x01y");
 }
 
 TEST(EnergySections, QuietLoudQuietIsABA) {
