@@ -47,6 +47,7 @@ class Tokenizer {
     skip_space();
     return pos_ >= text_.size();
   }
+  size_t remaining() const { return text_.size() - pos_; }
   int line() const { return token_line_; }
   [[noreturn]] void fail(const std::string& msg) const { fail_at(token_line_, msg); }
   [[noreturn]] void fail_at(int line, const std::string& msg) const {
@@ -161,10 +162,19 @@ class Parser {
     clip.frame_time = tok_.number(tok_.expect("the frame time"), "Frame Time");
     if (clip.frame_time <= 0.0) tok_.fail("Frame Time must be positive");
     if (clip.frame_time > 10.0) tok_.fail("Frame Time of more than 10 s per frame is not motion capture");
+    // Capture runs at up to a few thousand frames per second; far finer frame times are a broken header
+    // (1e-11 once overflowed the size of a smoothing kernel).
+    if (clip.frame_time < 1e-4) tok_.fail("Frame Time of less than 0.0001 s (over 10,000 frames per second) is not motion capture");
     const long long nc = clip.skeleton.channel_count;
     if (nc == 0) tok_.fail("the skeleton has no channels");
     if (frames * static_cast<double>(nc) > static_cast<double>(limits_.max_values))
       tok_.fail("Frames x channels exceeds the reader's limit of " + std::to_string(limits_.max_values) + " values");
+    // Every value takes at least a byte: a header that promises more values than the rest of the file can
+    // hold is refused before anything is allocated for them.
+    if (frames * static_cast<double>(nc) > static_cast<double>(tok_.remaining()) + 1)
+      tok_.fail("Frames: " + std::to_string(static_cast<long long>(frames)) + " x " + std::to_string(nc) + " channels needs at least " +
+                std::to_string(static_cast<long long>(frames) * nc) + " bytes of values; the file has " + std::to_string(tok_.remaining()) +
+                " left");
     clip.frames = static_cast<int>(frames);
     clip.values.resize(static_cast<size_t>(clip.frames) * static_cast<size_t>(nc));
     double* out = clip.values.data();

@@ -47,10 +47,10 @@ void add_live(CLI::App& app) {
   cmd->add_option("--play-jack", play_jack, "With --file: play the song into JACK (connected to PORT, or \"system\") and dance to it on JACK's clock")
       ->expected(0, 1)
       ->default_str("");
-  cmd->add_option("--rate", rate, "With --file or --device: the sample rate")->capture_default_str();
+  cmd->add_option("--rate", rate, "With --file or --device: the sample rate")->check(finite_range(8000, 384000))->capture_default_str();
   cmd->add_option("--period", period, "With --file or --device: frames per period")->check(CLI::Range(16, 4096))->capture_default_str();
   cmd->add_option("--motions", motions, "Motion library: a .d2mdb file or a folder of BVH clips (default: the built-in library)");
-  cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(CLI::PositiveNumber);
+  cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(finite_range(1.0, 10000.0));
   cmd->add_option("--events", events, "Log beats and keyframes shown as JSON lines");
   cmd->add_option("--record", record, "Record the 100 Hz pose stream as BVH");
   cmd->add_option("--output-latency", output_latency_ms, "Show poses this many ms early, to pay a projector's delay")

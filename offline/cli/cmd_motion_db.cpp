@@ -49,7 +49,7 @@ void add_motion_db(CLI::App& app) {
   build->add_option("inputs", src.paths, "BVH files or folders (searched recursively)")->required();
   build->add_option("-o,--output", out, "Output .d2mdb file")->required();
   build->add_option("--fps", src.fps, "True frame rate of every clip (overrides headers and manifest)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_range(1.0, 10000.0));
   build->add_option("--manifest", src.manifest, "JSON manifest with per-clip fps, style and exclusion")
       ->check(CLI::ExistingFile);
   build->add_option("--max-pose", th.max_pose, "Connectability: RMS joint position difference, in skeleton sizes")

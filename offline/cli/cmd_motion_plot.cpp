@@ -15,7 +15,7 @@ void add_motion_plot(CLI::App& app) {
   static std::optional<double> fps;
   cmd->add_option("clip", in, "BVH file")->required();
   cmd->add_option("-o,--output", out, "Output PNG")->required();
-  cmd->add_option("--fps", fps, "True frame rate (the salsa files say 120 but are 60)")->check(CLI::PositiveNumber);
+  cmd->add_option("--fps", fps, "True frame rate (the salsa files say 120 but are 60)")->check(finite_range(1.0, 10000.0));
   cmd->callback([] {
     MotionClip clip = read_bvh_file(in);
     if (fps) clip.frame_time = 1.0 / *fps;

@@ -109,6 +109,8 @@ TEST(BvhReader, MalformedInputsAreClearErrors) {
   expect_error(replace("CHANNELS 3 Xrotation", "CHANNELS 3 Wrotation"), 9, "unknown channel");
   expect_error(replace("CHANNELS 3", "CHANNELS 7"), 9, "channel count");
   expect_error(replace("Frames: 2", "Frames: 3"), 21, "truncated MOTION");
+  expect_error(replace("Frames: 2", "Frames: 9"), 18, "bytes of values; the file has");
+  expect_error(replace("Frame Time: 0.0333333", "Frame Time: 1e-11"), 18, "not motion capture");
   expect_error(replace("Frames: 2", "Frames: 1"), 20, "more frames");
   expect_error("", 1, "expected HIERARCHY");
   expect_error("HIERARCHY\nROOT A\n{\nOFFSET 0 0", 4, "unexpected end of file");
@@ -123,6 +125,15 @@ TEST(BvhReader, AbsurdSizesAreRefusedBeforeAllocating) {
   std::string huge = kSmall;
   huge.replace(huge.find("Frames: 2"), 9, "Frames: 900000000000");
   EXPECT_THROW(read_bvh(huge, "huge.bvh"), InputError);
+  // Within the reader's value limit, but far beyond what the file's bytes can hold: refused at once.
+  std::string many = kSmall;
+  many.replace(many.find("Frames: 2"), 9, "Frames: 44444444");
+  try {
+    read_bvh(many, "many.bvh");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes of values"), std::string::npos) << e.what();
+  }
 }
 
 TEST(BvhWriter, FileWriteIsAtomic) {
