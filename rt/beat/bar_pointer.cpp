@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include "rt/error.hpp"
@@ -57,7 +56,6 @@ BarPointerSpace::BarPointerSpace(const BarPointerConfig& c, const RhythmModel& m
   // m = m' except at a bar end. Each source's outgoing probabilities sum to one.
   const int nb = static_cast<int>(blocks_.size());
   const int np = pmax_ - pmin_ + 1;
-  auto block_of_state = [this](int st) { return block_of(st); };
   std::vector<std::vector<Arc>> into(static_cast<size_t>(states_));
   for (int s = 0; s < nb; ++s) {
     const Block& from = blocks_[static_cast<size_t>(s)];
@@ -83,7 +81,7 @@ BarPointerSpace::BarPointerSpace(const BarPointerConfig& c, const RhythmModel& m
       for (auto [e, lp] : out) {
         // The tempo preference is a cost per beat, outside the normalisation: normalised, it would only
         // tilt each step among neighbouring tempi and never weigh one tempo octave against another.
-        const int to_block = block_of_state(e);
+        const int to_block = block_of(e);
         const double l = lp - std::log(sum) + c.prior_weight * log_tempo_prior(c, bpm_of_period(blocks_[static_cast<size_t>(to_block)].period));
         into[static_cast<size_t>(e)].push_back({exit, static_cast<float>(l), static_cast<float>(std::exp(l))});
       }

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "rt/onset.hpp"
 
@@ -16,10 +14,6 @@ BandFluxConfig flux_config(const OnlineBarConfig& c) {
   f.hop = c.hop;
   return f;
 }
-OnlineBarConfig with_env(OnlineBarConfig c) {
-  if (const char* v = std::getenv("D2M_REPHASE")) c.rephase_periods = std::atof(v);
-  return c;
-}
 BarPointerConfig space_config(const OnlineBarConfig& c) {
   BarPointerConfig s = c.space;
   s.frame_rate = c.sample_rate / c.hop;
@@ -28,7 +22,7 @@ BarPointerConfig space_config(const OnlineBarConfig& c) {
 }  // namespace
 
 OnlineBarTracker::OnlineBarTracker(const OnlineBarConfig& config, const RhythmModel& model)
-    : cfg_(with_env(config)), model_(model), flux_(flux_config(cfg_)), space_(space_config(cfg_), model), filter_(space_, model, cfg_.reset_probability),
+    : cfg_(config), model_(model), flux_(flux_config(cfg_)), space_(space_config(cfg_), model), filter_(space_, model, cfg_.reset_probability),
       cq_(onset_cq_config(cfg_.sample_rate / 2, cfg_.hop / 2)), half_hop_(static_cast<size_t>(cfg_.hop / 2)),
       mags_(static_cast<size_t>(cq_.bins())) {
   period_mass_.assign(static_cast<size_t>(space_.max_period() + 1), 0.0);

@@ -34,6 +34,8 @@ struct OnlineBarConfig {
   double level_change_s = 2.0;   // a new tempo octave must hold more of the posterior this long
   double meter_change_s = 4.0;   // and a new meter this long (bars are slower evidence than beats)
   double tempo_group = 0.08;
+  // A prediction that disagrees with the schedule this many periods running re-phases it (on the
+  // reference clips, in-sample online F: 1 0.733, 2 0.727, 4 0.737 -- no real difference).
   double rephase_periods = 1.0;     // periods within this relative distance are one tempo hypothesis
 };
 
