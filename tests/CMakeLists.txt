@@ -33,11 +33,14 @@ d2m_test(d2m_audio_thread_tests
   unit/test_audio_thread_alloc.cpp
 )
 # Tests that start real services: a JACK server with the dummy driver (and, for the viewer, Xvfb).
+# They judge timing in JACK frames, so they run alone: beside the allocation tests on 2 cores, a
+# sanitizer build's JACK clients missed 19 cycles in 16 s and beat frames drifted off the clicks.
 # Under the sanitizers, Mesa's software GL driver keeps a few allocations to the end of the process that
 # LeakSanitizer would report from every d2m the viewer tests start: leak checking is off for these
 # (AddressSanitizer's other checks stay on).
+set(D2M_TEST_PROPERTIES RUN_SERIAL TRUE)
 if(D2M_SANITIZE)
-  set(D2M_TEST_PROPERTIES ENVIRONMENT ASAN_OPTIONS=detect_leaks=0)
+  list(APPEND D2M_TEST_PROPERTIES ENVIRONMENT ASAN_OPTIONS=detect_leaks=0)
 endif()
 d2m_test(d2m_service_tests
   integration/test_jack.cpp
