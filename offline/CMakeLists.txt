@@ -1,5 +1,6 @@
 # offline/: what runs ahead of time, on top of rt/.
 add_library(d2m_offline STATIC
+  analysis_json.cpp
   bar_beat_tracker.cpp
   onset_curve.cpp
   rhythm_training.cpp
@@ -22,4 +23,5 @@ add_library(d2m_offline STATIC
 )
 target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB)
 
+add_subdirectory(serve)
 add_subdirectory(cli)

@@ -3,6 +3,7 @@
 #include <samplerate.h>
 #include <sndfile.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -37,10 +38,10 @@ std::string truncation(SNDFILE* f) {
 AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : path_(path), target_rate_(target_rate) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such audio file");
-  if (std::filesystem::file_size(path, ec) == 0) throw InputError(path + ": empty file, not audio");
+  if (std::filesystem::file_size(path, ec) == 0) throw NotAudioError(path + ": empty file, not audio");
   SF_INFO info{};
   file_ = sf_open(path.c_str(), SFM_READ, &info);
-  if (!file_) throw InputError(path + ": not a readable audio file (" + sf_strerror(nullptr) + ")");
+  if (!file_) throw NotAudioError(path + ": not a readable audio file (" + sf_strerror(nullptr) + ")");
   source_rate_ = info.samplerate;
   channels_ = info.channels;
   frames_ = info.frames;
@@ -120,6 +121,21 @@ size_t AudioFileReader::read(float* out, size_t max) {
     if (eof_ && d.output_frames_gen == 0 && mono_pos_ == mono_len_) break;
   }
   return written;
+}
+
+std::vector<std::string> readable_audio_formats() {
+  std::vector<std::string> out;
+  int count = 0;
+  sf_command(nullptr, SFC_GET_FORMAT_MAJOR_COUNT, &count, sizeof count);
+  for (int i = 0; i < count; ++i) {
+    SF_FORMAT_INFO info{};
+    info.format = i;
+    if (sf_command(nullptr, SFC_GET_FORMAT_MAJOR, &info, sizeof info) != 0 || !info.extension) continue;
+    std::string ext = info.extension;
+    if (ext == "m1a") ext = "mp3";  // libsndfile names MPEG audio by its rarest extension
+    if (std::find(out.begin(), out.end(), ext) == out.end()) out.push_back(ext);
+  }
+  return out;
 }
 
 std::vector<float> read_audio_mono(const std::string& path, double rate) {

@@ -39,6 +39,9 @@ class AudioFileReader {
   size_t mono_pos_ = 0, mono_len_ = 0;
 };
 
+// File extensions of the formats this libsndfile reads ("wav", "flac", "ogg", "mp3", ...).
+std::vector<std::string> readable_audio_formats();
+
 // The whole file at `rate`, for tests and short clips.
 std::vector<float> read_audio_mono(const std::string& path, double rate);
 

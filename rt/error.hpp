@@ -12,4 +12,11 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The file is not audio at all (as opposed to audio that is damaged or out of range): the web server
+// answers 415 for it, 400 for other input errors.
+class NotAudioError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 }  // namespace d2m

@@ -10,10 +10,14 @@ PACKAGES=(
   # libraries named by the design, and the well-kept ones we use instead of writing our own
   libeigen3-dev libkissfft-dev libboost-dev portaudio19-dev libjack-jackd2-dev libglfw3-dev libgl-dev
   libsndfile1-dev libsamplerate0-dev libcli11-dev nlohmann-json3-dev libstb-dev zlib1g-dev liblo-dev
+  # the web application: its HTTP server, and three.js for its page (served from disk, no CDN)
+  libcpp-httplib-dev libjs-three
   libgtest-dev libgmock-dev libbenchmark-dev
   # real services and peers the tests and benches start: JACK with the dummy driver, an X server,
   # OSC tools, the beat trackers we measure against, and the scorer
   jackd2 xvfb xauth libgl1-mesa-dri liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
+  # the web page's test: a real browser driven by WebDriver
+  chromium chromium-driver python3-selenium
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
   mma fluidsynth fluid-soundfont-gm bc
 )

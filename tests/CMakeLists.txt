@@ -46,11 +46,18 @@ d2m_test(d2m_service_tests
   integration/test_jack.cpp
   integration/test_viewer.cpp
   integration/test_osc.cpp
+  integration/test_serve.cpp
 )
 pkg_check_modules(JACK_T REQUIRED IMPORTED_TARGET jack)
 pkg_check_modules(LIBLO_T REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(STB_T REQUIRED IMPORTED_TARGET stb)
-target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T PkgConfig::LIBLO_T PkgConfig::STB_T)
+pkg_check_modules(HTTPLIB_T REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T PkgConfig::LIBLO_T PkgConfig::STB_T PkgConfig::HTTPLIB_T)
+
+# The web page in a real browser (headless Chromium through WebDriver), against its own d2m serve.
+add_test(NAME WebApp.PageUploadsPlaysSeeksAndDownloads
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_web_app.py $<TARGET_FILE:d2m>)
+set_tests_properties(WebApp.PageUploadsPlaysSeeksAndDownloads PROPERTIES LABELS d2m_browser_tests RUN_SERIAL TRUE TIMEOUT 600)
 unset(D2M_TEST_PROPERTIES)
 d2m_test(d2m_data_tests
   data/test_mocap_data.cpp

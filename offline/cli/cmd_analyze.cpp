@@ -6,29 +6,12 @@
 #include <ostream>
 
 #include "commands.hpp"
+#include "offline/analysis_json.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
 #include "rt/atomic_file.hpp"
 
 namespace d2m::cli {
-
-nlohmann::ordered_json analysis_json(const MusicAnalysis& a) {
-  nlohmann::ordered_json j;
-  j["duration_s"] = a.duration_s;
-  j["sample_rate"] = a.sample_rate;
-  j["tempo_bpm"] = a.tempo_bpm;
-  j["silent"] = a.silent;
-  if (a.silent) j["note"] = "no beats: the signal is silent or has no onsets";
-  j["meter"] = a.meter;
-  j["beats"] = a.beats;
-  j["beat_in_bar"] = a.beat_in_bar;
-  j["downbeats"] = a.downbeats;
-  j["segments"] = nlohmann::ordered_json::array();
-  for (const auto& s : a.segments)
-    j["segments"].push_back({{"start_s", s.start_s}, {"end_s", s.end_s}, {"label", s.label}, {"intensity_db", s.intensity_db}});
-  j["intensity_curve"] = {{"hop_s", a.intensity_hop_s}, {"values", a.intensity_curve}};
-  return j;
-}
 
 void add_analyze(CLI::App& app) {
   auto* cmd = app.add_subcommand("analyze", "Analyse a song: tempo, beats, downbeats, segments, intensity");

@@ -1,0 +1,42 @@
+#include "motion_catalogue.hpp"
+
+#include <filesystem>
+
+#include "offline/motion_library.hpp"
+
+namespace d2m::serve {
+
+namespace {
+double library_seconds(const MotionDatabase& db) {
+  double s = 0;
+  for (const auto& c : db.clips) s += c.frames / c.fps;
+  return s;
+}
+}  // namespace
+
+MotionCatalogue::MotionCatalogue(const std::vector<std::string>& specs) {
+  for (const auto& spec : specs) {
+    std::filesystem::path p(spec);
+    while (p.has_parent_path() && p.filename().empty()) p = p.parent_path();  // "salsa/" -> "salsa"
+    std::string base = p.stem().string();
+    if (base.empty()) base = "library";
+    std::string name = base;
+    for (int k = 2; find(name); ++k) name = base + "-" + std::to_string(k);
+    CatalogueEntry e{name, spec, open_motion_library(spec), 0};
+    e.seconds = library_seconds(e.db);
+    entries_.push_back(std::move(e));
+  }
+  if (!find("builtin")) {
+    CatalogueEntry e{"builtin", "built-in", open_motion_library(""), 0};
+    e.seconds = library_seconds(e.db);
+    entries_.push_back(std::move(e));
+  }
+}
+
+const CatalogueEntry* MotionCatalogue::find(const std::string& name) const {
+  for (const auto& e : entries_)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+}  // namespace d2m::serve

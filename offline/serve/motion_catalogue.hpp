@@ -1,0 +1,30 @@
+#pragma once
+// The motion libraries a server offers, loaded once at start-up so that a job starts dancing at once.
+#include <string>
+#include <vector>
+
+#include "rt/motion_db.hpp"
+
+namespace d2m::serve {
+
+struct CatalogueEntry {
+  std::string name;         // what the page and the API call it
+  std::string source;       // the path it came from, or "built-in"
+  MotionDatabase db;
+  double seconds = 0;
+};
+
+class MotionCatalogue {
+ public:
+  // `specs` as for --motions (a .d2mdb, a BVH folder or file); the built-in library is always offered,
+  // first unless `specs` is non-empty. Names are the file or folder stems, made unique.
+  explicit MotionCatalogue(const std::vector<std::string>& specs);
+  const std::vector<CatalogueEntry>& entries() const { return entries_; }
+  const CatalogueEntry* find(const std::string& name) const;  // nullptr if unknown
+  const CatalogueEntry& fallback() const { return entries_.front(); }
+
+ private:
+  std::vector<CatalogueEntry> entries_;
+};
+
+}  // namespace d2m::serve

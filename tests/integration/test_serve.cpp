@@ -1,0 +1,270 @@
+// `d2m serve` against a real HTTP client (cpp-httplib's): a job from upload to every result file, range
+// requests on the song, each error status with its reason, a full queue, and a restart with jobs in
+// flight. Each test starts its own server on a free port and stops it.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "offline/demo_song.hpp"
+#include "process.hpp"
+#include "rt/audio_file.hpp"
+#include "synth_audio.hpp"
+#include "test_support.hpp"
+
+// Last: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses as a name.
+#include <httplib.h>
+
+namespace d2m {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+class Server {
+ public:
+  Server(const fs::path& dir, const std::string& args, const std::string& tag = "serve") {
+    log_ = dir / (tag + ".log");
+    proc_ = std::make_unique<test::Process>(std::string(D2M_BINARY) + " serve --port 0 --data " + (dir / "data").string() + " " + args,
+                                            log_.string());
+    const std::regex listening(R"(listening on http://127\.0\.0\.1:(\d+)/)");
+    for (int i = 0; i < 600 && port_ == 0; ++i) {  // a sanitizer build takes seconds to load the libraries
+      std::smatch m;
+      const std::string text = test::read_text(log_);
+      if (std::regex_search(text, m, listening)) port_ = std::stoi(m[1]);
+      else if (!proc_->running()) break;
+      else std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  int port() const { return port_; }
+  httplib::Client client() const {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_read_timeout(60);
+    return c;
+  }
+  std::string log() const { return test::read_text(log_); }
+  void kill() { proc_->signal(SIGKILL), proc_->wait(10); }
+  int stop() {
+    proc_->signal(SIGTERM);
+    return proc_->wait(20);
+  }
+
+ private:
+  fs::path log_;
+  std::unique_ptr<test::Process> proc_;
+  int port_ = 0;
+};
+
+std::string file_bytes(const fs::path& p) { return test::read_text(p); }
+
+httplib::Result post_song(httplib::Client& c, const std::string& bytes, const std::string& name, httplib::MultipartFormDataItems extra = {}) {
+  extra.push_back({"audio", bytes, name, "audio/wav"});
+  return c.Post("/api/jobs", extra);
+}
+
+json wait_done(httplib::Client& c, const std::string& id, double timeout_s = 240) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  json j;
+  while (std::chrono::steady_clock::now() < end) {
+    auto r = c.Get("/api/jobs/" + id);
+    if (!r || r->status != 200) return {{"state", "no answer"}};
+    j = json::parse(r->body);
+    if (j["state"] == "done" || j["state"] == "failed") return j;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return j;
+}
+
+std::string demo_song_wav(const fs::path& dir, double seconds = 0) {
+  DemoSongSpec spec;
+  if (seconds > 0) spec.form.resize(1);
+  const DemoSong song = generate_demo_song(spec);
+  std::vector<float> s = song.samples;
+  if (seconds > 0) s.resize(std::min(s.size(), static_cast<size_t>(seconds * song.rate)));
+  const fs::path p = dir / "song.wav";
+  write_wav_mono(p.string(), s, song.rate);
+  return file_bytes(p);
+}
+
+TEST(Serve, AJobGoesFromUploadToEveryResultFile) {
+  const auto dir = test::temp_dir("serve-job");
+  Server server(dir, "--workers 1");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  const std::string song = demo_song_wav(dir);
+  auto r = post_song(c, song, "my song.wav", {{"variations", "2", "", ""}, {"seed", "7", "", ""}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 202) << r->body;
+  const json posted = json::parse(r->body);
+  const std::string id = posted["id"];
+  EXPECT_TRUE(std::regex_match(id, std::regex("[0-9a-f]{32}")));
+  EXPECT_EQ(posted["status_url"], "/api/jobs/" + id);
+  const json job = wait_done(c, id);
+  ASSERT_EQ(job["state"], "done") << job.dump();
+  EXPECT_EQ(job["progress"], 1.0);
+  EXPECT_EQ(job["seed"], 7);
+  EXPECT_EQ(job["song_name"], "my song.wav");
+
+  // dance.bvh is variation 1; variation 2 is another dance of the same length.
+  auto d = c.Get("/api/jobs/" + id + "/dance.bvh"), d1 = c.Get("/api/jobs/" + id + "/dance-1.bvh"), d2 = c.Get("/api/jobs/" + id + "/dance-2.bvh");
+  ASSERT_TRUE(d && d1 && d2);
+  ASSERT_EQ(d->status, 200);
+  EXPECT_EQ(d->body, d1->body);
+  EXPECT_EQ(d->body, file_bytes(dir / "data" / "jobs" / id / "dance-1.bvh"));
+  EXPECT_EQ(d->body.rfind("HIERARCHY", 0), 0u);
+  EXPECT_NE(d2->body, d1->body);
+  EXPECT_NE(d->get_header_value("Content-Disposition").find("my_song-dance-1.bvh"), std::string::npos);
+  auto a = c.Get("/api/jobs/" + id + "/analysis.json");
+  ASSERT_TRUE(a && a->status == 200);
+  const json analysis = json::parse(a->body);
+  EXPECT_GT(analysis["beats"].size(), 60u);
+  EXPECT_NEAR(analysis["tempo_bpm"].get<double>(), 120.0, 2.0);
+  for (const char* f : {"/report.json", "/report-2.json"}) {
+    auto rep = c.Get("/api/jobs/" + id + f);
+    ASSERT_TRUE(rep && rep->status == 200) << f;
+    EXPECT_NO_THROW((void)json::parse(rep->body)) << f;
+  }
+  for (const auto& fig : job["files"]["figures"]) {
+    auto png = c.Get(fig["url"].get<std::string>());
+    ASSERT_TRUE(png && png->status == 200) << fig.dump();
+    EXPECT_EQ(png->body.substr(1, 3), "PNG");
+    EXPECT_EQ(png->get_header_value("Content-Type"), "image/png");
+  }
+
+  // The song, whole and by range: the browser seeks with ranges.
+  auto whole = c.Get("/api/jobs/" + id + "/song");
+  ASSERT_TRUE(whole && whole->status == 200);
+  EXPECT_EQ(whole->body, song);
+  EXPECT_EQ(whole->get_header_value("Content-Type"), "audio/wav");
+  auto part = c.Get("/api/jobs/" + id + "/song", {{"Range", "bytes=1000-1999"}});
+  ASSERT_TRUE(part);
+  EXPECT_EQ(part->status, 206);
+  EXPECT_EQ(part->body, song.substr(1000, 1000));
+  EXPECT_EQ(part->get_header_value("Content-Range"), "bytes 1000-1999/" + std::to_string(song.size()));
+
+  auto h = c.Get("/api/health");
+  ASSERT_TRUE(h && h->status == 200);
+  EXPECT_EQ(json::parse(h->body)["status"], "ok");
+  auto m = c.Get("/api/motions");
+  ASSERT_TRUE(m && m->status == 200);
+  EXPECT_EQ(json::parse(m->body)[0]["name"], "builtin");
+  auto page = c.Get("/jobs/" + id);
+  ASSERT_TRUE(page && page->status == 200);
+  EXPECT_NE(page->body.find("<canvas id=\"viewer\""), std::string::npos);
+  EXPECT_EQ(server.stop(), 0) << server.log();
+  fs::remove_all(dir);
+}
+
+TEST(Serve, BadRequestsGetTheirStatusAndReason) {
+  const auto dir = test::temp_dir("serve-bad");
+  Server server(dir, "--workers 1 --max-upload-mb 1 --max-song-s 5");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  auto expect = [&](httplib::Result r, int status, const std::string& reason) {
+    ASSERT_TRUE(r) << reason;
+    EXPECT_EQ(r->status, status) << r->body;
+    const json body = json::parse(r->body, nullptr, false);
+    ASSERT_TRUE(body.is_object()) << r->body;
+    EXPECT_NE(body["error"].get<std::string>().find(reason), std::string::npos) << body.dump();
+  };
+  write_wav_mono((dir / "short.wav").string(), test::click_track(120, 3, 0.5, 22050), 22050);
+  const std::string short_wav = file_bytes(dir / "short.wav");
+  write_wav_mono((dir / "long.wav").string(), test::click_track(120, 8, 0.5, 22050), 22050);
+  expect(post_song(c, std::string(3 << 20, 'x'), "big.wav"), 413, "limit of 1 MB");
+  expect(post_song(c, "this is not audio at all", "notes.wav"), 415, "notes.wav: not a readable audio file");
+  expect(post_song(c, short_wav.substr(0, short_wav.size() / 2), "cut.wav"), 400, "cut.wav: truncated");
+  expect(post_song(c, file_bytes(dir / "long.wav"), "long.wav"), 400, "up to 5 s");
+  expect(c.Post("/api/jobs", httplib::MultipartFormDataItems{{"seed", "1", "", ""}}), 400, "a part named audio");
+  expect(post_song(c, short_wav, "a.wav", {{"seed", "-3", "", ""}}), 400, "seed must be");
+  expect(post_song(c, short_wav, "a.wav", {{"variations", "99", "", ""}}), 400, "variations from 1 to 8");
+  expect(post_song(c, short_wav, "a.wav", {{"motions", "../etc", "", ""}}), 400, "no motion library named ../etc");
+  expect(c.Get("/api/jobs/0123456789abcdef0123456789abcdef"), 404, "no such job");
+  expect(c.Get("/api/jobs/0123456789abcdef0123456789abcdef/song"), 404, "no such job");
+  expect(c.Get("/api/jobs/0123456789ABCDEF0123456789ABCDEF"), 404, "not found");
+  expect(c.Get("/api/jobs/..%2F..%2Fjob.json"), 404, "not found");
+  expect(c.Get("/api/jobs/0123456789abcdef0123456789abcdef/..%2Fjob.json"), 404, "not found");
+  // Nothing refused left a job behind.
+  EXPECT_TRUE(fs::is_empty(dir / "data" / "jobs"));
+  // A good song after all that is taken, and its unfinished results are not served early.
+  auto ok = post_song(c, short_wav, "fine.wav");
+  ASSERT_TRUE(ok && ok->status == 202) << (ok ? ok->body : "no answer");
+  const std::string id = json::parse(ok->body)["id"];
+  EXPECT_EQ(wait_done(c, id)["state"], "done");
+  expect(c.Get("/api/jobs/" + id + "/dance-3.bvh"), 404, "no such file");
+  fs::remove_all(dir);
+}
+
+TEST(Serve, AFullQueueSays429WithRetryAfter) {
+  const auto dir = test::temp_dir("serve-queue");
+  Server server(dir, "--workers 1 --max-queue 1");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  const std::string song = demo_song_wav(dir);
+  auto first = post_song(c, song, "one.wav", {{"variations", "4", "", ""}});
+  ASSERT_TRUE(first && first->status == 202);
+  const std::string id1 = json::parse(first->body)["id"];
+  for (int i = 0; i < 200; ++i) {  // the worker takes it off the queue
+    if (json::parse(c.Get("/api/jobs/" + id1)->body)["state"] != "queued") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  auto second = post_song(c, song, "two.wav");
+  ASSERT_TRUE(second && second->status == 202) << second->body;
+  const std::string id2 = json::parse(second->body)["id"];
+  const json waiting = json::parse(c.Get("/api/jobs/" + id2)->body);
+  EXPECT_EQ(waiting["state"], "queued");
+  EXPECT_EQ(waiting["queue_position"], 1);
+  auto third = post_song(c, song, "three.wav");
+  ASSERT_TRUE(third);
+  EXPECT_EQ(third->status, 429) << third->body;
+  EXPECT_FALSE(third->get_header_value("Retry-After").empty());
+  EXPECT_EQ(wait_done(c, id1)["state"], "done");
+  EXPECT_EQ(wait_done(c, id2)["state"], "done");
+  fs::remove_all(dir);
+}
+
+TEST(Serve, JobsInFlightRunAgainAfterACrash) {
+  const auto dir = test::temp_dir("serve-restart");
+  ASSERT_EQ(test::run_d2m("builtin-library -o " + (dir / "extra").string()).exit_code, 0);
+  std::vector<std::string> ids;
+  {
+    Server server(dir, "--workers 1 --motions " + (dir / "extra").string(), "first");
+    ASSERT_GT(server.port(), 0) << server.log();
+    auto c = server.client();
+    const std::string song = demo_song_wav(dir);
+    for (const char* lib : {"builtin", "builtin", "extra"}) {
+      auto r = post_song(c, song, std::string(lib) + ".wav", {{"motions", lib, "", ""}, {"variations", "3", "", ""}});
+      ASSERT_TRUE(r && r->status == 202) << (r ? r->body : "no answer");
+      ids.push_back(json::parse(r->body)["id"]);
+    }
+    for (int i = 0; i < 500; ++i) {
+      if (json::parse(c.Get("/api/jobs/" + ids[0])->body)["state"] == "running") break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    server.kill();  // no chance to clean up: a crash or a power cut
+  }
+  // Back without the "extra" library: the two builtin jobs finish, the third fails with the reason, and
+  // the server goes on serving.
+  Server again(dir, "--workers 1", "second");
+  ASSERT_GT(again.port(), 0) << again.log();
+  EXPECT_NE(again.log().find("3 interrupted jobs queued again"), std::string::npos) << again.log();
+  auto c = again.client();
+  for (int k = 0; k < 2; ++k) {
+    const json j = wait_done(c, ids[k]);
+    EXPECT_EQ(j["state"], "done") << j.dump();
+    auto bvh = c.Get("/api/jobs/" + ids[k] + "/dance-3.bvh");
+    ASSERT_TRUE(bvh && bvh->status == 200);
+    EXPECT_NE(bvh->body.find("Frames:"), std::string::npos);
+  }
+  const json failed = wait_done(c, ids[2]);
+  EXPECT_EQ(failed["state"], "failed");
+  EXPECT_NE(failed["error"].get<std::string>().find("extra is no longer offered"), std::string::npos) << failed.dump();
+  auto h = c.Get("/api/health");
+  ASSERT_TRUE(h && h->status == 200);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace d2m
