@@ -123,18 +123,17 @@ json job_json(const JobRecord& j, int queue_position) {
   return o;
 }
 
-// Reads the whole upload once, so that a song the analysis would refuse (not audio, cut short, NaN
-// samples, too long) is refused now, with the CLI's reason, instead of failing later in the queue.
+// Opens the upload as the analysis will, so that a song it would refuse (not audio, cut short, too
+// long) is refused now with the CLI's reason instead of failing later in the queue. The samples are not
+// decoded here (that would double the decoding time before the job starts); a damaged sample further
+// in fails the job, with its reason.
 double check_song(const std::string& path, double max_song_s) {
-  AudioFileReader r(path, 11025);
+  const AudioFileReader r(path, 11025);
   const double seconds = r.duration_s();
   if (seconds > max_song_s) {
     char b[160];
     std::snprintf(b, sizeof b, "the song is %.0f s long; this server takes songs up to %.0f s (--max-song-s)", seconds, max_song_s);
     throw InputError(b);
-  }
-  std::vector<float> buf(1 << 15);
-  while (r.read(buf.data(), buf.size()) > 0) {
   }
   return seconds;
 }
