@@ -6,7 +6,7 @@
 
 #include "offline/bvh_reader.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/motion_db.hpp"
+#include "rt/motion/motion_db.hpp"
 
 namespace fs = std::filesystem;
 using namespace d2m;

@@ -8,9 +8,9 @@
 #include "offline/onset_curve.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
-#include "rt/live_analyzer.hpp"
+#include "rt/live/live_analyzer.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
-#include "rt/onset.hpp"
+#include "rt/dsp/onset.hpp"
 
 using namespace d2m;
 

@@ -15,7 +15,7 @@
 #include "offline/bvh_reader.hpp"
 #include "offline/motion_analysis.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/smoothing.hpp"
+#include "rt/dsp/smoothing.hpp"
 
 using namespace d2m;
 

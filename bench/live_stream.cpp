@@ -22,7 +22,7 @@
 
 #include "offline/demo_song.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/live_engine.hpp"
+#include "rt/live/live_engine.hpp"
 
 using namespace d2m;
 using Clock = std::chrono::steady_clock;

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 
 int main(int argc, char** argv) {
   const bool df_only = argc == 3 && std::string(argv[1]) == "--df";

@@ -5,7 +5,7 @@
 #include <functional>
 #include <map>
 
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 
 namespace d2m {
 

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {

@@ -8,11 +8,11 @@
 #include <random>
 
 #include "foot_lock.hpp"
-#include "rt/stop_depth.hpp"
+#include "rt/motion/stop_depth.hpp"
 #include "motion_db_builder.hpp"
-#include "rt/rotation.hpp"
-#include "rt/rotation.hpp"
-#include "rt/error.hpp"
+#include "rt/motion/rotation.hpp"
+#include "rt/motion/rotation.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {
@@ -109,7 +109,7 @@ Dance synthesize_dance(const MotionDatabase& db, const MusicAnalysis& music, con
   const std::vector<double> motion_rank = ranks01(all);
   auto piece_rank = [&](int c, int k) { return motion_rank[offset[static_cast<size_t>(c)] + static_cast<size_t>(k)]; };
 
-  // How clearly each keyframe is a stop (rt/stop_depth.hpp).
+  // How clearly each keyframe is a stop (rt/motion/stop_depth.hpp).
   const StopDepths stops = stop_depths(db);
   const auto& arrive = stops.arrive;
   const auto& leave = stops.leave;

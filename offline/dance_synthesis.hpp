@@ -10,8 +10,8 @@
 
 #include "foot_lock.hpp"
 #include "music_analysis.hpp"
-#include "rt/motion_clip.hpp"
-#include "rt/motion_db.hpp"
+#include "rt/motion/motion_clip.hpp"
+#include "rt/motion/motion_db.hpp"
 
 namespace d2m {
 

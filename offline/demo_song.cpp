@@ -9,8 +9,8 @@
 #include <map>
 #include <random>
 
-#include "rt/atomic_file.hpp"
-#include "rt/audio_file.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/audio/audio_file.hpp"
 
 namespace d2m {
 namespace {

@@ -4,9 +4,9 @@
 #include <array>
 #include <cmath>
 
-#include "rt/leg_ik.hpp"
-#include "rt/pose.hpp"
-#include "rt/smoothing.hpp"
+#include "rt/motion/leg_ik.hpp"
+#include "rt/motion/pose.hpp"
+#include "rt/dsp/smoothing.hpp"
 
 namespace d2m {
 

@@ -3,8 +3,8 @@
 // reaches, barely moving up or down) and pins it there with two-bone IK on the leg (hip and knee
 // rotations; the foot keeps its world orientation), fading the correction in and out over a few frames.
 // Seams blended by offsets make planted feet drift; this holds them through the seam. Legs are found by
-// their Unity humanoid names (rt/humanoid_map); a skeleton without recognisable legs is left as it is.
-#include "rt/motion_clip.hpp"
+// their Unity humanoid names (rt/motion/humanoid_map); a skeleton without recognisable legs is left as it is.
+#include "rt/motion/motion_clip.hpp"
 
 namespace d2m {
 

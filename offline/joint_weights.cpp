@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "rt/skeleton.hpp"
+#include "rt/motion/skeleton.hpp"
 
 namespace d2m {
 namespace {

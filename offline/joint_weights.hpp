@@ -4,7 +4,7 @@
 // motion at all (uncaptured fingers, face, twist bones) drop out by measurement.
 #include <vector>
 
-#include "rt/skeleton.hpp"
+#include "rt/motion/skeleton.hpp"
 
 namespace d2m {
 

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

@@ -5,8 +5,8 @@
 #include <numeric>
 
 #include "joint_weights.hpp"
-#include "rt/smoothing.hpp"
-#include "rt/rotation.hpp"
+#include "rt/dsp/smoothing.hpp"
+#include "rt/motion/rotation.hpp"
 
 namespace d2m {
 

@@ -3,7 +3,7 @@
 // at its local minima (eq. 2, "stop poses") and motion intensity, the mean W between keyframes.
 #include <vector>
 
-#include "rt/motion_clip.hpp"
+#include "rt/motion/motion_clip.hpp"
 
 namespace d2m {
 

@@ -1,11 +1,11 @@
 #include "motion_db_builder.hpp"
-#include "rt/rotation.hpp"
+#include "rt/motion/rotation.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "joint_weights.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {

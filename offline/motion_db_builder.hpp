@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "motion_analysis.hpp"
-#include "rt/motion_clip.hpp"
-#include "rt/motion_db.hpp"
+#include "rt/motion/motion_clip.hpp"
+#include "rt/motion/motion_db.hpp"
 
 namespace d2m {
 

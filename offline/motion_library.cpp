@@ -6,8 +6,8 @@
 #include "bvh_reader.hpp"
 #include "manifest.hpp"
 #include "procedural_dancer.hpp"
-#include "rt/bvh_writer.hpp"
-#include "rt/error.hpp"
+#include "rt/motion/bvh_writer.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace fs = std::filesystem;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "rt/audio_file.hpp"
-#include "rt/error.hpp"
-#include "rt/onset.hpp"
+#include "rt/audio/audio_file.hpp"
+#include "rt/core/error.hpp"
+#include "rt/dsp/onset.hpp"
 
 namespace d2m {
 

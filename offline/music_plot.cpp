@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "png_canvas.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {

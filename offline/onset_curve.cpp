@@ -6,9 +6,9 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "rt/audio_file.hpp"
-#include "rt/halfband.hpp"
-#include "rt/onset.hpp"
+#include "rt/audio/audio_file.hpp"
+#include "rt/dsp/halfband.hpp"
+#include "rt/dsp/onset.hpp"
 
 namespace d2m {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "rt/constant_q.hpp"
+#include "rt/dsp/constant_q.hpp"
 
 namespace d2m {
 

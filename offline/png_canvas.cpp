@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <ostream>
 
-#include "rt/atomic_file.hpp"
-#include "rt/error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/core/error.hpp"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wconversion"

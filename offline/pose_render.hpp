@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "rt/motion_clip.hpp"
+#include "rt/motion/motion_clip.hpp"
 
 namespace d2m {
 

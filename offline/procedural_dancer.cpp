@@ -4,7 +4,7 @@
 #include <random>
 #include <string>
 
-#include "rt/rotation.hpp"
+#include "rt/motion/rotation.hpp"
 
 namespace d2m {
 namespace {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "rt/motion_clip.hpp"
+#include "rt/motion/motion_clip.hpp"
 
 namespace d2m {
 

@@ -12,7 +12,7 @@
 #include <numbers>
 #include <sstream>
 
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

@@ -7,37 +7,37 @@ pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 
 add_library(d2m_rt STATIC
-  atomic_file.cpp
-  audio_file.cpp
-  audio_player.cpp
+  core/atomic_file.cpp
+  audio/audio_file.cpp
+  audio/audio_player.cpp
   beat/band_flux.cpp
   beat/bar_pointer.cpp
   beat/bar_pointer_filter.cpp
   beat/online_bar_tracker.cpp
   beat/rhythm_model.cpp
-  bvh_recorder.cpp
-  bvh_writer.cpp
-  constant_q.cpp
-  event_log.cpp
-  energy_sections.cpp
-  file_source.cpp
-  foot_planter.cpp
-  humanoid_map.cpp
-  leg_ik.cpp
-  osc_output.cpp
-  jack_source.cpp
-  live_analyzer.cpp
-  live_engine.cpp
-  motion_db.cpp
-  motion_sequencer.cpp
-  onset.cpp
-  planner.cpp
-  portaudio_source.cpp
-  pose.cpp
-  rotation.cpp
-  skeleton.cpp
-  smoothing.cpp
-  stop_depth.cpp
+  output/bvh_recorder.cpp
+  motion/bvh_writer.cpp
+  dsp/constant_q.cpp
+  output/event_log.cpp
+  live/energy_sections.cpp
+  audio/file_source.cpp
+  motion/foot_planter.cpp
+  motion/humanoid_map.cpp
+  motion/leg_ik.cpp
+  output/osc_output.cpp
+  audio/jack_source.cpp
+  live/live_analyzer.cpp
+  live/live_engine.cpp
+  motion/motion_db.cpp
+  live/motion_sequencer.cpp
+  dsp/onset.cpp
+  live/planner.cpp
+  audio/portaudio_source.cpp
+  motion/pose.cpp
+  motion/rotation.cpp
+  motion/skeleton.cpp
+  dsp/smoothing.cpp
+  motion/stop_depth.cpp
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT

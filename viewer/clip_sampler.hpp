@@ -1,7 +1,7 @@
 #pragma once
 // A BVH clip as a function of time: the pose at any second, slerped between the two nearest frames.
-#include "rt/motion_clip.hpp"
-#include "rt/pose.hpp"
+#include "rt/motion/motion_clip.hpp"
+#include "rt/motion/pose.hpp"
 
 namespace d2m::viewer {
 

@@ -7,8 +7,8 @@
 #include <thread>
 
 #include "clip_sampler.hpp"
-#include "rt/audio_player.hpp"
-#include "rt/error.hpp"
+#include "rt/audio/audio_player.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m::viewer {
 

@@ -3,7 +3,7 @@
 // (the audio clock is the master when there is an output device; the wall clock otherwise).
 #include <string>
 
-#include "rt/motion_clip.hpp"
+#include "rt/motion/motion_clip.hpp"
 #include "viewer_window.hpp"
 
 namespace d2m::viewer {

@@ -1,8 +1,8 @@
 #pragma once
 // The live engine's 100 Hz pose stream, resampled to the display's rate: the viewer reads the pose bus
 // (never blocking its writer) and interpolates between the two poses around the display time.
-#include "rt/pose.hpp"
-#include "rt/pose_bus.hpp"
+#include "rt/motion/pose.hpp"
+#include "rt/live/pose_bus.hpp"
 
 namespace d2m::viewer {
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "camera.hpp"
-#include "rt/pose.hpp"
-#include "rt/skeleton.hpp"
+#include "rt/motion/pose.hpp"
+#include "rt/motion/skeleton.hpp"
 
 namespace d2m::viewer {
 

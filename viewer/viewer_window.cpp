@@ -8,8 +8,8 @@
 #include <cstdio>
 
 #include "gl.hpp"
-#include "rt/atomic_file.hpp"
-#include "rt/error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/core/error.hpp"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"

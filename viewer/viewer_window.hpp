@@ -9,8 +9,8 @@
 
 #include "camera.hpp"
 #include "renderer.hpp"
-#include "rt/pose.hpp"
-#include "rt/skeleton.hpp"
+#include "rt/motion/pose.hpp"
+#include "rt/motion/skeleton.hpp"
 
 struct GLFWwindow;
 

@@ -9,7 +9,7 @@
 #include "offline/analysis_json.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
-#include "rt/atomic_file.hpp"
+#include "rt/core/atomic_file.hpp"
 
 namespace d2m::cli {
 

@@ -5,7 +5,7 @@
 
 #include "commands.hpp"
 #include "offline/bar_beat_tracker.hpp"
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 
 namespace d2m::cli {

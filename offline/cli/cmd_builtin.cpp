@@ -15,9 +15,9 @@
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
 #include "offline/pose_render.hpp"
-#include "rt/atomic_file.hpp"
-#include "rt/bvh_writer.hpp"
-#include "rt/error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/motion/bvh_writer.hpp"
+#include "rt/core/error.hpp"
 #include "viewer/playback.hpp"
 
 namespace d2m::cli {

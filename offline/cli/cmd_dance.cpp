@@ -8,9 +8,9 @@
 #include "commands.hpp"
 #include "offline/dance_synthesis.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/atomic_file.hpp"
-#include "rt/bvh_writer.hpp"
-#include "rt/error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/motion/bvh_writer.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m::cli {
 

@@ -10,12 +10,12 @@
 
 #include "commands.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/error.hpp"
-#include "rt/file_source.hpp"
-#include "rt/jack_source.hpp"
-#include "rt/live_engine.hpp"
-#include "rt/osc_output.hpp"
-#include "rt/portaudio_source.hpp"
+#include "rt/core/error.hpp"
+#include "rt/audio/file_source.hpp"
+#include "rt/audio/jack_source.hpp"
+#include "rt/live/live_engine.hpp"
+#include "rt/output/osc_output.hpp"
+#include "rt/audio/portaudio_source.hpp"
 #include "viewer/pose_feed.hpp"
 #include "viewer/viewer_window.hpp"
 

@@ -5,7 +5,7 @@
 
 #include "commands.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/motion_db.hpp"
+#include "rt/motion/motion_db.hpp"
 
 namespace d2m::cli {
 namespace {

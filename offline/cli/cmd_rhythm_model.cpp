@@ -6,8 +6,8 @@
 
 #include "commands.hpp"
 #include "offline/rhythm_training.hpp"
-#include "rt/atomic_file.hpp"
-#include "rt/error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m::cli {
 

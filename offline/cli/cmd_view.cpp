@@ -10,9 +10,9 @@
 
 #include "commands.hpp"
 #include "offline/bvh_reader.hpp"
-#include "rt/audio_file.hpp"
-#include "rt/audio_player.hpp"
-#include "rt/error.hpp"
+#include "rt/audio/audio_file.hpp"
+#include "rt/audio/audio_player.hpp"
+#include "rt/core/error.hpp"
 #include "viewer/clip_sampler.hpp"
 #include "viewer/playback.hpp"
 #include "viewer/viewer_window.hpp"

@@ -3,7 +3,7 @@
 #include <exception>
 
 #include "commands.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"d2m: makes a 3D character dance to music, live or offline"};

@@ -8,8 +8,8 @@
 #include "offline/motion_plot.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
-#include "rt/atomic_file.hpp"
-#include "rt/bvh_writer.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/motion/bvh_writer.hpp"
 
 namespace d2m::serve {
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 #include <functional>
 #include <string>
 
-#include "rt/motion_db.hpp"
+#include "rt/motion/motion_db.hpp"
 
 namespace d2m::serve {
 

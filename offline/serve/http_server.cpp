@@ -13,8 +13,8 @@
 #include "job_runner.hpp"
 #include "job_store.hpp"
 #include "motion_catalogue.hpp"
-#include "rt/audio_file.hpp"
-#include "rt/error.hpp"
+#include "rt/audio/audio_file.hpp"
+#include "rt/core/error.hpp"
 #include "web_assets.hpp"
 
 // Last: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses as a name.

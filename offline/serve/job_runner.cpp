@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "dance_job.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m::serve {
 

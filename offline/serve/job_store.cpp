@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "rt/atomic_file.hpp"
-#include "rt/error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m::serve {
 namespace fs = std::filesystem;

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "rt/motion_db.hpp"
+#include "rt/motion/motion_db.hpp"
 
 namespace d2m::serve {
 

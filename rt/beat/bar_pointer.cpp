@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rt/onset.hpp"
+#include "rt/dsp/onset.hpp"
 
 namespace d2m {
 

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "bar_pointer_filter.hpp"
-#include "rt/constant_q.hpp"
-#include "rt/event_queue.hpp"
-#include "rt/halfband.hpp"
+#include "rt/dsp/constant_q.hpp"
+#include "rt/live/event_queue.hpp"
+#include "rt/dsp/halfband.hpp"
 
 namespace d2m {
 

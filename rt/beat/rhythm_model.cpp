@@ -8,7 +8,7 @@
 
 #include <Eigen/Dense>
 
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

@@ -7,7 +7,7 @@
 #include "offline/bvh_reader.hpp"
 #include "offline/motion_analysis.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/bvh_writer.hpp"
+#include "rt/motion/bvh_writer.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

@@ -4,7 +4,7 @@
 #include <string_view>
 
 #include "offline/bvh_reader.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   d2m::BvhLimits limits;

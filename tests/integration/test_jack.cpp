@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "process.hpp"
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 #include "xvfb.hpp"

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <set>
 
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "offline/demo_song.hpp"
 #include "process.hpp"
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 

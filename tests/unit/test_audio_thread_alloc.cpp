@@ -13,7 +13,7 @@
 
 #include "offline/demo_song.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/live_engine.hpp"
+#include "rt/live/live_engine.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 
 namespace {

@@ -8,8 +8,8 @@
 #include "offline/bar_beat_tracker.hpp"
 #include "offline/rhythm_training.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
-#include "rt/error.hpp"
-#include "rt/event_queue.hpp"
+#include "rt/core/error.hpp"
+#include "rt/live/event_queue.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 

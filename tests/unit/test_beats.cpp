@@ -6,8 +6,8 @@
 #include <random>
 
 #include "offline/onset_curve.hpp"
-#include "rt/audio_file.hpp"
-#include "rt/error.hpp"
+#include "rt/audio/audio_file.hpp"
+#include "rt/core/error.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 

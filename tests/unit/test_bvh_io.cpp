@@ -5,8 +5,8 @@
 
 #include "offline/bvh_reader.hpp"
 #include "offline/procedural_dancer.hpp"
-#include "rt/bvh_writer.hpp"
-#include "rt/error.hpp"
+#include "rt/motion/bvh_writer.hpp"
+#include "rt/core/error.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "offline/procedural_dancer.hpp"
-#include "rt/audio_file.hpp"
-#include "rt/bvh_writer.hpp"
+#include "rt/audio/audio_file.hpp"
+#include "rt/motion/bvh_writer.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 

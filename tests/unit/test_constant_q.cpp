@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "rt/constant_q.hpp"
+#include "rt/dsp/constant_q.hpp"
 
 namespace d2m {
 namespace {

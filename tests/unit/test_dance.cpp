@@ -11,7 +11,7 @@
 #include "offline/demo_song.hpp"
 #include "offline/motion_analysis.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

@@ -4,7 +4,7 @@
 
 #include "offline/foot_lock.hpp"
 #include "offline/motion_library.hpp"
-#include "rt/pose.hpp"
+#include "rt/motion/pose.hpp"
 
 namespace d2m {
 namespace {

@@ -1,13 +1,13 @@
 // The live foot lock: a chain of built-in pieces joined through seams, played at 100 Hz as the live engine
-// plays it, skates less with rt/foot_planter than without, leaves lifted feet (steps) alone, keeps the
+// plays it, skates less with rt/motion/foot_planter than without, leaves lifted feet (steps) alone, keeps the
 // feet's orientation and the legs' lengths, and a skeleton without legs is left alone.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "offline/motion_library.hpp"
-#include "rt/foot_planter.hpp"
-#include "rt/motion_sequencer.hpp"
+#include "rt/motion/foot_planter.hpp"
+#include "rt/live/motion_sequencer.hpp"
 
 namespace d2m {
 namespace {

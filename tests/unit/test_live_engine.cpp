@@ -9,8 +9,8 @@
 #include <thread>
 
 #include "offline/motion_library.hpp"
-#include "rt/live_engine.hpp"
-#include "rt/pose_bus.hpp"
+#include "rt/live/live_engine.hpp"
+#include "rt/live/pose_bus.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 

@@ -4,8 +4,8 @@
 #include "offline/manifest.hpp"
 #include "offline/motion_library.hpp"
 #include "offline/procedural_dancer.hpp"
-#include "rt/bvh_writer.hpp"
-#include "rt/error.hpp"
+#include "rt/motion/bvh_writer.hpp"
+#include "rt/core/error.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

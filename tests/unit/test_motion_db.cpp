@@ -5,7 +5,7 @@
 #include "offline/motion_db_builder.hpp"
 #include "offline/motion_library.hpp"
 #include "offline/procedural_dancer.hpp"
-#include "rt/error.hpp"
+#include "rt/core/error.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

@@ -7,7 +7,7 @@
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/structure.hpp"
-#include "rt/audio_file.hpp"
+#include "rt/audio/audio_file.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "rt/beat/band_flux.hpp"
-#include "rt/halfband.hpp"
+#include "rt/dsp/halfband.hpp"
 
 namespace d2m {
 namespace {

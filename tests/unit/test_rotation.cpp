@@ -6,7 +6,7 @@
 #include <random>
 
 #include "offline/motion_analysis.hpp"
-#include "rt/rotation.hpp"
+#include "rt/motion/rotation.hpp"
 
 namespace d2m {
 namespace {

@@ -6,10 +6,10 @@
 
 #include <map>
 
-#include "rt/energy_sections.hpp"
-#include "rt/humanoid_map.hpp"
+#include "rt/live/energy_sections.hpp"
+#include "rt/motion/humanoid_map.hpp"
 
-#include "rt/event_log.hpp"
+#include "rt/output/event_log.hpp"
 
 namespace d2m {
 namespace {

@@ -14,9 +14,9 @@
 #include <thread>
 #include <vector>
 
-#include "event_queue.hpp"
-#include "pose_bus.hpp"
-#include "skeleton.hpp"
+#include "rt/live/event_queue.hpp"
+#include "rt/live/pose_bus.hpp"
+#include "rt/motion/skeleton.hpp"
 
 typedef void* lo_address;
 

@@ -4,7 +4,7 @@
 
 #include <cstdlib>
 
-#include "error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "smoothing.hpp"
+#include "rt/dsp/smoothing.hpp"
 
 namespace d2m {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "pose.hpp"
-#include "skeleton.hpp"
+#include "rt/motion/pose.hpp"
+#include "rt/motion/skeleton.hpp"
 
 namespace d2m {
 

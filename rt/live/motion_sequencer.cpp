@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rotation.hpp"
+#include "rt/motion/rotation.hpp"
 
 namespace d2m {
 namespace {

@@ -26,9 +26,9 @@
 #include <random>
 #include <vector>
 
-#include "motion_db.hpp"
+#include "rt/motion/motion_db.hpp"
 #include "motion_sequencer.hpp"
-#include "stop_depth.hpp"
+#include "rt/motion/stop_depth.hpp"
 
 namespace d2m {
 

@@ -4,10 +4,10 @@
 #include <ostream>
 #include <unistd.h>
 
-#include "atomic_file.hpp"
-#include "bvh_writer.hpp"
-#include "error.hpp"
-#include "motion_clip.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/motion/bvh_writer.hpp"
+#include "rt/core/error.hpp"
+#include "rt/motion/motion_clip.hpp"
 
 namespace d2m {
 

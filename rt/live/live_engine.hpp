@@ -18,12 +18,12 @@
 #include <string>
 #include <thread>
 
-#include "bvh_recorder.hpp"
+#include "rt/output/bvh_recorder.hpp"
 #include "energy_sections.hpp"
-#include "event_log.hpp"
-#include "foot_planter.hpp"
+#include "rt/output/event_log.hpp"
+#include "rt/motion/foot_planter.hpp"
 #include "live_analyzer.hpp"
-#include "motion_db.hpp"
+#include "rt/motion/motion_db.hpp"
 #include "planner.hpp"
 #include "pose_bus.hpp"
 
@@ -37,7 +37,7 @@ struct LiveEngineConfig {
   bool freewheel = false;     // the source runs as fast as it can and waits for the engine between periods
   double stall_s = 0.25;      // no audio for this long: holdover on the wall clock
   PlannerConfig planner;
-  bool foot_lock = true;      // pin planted feet (rt/foot_planter); --no-foot-lock to compare
+  bool foot_lock = true;      // pin planted feet (rt/motion/foot_planter); --no-foot-lock to compare
   std::string events_path;    // --events JSONL, empty for none
   std::string record_path;    // --record BVH, empty for none
   // Poses at or after this time are not recorded (0: no end): --duration's end, so that the recording

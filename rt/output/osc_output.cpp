@@ -4,9 +4,9 @@
 
 #include <chrono>
 
-#include "error.hpp"
-#include "humanoid_map.hpp"
-#include "pose.hpp"
+#include "rt/core/error.hpp"
+#include "rt/motion/humanoid_map.hpp"
+#include "rt/motion/pose.hpp"
 
 namespace d2m {
 

@@ -9,8 +9,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "atomic_file.hpp"
-#include "error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

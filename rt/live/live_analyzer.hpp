@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "event_queue.hpp"
-#include "beat/online_bar_tracker.hpp"
+#include "rt/beat/online_bar_tracker.hpp"
 
 typedef struct SRC_STATE_tag SRC_STATE;
 

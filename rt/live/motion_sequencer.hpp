@@ -10,8 +10,8 @@
 #include <deque>
 #include <vector>
 
-#include "motion_db.hpp"
-#include "pose.hpp"
+#include "rt/motion/motion_db.hpp"
+#include "rt/motion/pose.hpp"
 
 namespace d2m {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "audio_file.hpp"
-#include "error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 
@@ -30,7 +30,7 @@ Planner::Planner(const MotionDatabase& db, const PlannerConfig& c)
   if (usable_.empty()) throw InputError("the motion library is unusable live: no clip has two keyframes");
   for (size_t i = 0; i < all.size(); ++i)
     piece_rank_[all[i].second.first][all[i].second.second] = all.size() > 1 ? static_cast<float>(i) / static_cast<float>(all.size() - 1) : 0.5f;
-  stops_ = stop_depths(db);  // see rt/stop_depth.hpp
+  stops_ = stop_depths(db);  // see rt/motion/stop_depth.hpp
 }
 
 double Planner::keyframe_s(int c, int k) const {

@@ -2,7 +2,7 @@
 
 #include <unistd.h>
 
-#include "error.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 

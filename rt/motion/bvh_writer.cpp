@@ -4,7 +4,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "atomic_file.hpp"
+#include "rt/core/atomic_file.hpp"
 
 namespace d2m {
 namespace {

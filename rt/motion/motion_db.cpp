@@ -10,9 +10,9 @@
 #include <zlib.h>
 
 
-#include "atomic_file.hpp"
-#include "binary_io.hpp"
-#include "error.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/core/binary_io.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {
