@@ -21,7 +21,11 @@ add_library(d2m_offline STATIC
   procedural_dancer.cpp
   structure.cpp
 )
-target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB)
+target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB ZLIB::ZLIB)
+
+# The default motion library travels with the binary: copied beside it at configure time.
+target_compile_definitions(d2m_offline PRIVATE D2M_DEFAULT_MOTIONS_DIR="${PROJECT_SOURCE_DIR}/data/motions/cmu-salsa")
+file(COPY ${PROJECT_SOURCE_DIR}/data/motions DESTINATION ${PROJECT_BINARY_DIR}/data)
 
 add_subdirectory(serve)
 add_subdirectory(cli)

@@ -1,5 +1,10 @@
 #include "bvh_reader.hpp"
 
+#include <zlib.h>
+
+#include <algorithm>
+#include <filesystem>
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -223,13 +228,61 @@ MotionClip read_bvh(std::string_view text, const std::string& source_name, const
   return clip;
 }
 
+namespace {
+// A gzip-compressed BVH (the embedded library's form), inflated up to a bound so that a small file
+// cannot claim gigabytes.
+std::string read_gzip(const std::string& path, size_t max_bytes) {
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) throw InputError(path + ": cannot open");
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const int n = gzread(f, buf, sizeof buf);
+    if (n < 0) {
+      int err = 0;
+      const std::string why = gzerror(f, &err);
+      gzclose(f);
+      throw InputError(path + ": not a valid gzip file (" + why + ")");
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<size_t>(n));
+    if (text.size() > max_bytes) {
+      gzclose(f);
+      throw InputError(path + ": inflates to more than " + std::to_string(max_bytes >> 20) + " MiB");
+    }
+  }
+  gzclose(f);
+  return text;
+}
+}  // namespace
+
+bool is_bvh_path(const std::string& path) {
+  std::string p = path;
+  std::transform(p.begin(), p.end(), p.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return p.ends_with(".bvh") || p.ends_with(".bvh.gz");
+}
+
+std::string bvh_clip_name(const std::string& path) {
+  std::string b = std::filesystem::path(path).filename().string();
+  if (b.ends_with(".gz")) b.resize(b.size() - 3);
+  const auto dot = b.rfind('.');
+  return dot == std::string::npos ? b : b.substr(0, dot);
+}
+
 MotionClip read_bvh_file(const std::string& path, const BvhLimits& limits) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  return read_bvh(text, path, limits);
+  std::string text;
+  if (path.ends_with(".gz")) {
+    text = read_gzip(path, size_t{1} << 30);
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  MotionClip clip = read_bvh(text, path, limits);
+  clip.name = bvh_clip_name(path);
+  return clip;
 }
 
 }  // namespace d2m

@@ -14,6 +14,9 @@ struct BvhLimits {
 };
 
 MotionClip read_bvh(std::string_view text, const std::string& source_name, const BvhLimits& limits = {});
+// PATH.bvh, or PATH.bvh.gz (gzip-compressed, inflated up to 1 GiB).
 MotionClip read_bvh_file(const std::string& path, const BvhLimits& limits = {});
+bool is_bvh_path(const std::string& path);        // .bvh or .bvh.gz, any case
+std::string bvh_clip_name(const std::string& path);  // "dir/60_01.bvh.gz" -> "60_01"
 
 }  // namespace d2m

@@ -1,6 +1,7 @@
 #include "motion_library.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "bvh_reader.hpp"
@@ -14,11 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool is_bvh(const fs::path& p) {
-  auto e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e == ".bvh";
-}
+bool is_bvh(const fs::path& p) { return is_bvh_path(p.string()); }
 
 }  // namespace
 
@@ -51,7 +48,7 @@ std::vector<ClipInput> load_clips(const LibrarySources& src) {
     }
   std::vector<ClipInput> out;
   for (const auto& f : files) {
-    const std::string name = fs::path(f).stem().string();
+    const std::string name = bvh_clip_name(f);
     const ClipSettings s = manifest.settings_for(name);
     if (s.exclude) continue;
     ClipInput in{read_bvh_file(f), s.style};
@@ -74,8 +71,21 @@ std::vector<ClipInput> builtin_clips() {
 
 MotionDatabase builtin_motion_db() { return build_motion_db(builtin_clips()); }
 
+std::optional<std::string> default_library_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  for (const fs::path& dir : {exe.parent_path() / "data" / "motions" / "cmu-salsa", fs::path(D2M_DEFAULT_MOTIONS_DIR)})
+    if (!dir.empty() && fs::is_regular_file(dir / "d2m-manifest.json", ec)) return dir.string();
+  return std::nullopt;
+}
+
 MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps) {
-  if (spec.empty()) return builtin_motion_db();
+  if (spec == "builtin") return builtin_motion_db();
+  if (spec.empty()) {
+    if (const auto dir = default_library_dir()) return open_motion_library(*dir);
+    std::fprintf(stderr, "d2m: the default motion library (data/motions/cmu-salsa) is missing: dancing the built-in dancer\n");
+    return builtin_motion_db();
+  }
   if (fs::is_regular_file(spec) && fs::path(spec).extension() == ".d2mdb") return load_motion_db(spec);
   LibrarySources src;
   src.paths = {spec};

@@ -1,6 +1,6 @@
 #pragma once
 // Where motion comes from: BVH files and folders given by the user (with fps overrides and a
-// manifest), an existing .d2mdb, or the built-in procedural dancer.
+// manifest), an existing .d2mdb, the default library of real capture, or the built-in procedural dancer.
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +22,12 @@ std::vector<ClipInput> load_clips(const LibrarySources& src);
 std::vector<ClipInput> builtin_clips();
 MotionDatabase builtin_motion_db();
 
-// `spec` is a .d2mdb file, a BVH folder or file; empty means the built-in library.
+// The default library: CMU salsa capture shipped in data/motions/cmu-salsa, found beside the d2m binary
+// (the build copies it there) or in the source tree.
+std::optional<std::string> default_library_dir();
+
+// `spec` is a .d2mdb file, a BVH folder or file, "builtin" (the procedural dancer), or empty: the
+// default library (the built-in dancer, with a note, if it is missing).
 MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps = {});
 
 }  // namespace d2m

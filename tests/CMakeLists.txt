@@ -4,7 +4,7 @@ include(GoogleTest)
 
 function(d2m_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE d2m_offline nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE d2m_offline nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE D2M_BINARY="$<TARGET_FILE:d2m>" D2M_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} d2m)

@@ -62,13 +62,13 @@ void add_builtin_library(CLI::App& app) {
 }
 
 void add_demo(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "The main job on built-in defaults: the built-in song danced by the built-in library");
+  auto* cmd = app.add_subcommand("demo", "The main job on built-in defaults: the built-in song danced by the shipped CMU salsa library");
   static std::string dir = "d2m-demo";
   static bool no_view = false;
   cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
   cmd->add_flag("--no-view", no_view, "Write the files and a screenshot, but do not open the viewer");
   cmd->callback([] {
-    // The built-in song, danced by the built-in library: BVH, report, a filmstrip of the dance, the
+    // The built-in song, danced by the default library: BVH, report, a filmstrip of the dance, the
     // analysis figures and a screenshot; then the viewer plays the dance with the song, if there is a
     // display.
     ensure_dir(dir);
@@ -80,8 +80,23 @@ void add_demo(CLI::App& app) {
     std::printf("demo song: %.1f s, %.1f bpm, %zu beats, segments", a.duration_s, a.tempo_bpm, a.beats.size());
     for (const auto& seg : a.segments) std::printf(" %s", seg.label.c_str());
     std::printf(" -> %s\n", song.c_str());
-    write_builtin(dir, true);
-    const MotionDatabase db = load_motion_db((out / "builtin.d2mdb").string());
+    // Real capture by default; the procedural dancer only if the shipped library is missing.
+    MotionDatabase db;
+    if (const auto lib = default_library_dir()) {
+      LibrarySources src;
+      src.paths = {*lib};
+      const auto clips = load_clips(src);
+      db = build_motion_db(clips);
+      const auto& first = clips.front().clip;
+      const std::string png = (out / (first.name + "_motion.png")).string();
+      plot_motion_analysis(analyze_motion(first, first.fps()), first.fps(), first.name, png);
+      std::printf("motion library: %s, %zu clips; motion analysis figure of %s -> %s\n", lib->c_str(), db.clips.size(),
+                  first.name.c_str(), png.c_str());
+    } else {
+      std::fprintf(stderr, "d2m: the default motion library (data/motions/cmu-salsa) is missing: dancing the built-in dancer\n");
+      write_builtin(dir, true);
+      db = load_motion_db((out / "builtin.d2mdb").string());
+    }
     const Dance dance = synthesize_dance(db, a, {});
     write_bvh_file((out / "demo-dance.bvh").string(), dance.motion);
     const std::string report = dance_report_json(db, a, dance);

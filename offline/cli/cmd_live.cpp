@@ -49,7 +49,7 @@ void add_live(CLI::App& app) {
       ->default_str("");
   cmd->add_option("--rate", rate, "With --file or --device: the sample rate")->check(finite_range(8000, 384000))->capture_default_str();
   cmd->add_option("--period", period, "With --file or --device: frames per period")->check(CLI::Range(16, 4096))->capture_default_str();
-  cmd->add_option("--motions", motions, "Motion library: a .d2mdb file or a folder of BVH clips (default: the built-in library)");
+  cmd->add_option("--motions", motions, "Motion library: a .d2mdb file, a folder of BVH clips, or builtin (the procedural dancer); default: the CMU salsa capture shipped with d2m");
   cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(finite_range(1.0, 10000.0));
   cmd->add_option("--events", events, "Log beats and keyframes shown as JSON lines");
   cmd->add_option("--record", record, "Record the 100 Hz pose stream as BVH");

@@ -73,10 +73,10 @@ void add_motion_db(CLI::App& app) {
   auto* info = db->add_subcommand("info", "Describe a motion database");
   static std::string path;
   static bool json = false;
-  info->add_option("library", path, ".d2mdb file, or a BVH folder, or 'builtin'")->required();
+  info->add_option("library", path, ".d2mdb file, a BVH folder, 'builtin' (the procedural dancer) or 'default' (the shipped CMU salsa library)")->required();
   info->add_flag("--json", json, "Print JSON");
   info->callback([] {
-    const MotionDatabase mdb = open_motion_library(path == "builtin" ? "" : path);
+    const MotionDatabase mdb = open_motion_library(path == "default" ? "" : path);
     const auto j = db_info(mdb);
     if (json) {
       std::printf("%s\n", j.dump(1).c_str());

@@ -26,8 +26,13 @@ MotionCatalogue::MotionCatalogue(const std::vector<std::string>& specs) {
     e.seconds = library_seconds(e.db);
     entries_.push_back(std::move(e));
   }
+  if (const auto dir = default_library_dir(); dir && !find("cmu-salsa")) {
+    CatalogueEntry e{"cmu-salsa", *dir, open_motion_library(*dir), 0};
+    e.seconds = library_seconds(e.db);
+    entries_.push_back(std::move(e));
+  }
   if (!find("builtin")) {
-    CatalogueEntry e{"builtin", "built-in", open_motion_library(""), 0};
+    CatalogueEntry e{"builtin", "built-in", open_motion_library("builtin"), 0};
     e.seconds = library_seconds(e.db);
     entries_.push_back(std::move(e));
   }

@@ -16,8 +16,8 @@ struct CatalogueEntry {
 
 class MotionCatalogue {
  public:
-  // `specs` as for --motions (a .d2mdb, a BVH folder or file); the built-in library is always offered,
-  // first unless `specs` is non-empty. Names are the file or folder stems, made unique.
+  // `specs` as for --motions (a .d2mdb, a BVH folder or file), then the shipped CMU salsa library, then
+  // the procedural dancer ("builtin"); the first is the default. Names are the file or folder stems.
   explicit MotionCatalogue(const std::vector<std::string>& specs);
   const std::vector<CatalogueEntry>& entries() const { return entries_; }
   const CatalogueEntry* find(const std::string& name) const;  // nullptr if unknown

@@ -150,7 +150,12 @@ TEST(Serve, AJobGoesFromUploadToEveryResultFile) {
   EXPECT_EQ(json::parse(h->body)["status"], "ok");
   auto m = c.Get("/api/motions");
   ASSERT_TRUE(m && m->status == 200);
-  EXPECT_EQ(json::parse(m->body)[0]["name"], "builtin");
+  const json libs = json::parse(m->body);
+  ASSERT_EQ(libs.size(), 2u) << libs.dump();
+  EXPECT_EQ(libs[0]["name"], "cmu-salsa");  // the shipped capture is the default
+  EXPECT_EQ(libs[0]["default"], true);
+  EXPECT_EQ(libs[1]["name"], "builtin");
+  EXPECT_EQ(job["motions"], "cmu-salsa");
   auto page = c.Get("/jobs/" + id);
   ASSERT_TRUE(page && page->status == 200);
   EXPECT_NE(page->body.find("<canvas id=\"viewer\""), std::string::npos);

@@ -174,7 +174,11 @@ TEST(Dance, CommandWritesBvhAndReportAndFailsCleanly) {
                                " --variations 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const MotionClip a = read_bvh_file((dir / "d_1.bvh").string()), b = read_bvh_file((dir / "d_2.bvh").string());
-  EXPECT_EQ(a.skeleton.signature(), fx.db.skeleton.signature());
+  // Without --motions the dance is made of the shipped CMU salsa capture, not the procedural fixture.
+  const auto lib = default_library_dir();
+  ASSERT_TRUE(lib) << "data/motions/cmu-salsa is missing";
+  EXPECT_EQ(a.skeleton.signature(), read_bvh_file(*lib + "/60_01_scaled.bvh.gz").skeleton.signature());
+  EXPECT_NE(a.skeleton.signature(), fx.db.skeleton.signature());
   EXPECT_NE(a.values, b.values);
   const auto j = nlohmann::json::parse(test::read_text(dir / "r_1.json"));
   ASSERT_FALSE(j["segments"].empty());

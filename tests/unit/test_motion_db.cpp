@@ -1,11 +1,13 @@
 // The motion database: contents, the file format's checks, skeleton mixing, transitions.
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include "offline/bvh_reader.hpp"
 #include "offline/motion_db_builder.hpp"
 #include "offline/motion_library.hpp"
 #include "offline/procedural_dancer.hpp"
 #include "rt/core/error.hpp"
+#include "rt/motion/bvh_writer.hpp"
 #include "test_support.hpp"
 
 namespace d2m {
@@ -127,6 +129,60 @@ TEST(MotionDb, BuiltinLibraryIsAFewMinutesAtSeveralTempi) {
   size_t cross = 0;
   for (const auto& t : db.transitions) cross += t.from_clip != t.to_clip;
   EXPECT_GT(cross, db.transitions.size() / 4);
+}
+
+// The shipped default library: real CMU salsa capture at its true 60 fps, with CMU's terms beside it,
+// inside the 6 MiB the project allows, and a dancer's keyframe rate.
+TEST(DefaultLibrary, IsRealCaptureWithItsLicenceWithinSixMiB) {
+  const auto dir = default_library_dir();
+  ASSERT_TRUE(dir) << "data/motions/cmu-salsa is missing";
+  std::uintmax_t bytes = 0;
+  int clips = 0;
+  for (const auto& e : std::filesystem::directory_iterator(*dir)) {
+    bytes += e.file_size();
+    clips += e.path().string().ends_with(".bvh.gz");
+  }
+  EXPECT_LE(bytes, 6u << 20);
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(*dir) / "LICENSE_CMU.txt"));
+  const MotionDatabase db = open_motion_library("");
+  ASSERT_EQ(static_cast<int>(db.clips.size()), clips);
+  EXPECT_GE(clips, 10);
+  double seconds = 0;
+  size_t keys = 0;
+  for (const auto& c : db.clips) {
+    EXPECT_DOUBLE_EQ(c.fps, 60.0) << c.name;
+    EXPECT_TRUE(c.name.starts_with("60_") || c.name.starts_with("61_")) << c.name;
+    seconds += c.frames / c.fps;
+    keys += c.keyframes.size();
+  }
+  EXPECT_GT(seconds, 300.0);
+  // Salsa stops about twice a second (one keyframe per beat at 100-130 bpm); the header's 120 fps would
+  // halve the seconds and double the rate.
+  EXPECT_GT(keys / seconds, 1.0);
+  EXPECT_LT(keys / seconds, 3.5);
+  EXPECT_GT(db.transitions.size(), 100u);
+}
+
+TEST(DefaultLibrary, GzipBvhReadsAsItsTextAndBadGzipIsAClearError) {
+  const auto dir = test::temp_dir("bvh-gz");
+  const auto clip = builtin_clips().front().clip;
+  const std::string text = bvh_string(clip);
+  const std::string gz = (dir / "one.bvh.gz").string();
+  gzFile f = gzopen(gz.c_str(), "wb9");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(gzwrite(f, text.data(), static_cast<unsigned>(text.size())), static_cast<int>(text.size()));
+  gzclose(f);
+  const MotionClip back = read_bvh_file(gz);
+  EXPECT_EQ(back.name, "one");
+  EXPECT_EQ(bvh_string(back), bvh_string(read_bvh(text, "one.bvh")));
+  test::write_text(dir / "bad.bvh.gz", std::string("\x1f\x8b\x08garbage that is not deflate at all", 40));
+  try {
+    read_bvh_file((dir / "bad.bvh.gz").string());
+    FAIL() << "a broken gzip file was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.bvh.gz"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
