@@ -23,6 +23,13 @@ add_library(d2m_offline STATIC
 )
 target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB ZLIB::ZLIB)
 
+# Analysing a motion library is the slow part of every command's start-up: a Debug build (the sanitizer
+# run of the tests) keeps it optimised, as rt/ does for the beat model.
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set_source_files_properties(motion_analysis.cpp motion_db_builder.cpp joint_weights.cpp bvh_reader.cpp
+    PROPERTIES COMPILE_OPTIONS "-O2")
+endif()
+
 # The default motion library travels with the binary: copied beside it at configure time.
 target_compile_definitions(d2m_offline PRIVATE D2M_DEFAULT_MOTIONS_DIR="${PROJECT_SOURCE_DIR}/data/motions/cmu-salsa")
 file(COPY ${PROJECT_SOURCE_DIR}/data/motions DESTINATION ${PROJECT_BINARY_DIR}/data)

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
+
+#include <zlib.h>
 
 #include "bvh_reader.hpp"
 #include "manifest.hpp"
@@ -79,10 +83,67 @@ std::optional<std::string> default_library_dir() {
   return std::nullopt;
 }
 
+namespace {
+
+// The default library's database, built once per d2m binary and library content and kept in the user's
+// cache: analysing its 8 minutes of capture takes a second (a minute in a sanitizer build), loading
+// the database a few milliseconds. A stale or damaged cache entry is rebuilt.
+std::string cache_path_for(const std::string& dir) {
+  std::error_code ec;
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  const char* home = std::getenv("HOME");
+  if (!(xdg && *xdg) && !(home && *home)) return {};
+  const fs::path cache = (xdg && *xdg) ? fs::path(xdg) / "d2m" : fs::path(home) / ".cache" / "d2m";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (const auto& f : files) {
+    const std::string name = f.filename().string();
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(name.data()), static_cast<uInt>(name.size()));
+    std::ifstream in(f, std::ios::binary);
+    char buf[1 << 16];
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) crc = crc32(crc, reinterpret_cast<const Bytef*>(buf), static_cast<uInt>(in.gcount()));
+  }
+  // The binary's identity: a rebuilt d2m may analyse differently.
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const auto exe_size = fs::file_size(exe, ec);
+  const auto exe_time = fs::last_write_time(exe, ec).time_since_epoch().count();
+  const std::string id = std::to_string(crc) + "-" + std::to_string(exe_size) + "-" + std::to_string(exe_time);
+  return (cache / ("default-library-" + id + ".d2mdb")).string();
+}
+
+MotionDatabase open_default_library(const std::string& dir) {
+  const std::string cached = cache_path_for(dir);
+  std::error_code ec;
+  if (!cached.empty() && fs::is_regular_file(cached, ec)) {
+    try {
+      return load_motion_db(cached);
+    } catch (const InputError&) {
+      fs::remove(cached, ec);  // damaged: rebuilt below
+    }
+  }
+  MotionDatabase db = open_motion_library(dir);
+  if (!cached.empty()) {
+    try {
+      fs::create_directories(fs::path(cached).parent_path(), ec);
+      for (const auto& e : fs::directory_iterator(fs::path(cached).parent_path(), ec))  // older builds' entries
+        if (e.path().filename().string().starts_with("default-library-")) fs::remove(e.path(), ec);
+      save_motion_db(cached, db);
+    } catch (const InputError&) {
+      // A read-only cache only costs time.
+    }
+  }
+  return db;
+}
+
+}  // namespace
+
 MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps) {
   if (spec == "builtin") return builtin_motion_db();
   if (spec.empty()) {
-    if (const auto dir = default_library_dir()) return open_motion_library(*dir);
+    if (const auto dir = default_library_dir()) return open_default_library(*dir);
     std::fprintf(stderr, "d2m: the default motion library (data/motions/cmu-salsa) is missing: dancing the built-in dancer\n");
     return builtin_motion_db();
   }

@@ -43,9 +43,10 @@ target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
   PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO)
 
-# The beat model's inner loops run in the audio callback: a Debug build (the sanitizer run of the tests)
-# keeps them optimised so that it still keeps up with a real-time JACK server.
+# The beat model's inner loops run in the audio callback, and forward kinematics in every motion
+# analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps
+# up with a real-time JACK server and starts in seconds.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_source_files_properties(beat/band_flux.cpp beat/bar_pointer.cpp beat/bar_pointer_filter.cpp beat/rhythm_model.cpp
-    beat/online_bar_tracker.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+    beat/online_bar_tracker.cpp motion/pose.cpp motion/rotation.cpp motion/skeleton.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 endif()

@@ -83,11 +83,10 @@ void add_demo(CLI::App& app) {
     // Real capture by default; the procedural dancer only if the shipped library is missing.
     MotionDatabase db;
     if (const auto lib = default_library_dir()) {
+      db = open_motion_library("");
       LibrarySources src;
-      src.paths = {*lib};
-      const auto clips = load_clips(src);
-      db = build_motion_db(clips);
-      const auto& first = clips.front().clip;
+      src.paths = {*lib + "/" + db.clips.front().name + ".bvh.gz"};
+      const auto first = load_clips(src).front().clip;
       const std::string png = (out / (first.name + "_motion.png")).string();
       plot_motion_analysis(analyze_motion(first, first.fps()), first.fps(), first.name, png);
       std::printf("motion library: %s, %zu clips; motion analysis figure of %s -> %s\n", lib->c_str(), db.clips.size(),

@@ -80,7 +80,7 @@ std::vector<json> read_events(const fs::path& p) {
 }
 
 const std::string d2m_bin = D2M_BINARY;
-// d2m's start-up (the built-in library is generated and analysed) takes seconds in a sanitizer build.
+// d2m's start-up (the procedural library is generated and analysed) takes seconds in a sanitizer build.
 constexpr double kStartTimeout = 60;
 
 void quiet(const char*) {}
@@ -92,7 +92,7 @@ TEST(Jack, BeatEventsArriveWithTheRightJackFrames) {
   ASSERT_TRUE(server.start()) << server.log();
   std::vector<double> clicks;
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 14, 0.5, 48000, &clicks), 48000);
-  test::Process live(d2m_bin + " live --jack --headless --duration 16 --events " + (dir / "ev.jsonl").string(), (dir / "live.log").string());
+  test::Process live(d2m_bin + " live --motions builtin --jack --headless --duration 16 --events " + (dir / "ev.jsonl").string(), (dir / "live.log").string());
   ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
   const auto play = test::run_d2m("play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in");
   ASSERT_EQ(play.exit_code, 0) << play.output;
@@ -126,7 +126,7 @@ TEST(Jack, LiveFilePlayedIntoJackIsDancedOnJackTime) {
   ASSERT_TRUE(server.start()) << server.log();
   std::vector<double> clicks;
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 10, 0.5, 48000, &clicks), 48000);
-  const auto r = test::run_d2m("live --file " + (dir / "clicks.wav").string() + " --play-jack --headless --events " + (dir / "ev.jsonl").string());
+  const auto r = test::run_d2m("live --motions builtin --file " + (dir / "clicks.wav").string() + " --play-jack --headless --events " + (dir / "ev.jsonl").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   int beats = 0, on = 0;
   for (const auto& e : read_events(dir / "ev.jsonl")) {
@@ -179,7 +179,7 @@ TEST(Jack, ServerStopsMidRunAndComesBack) {
   JackServer server(dir, 1);
   ASSERT_TRUE(server.start()) << server.log();
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 30, 0.5, 48000), 48000);
-  test::Process live(d2m_bin + " live --jack --headless --events " + (dir / "ev.jsonl").string() + " --record " + (dir / "rec.bvh").string(),
+  test::Process live(d2m_bin + " live --motions builtin --jack --headless --events " + (dir / "ev.jsonl").string() + " --record " + (dir / "rec.bvh").string(),
                      (dir / "live.log").string());
   ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
   const auto t0 = std::chrono::steady_clock::now();

@@ -45,7 +45,7 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
   lo_server_thread_start(osc);
   lo_server_thread_start(vmc);
   const int osc_port = lo_server_thread_get_port(osc), vmc_port = lo_server_thread_get_port(vmc);
-  const auto r = test::run_d2m("live --file " + (dir / "clicks.wav").string() + " --headless --duration 6 --osc 127.0.0.1:" +
+  const auto r = test::run_d2m("live --motions builtin --file " + (dir / "clicks.wav").string() + " --headless --duration 6 --osc 127.0.0.1:" +
                                std::to_string(osc_port) + " --vmc 127.0.0.1:" + std::to_string(vmc_port));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   lo_server_thread_stop(osc);
@@ -70,11 +70,11 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
 }
 
 TEST(Osc, ABadTargetIsAClearError) {
-  const auto r = test::run_d2m("live --file /dev/null --headless --osc nowhere");
+  const auto r = test::run_d2m("live --motions builtin --file /dev/null --headless --osc nowhere");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   const auto dir = test::temp_dir("osc-bad");
   write_wav_mono((dir / "c.wav").string(), test::click_track(120, 2, 0.5, 48000), 48000);
-  const auto r2 = test::run_d2m("live --file " + (dir / "c.wav").string() + " --headless --osc localhost:notaport");
+  const auto r2 = test::run_d2m("live --motions builtin --file " + (dir / "c.wav").string() + " --headless --osc localhost:notaport");
   EXPECT_EQ(r2.exit_code, 2) << r2.output;
   EXPECT_NE(r2.output.find("HOST:PORT"), std::string::npos) << r2.output;
   std::filesystem::remove_all(dir);

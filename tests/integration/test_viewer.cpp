@@ -177,7 +177,7 @@ TEST_F(Viewer, FrameDumpWritesEveryFrame) {
 
 TEST_F(Viewer, LiveViewDrawsWithoutHoldingUpTheEngine) {
   ASSERT_EQ(test::run_d2m("demo-song -o " + (dir_ / "s.wav").string()).exit_code, 0);
-  const auto r = test::run_d2m("live --file " + (dir_ / "s.wav").string() + " --view --duration 3 --record " + (dir_ / "r.bvh").string());
+  const auto r = test::run_d2m("live --motions builtin --file " + (dir_ / "s.wav").string() + " --view --duration 3 --record " + (dir_ / "r.bvh").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string bvh = test::read_text(dir_ / "r.bvh");
   EXPECT_NEAR(std::stol(bvh.substr(bvh.find("Frames: ") + 8)), 300, 3) << "a full 100 Hz stream while drawing";
