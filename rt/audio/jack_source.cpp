@@ -43,6 +43,7 @@ JackSource::JackSource(const std::string& name, const std::string& connect) : na
   period_ = static_cast<int>(jack_get_buffer_size(client_));
   jack_set_process_callback(client_, &JackSource::on_process, this);
   jack_set_xrun_callback(client_, &JackSource::on_xrun, this);
+  jack_set_buffer_size_callback(client_, &JackSource::on_buffer_size, this);
   jack_on_info_shutdown(client_, [](jack_status_t, const char*, void* a) { static_cast<JackSource*>(a)->alive_ = false; }, this);
 }
 
@@ -75,7 +76,7 @@ void JackSource::stop() {
 }
 
 std::string JackSource::describe() const {
-  return "JACK client " + name_ + " at " + std::to_string(static_cast<int>(rate_)) + " Hz, " + std::to_string(period_) + " frames";
+  return "JACK client " + name_ + " at " + std::to_string(static_cast<int>(rate_)) + " Hz, " + std::to_string(period_.load()) + " frames";
 }
 
 int JackSource::on_process(unsigned nframes, void* arg) {
@@ -85,6 +86,12 @@ int JackSource::on_process(unsigned nframes, void* arg) {
   if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(jack_last_frame_time(self->client_));
   const float* buf = static_cast<const float*>(jack_port_get_buffer(port, nframes));
   if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes));
+  return 0;
+}
+
+int JackSource::on_buffer_size(unsigned nframes, void* arg) {
+  auto* self = static_cast<JackSource*>(arg);
+  if (self->period_.exchange(static_cast<int>(nframes)) != static_cast<int>(nframes)) self->period_changes_.fetch_add(1);
   return 0;
 }
 

@@ -19,7 +19,9 @@ class JackSource : public AudioSource {
   JackSource(const std::string& client_name, const std::string& connect_to);
   ~JackSource() override;
   double sample_rate() const override { return rate_; }
-  int period_frames() const override { return period_; }
+  int period_frames() const override { return period_.load(); }
+  // How often the server changed its buffer size while we listened (the analyzer takes any size).
+  int period_changes() const { return period_changes_.load(); }
   void start(AudioCallback callback) override;
   void stop() override;
   bool alive() const override { return alive_.load(); }
@@ -30,12 +32,13 @@ class JackSource : public AudioSource {
  private:
   static int on_process(unsigned nframes, void* self);
   static int on_xrun(void* self);
+  static int on_buffer_size(unsigned nframes, void* self);
 
   std::string name_, connect_;
   jack_client_t* client_ = nullptr;
   std::atomic<jack_port_t*> port_{nullptr};  // registered in start(), once the client is active
   double rate_ = 0;
-  int period_ = 0;
+  std::atomic<int> period_{0}, period_changes_{0};
   AudioCallback callback_;
   std::atomic<bool> alive_{false}, first_{true};
   std::atomic<std::uint64_t> xruns_{0};

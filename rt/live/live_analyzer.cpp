@@ -66,7 +66,19 @@ int LiveAnalyzer::latency_samples() const {
 }
 
 void LiveAnalyzer::process(const float* const* ch, int nch, int frames) {
-  frames = std::clamp(frames, 0, cfg_.max_period);
+  // A period longer than the buffers (JACK's buffer size raised while we listen) is taken in chunks:
+  // no frame is dropped, so the audio clock keeps time. The work stays bounded by the period's length.
+  nch = std::clamp(nch, 0, kMaxChannels);
+  const float* part[kMaxChannels];
+  for (int done = 0; done < frames;) {
+    const int n = std::min(frames - done, cfg_.max_period);
+    for (int c = 0; c < nch; ++c) part[c] = ch[c] + done;
+    process_chunk(part, nch, n);
+    done += n;
+  }
+}
+
+void LiveAnalyzer::process_chunk(const float* const* ch, int nch, int frames) {
   const float g = nch > 0 ? 1.0f / static_cast<float>(nch) : 0.0f;
   for (int i = 0; i < frames; ++i) {
     float s = 0;

@@ -5,7 +5,8 @@
 // pause (1.5 s below silence_dbfs) ends a song: the tracker starts afresh on what comes next.
 //
 // Everything is allocated at construction. process() allocates nothing, takes no lock, makes no system
-// call, and its work per period is bounded by the period's length (at most max_period frames).
+// call, and its work per period is bounded by the period's length (longer periods than max_period
+// are taken max_period frames at a time).
 #include <cstdint>
 #include <vector>
 
@@ -20,7 +21,7 @@ using LiveEventQueue = EventQueue<4096>;
 
 struct LiveAnalyzerConfig {
   double input_rate = 48000.0;
-  int max_period = 4096;           // frames per callback, at most
+  int max_period = 4096;           // frames taken at a time; a longer period is split, never cut
   double silence_dbfs = -55.0;     // below this (the loudest hop of the last 1.5 s), beats are not reported: nobody dances to silence
   double intensity_every_s = 0.1;
   double tempo_every_s = 1.0;
@@ -34,8 +35,9 @@ class LiveAnalyzer {
   LiveAnalyzer(const LiveAnalyzer&) = delete;
   LiveAnalyzer& operator=(const LiveAnalyzer&) = delete;
 
-  // One period of `frames` frames; channels[c][i]. Event frames and times are in input frames and
-  // seconds since the first process() call.
+  static constexpr int kMaxChannels = 64;  // more are ignored
+  // One period of `frames` frames, any length; channels[c][i]. Event frames and times are in input
+  // frames and seconds since the first process() call.
   void process(const float* const* channels, int channel_count, int frames);
   // Input samples from a sound entering to the event that reports it, at the input rate: the resampler's
   // delay plus the tracker's. (A beat is *predicted*, so beat events come before the beat itself.)
@@ -46,6 +48,7 @@ class LiveAnalyzer {
   double level_dbfs() const { return level_db_; }
 
  private:
+  void process_chunk(const float* const* channels, int channel_count, int frames);
   void run_hop();
 
   LiveAnalyzerConfig cfg_;

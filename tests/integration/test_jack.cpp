@@ -26,13 +26,13 @@ namespace fs = std::filesystem;
 // reclaims (JACK keeps at most 8 entries, and a name per process would use them up run after run).
 class JackServer {
  public:
-  explicit JackServer(const fs::path& dir, int n = 0)
-      : name_("d2m-test-" + std::to_string(n)), log_((dir / ("jackd-" + name_ + ".log")).string()) {
+  explicit JackServer(const fs::path& dir, int n = 0, int period = 256)
+      : name_("d2m-test-" + std::to_string(n)), log_((dir / ("jackd-" + name_ + ".log")).string()), period_(period) {
     ::setenv("JACK_DEFAULT_SERVER", name_.c_str(), 1);
     ::setenv("JACK_NO_AUDIO_RESERVATION", "1", 1);
   }
   bool start() {
-    proc_ = std::make_unique<test::Process>("jackd --no-realtime -n " + name_ + " -d dummy -r 48000 -p 256", log_);
+    proc_ = std::make_unique<test::Process>("jackd --no-realtime -n " + name_ + " -d dummy -r 48000 -p " + std::to_string(period_), log_);
     for (int i = 0; i < 100; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       jack_status_t st{};
@@ -55,6 +55,7 @@ class JackServer {
 
  private:
   std::string name_, log_;
+  int period_;
   std::unique_ptr<test::Process> proc_;
 };
 
@@ -86,38 +87,73 @@ constexpr double kStartTimeout = 60;
 void quiet(const char*) {}
 const bool g_quiet = (jack_set_error_function(quiet), jack_set_info_function(quiet), true);
 
-TEST(Jack, BeatEventsArriveWithTheRightJackFrames) {
-  const auto dir = test::temp_dir("jack-beats");
-  JackServer server(dir);
-  ASSERT_TRUE(server.start()) << server.log();
+// A click track played into `d2m live --jack` by d2m's own player: returns how many beat events fall
+// in 4-13.5 s of the clicks and how many of those are within 30 ms of a click, both in JACK frames (so a
+// lost or doubled frame anywhere in the engine's audio clock shows as beats off the clicks).
+// `resize_to` > 0 changes the server's buffer size with jack_bufsize 5 s into the song.
+struct OnClicks {
+  int beats = 0, on = 0;
+  std::string log;
+};
+OnClicks beats_on_clicks(const fs::path& dir, int server, int period, int resize_to = 0) {
+  OnClicks out;
+  JackServer jack(dir, server, period);
+  if (!jack.start()) return out.log = "jackd did not start: " + jack.log(), out;
   std::vector<double> clicks;
   write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 14, 0.5, 48000, &clicks), 48000);
-  test::Process live(d2m_bin + " live --motions builtin --jack --headless --duration 16 --events " + (dir / "ev.jsonl").string(), (dir / "live.log").string());
-  ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
-  const auto play = test::run_d2m("play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in");
-  ASSERT_EQ(play.exit_code, 0) << play.output;
+  test::Process live(d2m_bin + " live --motions builtin --jack --headless --duration 16 --events " + (dir / "ev.jsonl").string(),
+                     (dir / "live.log").string());
+  if (!wait_for_port("d2m-live:in", kStartTimeout)) return out.log = test::read_text(dir / "live.log"), out;
+  test::Process play(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play.log").string());
+  if (resize_to > 0) {
+    std::this_thread::sleep_for(std::chrono::seconds(5));
+    if (std::system(("jack_bufsize " + std::to_string(resize_to) + " > /dev/null").c_str()) != 0) return out.log = "jack_bufsize failed", out;
+  }
+  if (play.wait(40) != 0) return out.log = "player: " + test::read_text(dir / "play.log"), out;
+  const std::string played = test::read_text(dir / "play.log");
+  const auto at = played.find("first_frame");
+  if (at == std::string::npos || played.find("rate 48000") == std::string::npos) return out.log = "player: " + played, out;
   long long first = -1;
-  double rate = 0;
-  std::istringstream(play.output.substr(play.output.find("first_frame"))).ignore(12) >> first;
-  ASSERT_NE(play.output.find("rate 48000"), std::string::npos) << play.output;
-  rate = 48000;
-  ASSERT_EQ(live.wait(30), 0) << test::read_text(dir / "live.log");
-  const std::string log = test::read_text(dir / "live.log");
-  std::cout << "[ live ] " << log.substr(log.rfind("d2m live:")) << std::flush;  // beats, xruns (counted, not asserted)
-  int beats = 0, on = 0;
+  std::istringstream(played.substr(at)).ignore(12) >> first;
+  if (live.wait(40) != 0) return out.log = "live: " + test::read_text(dir / "live.log"), out;
+  out.log = test::read_text(dir / "live.log");
   for (const auto& e : read_events(dir / "ev.jsonl")) {
     if (e["type"] != "beat") continue;
-    // The beat's JACK frame, as a time in the click file.
-    const double t = (e["frame"].get<long long>() - first) / rate;
+    const double t = (e["frame"].get<long long>() - first) / 48000.0;  // the beat's JACK frame, as a time in the click file
     if (t < 4.0 || t > 13.5) continue;
-    ++beats;
+    ++out.beats;
     double best = 1e9;
     for (double c : clicks) best = std::min(best, std::abs(c - t));
-    on += best < 0.03;
+    out.on += best < 0.03;
   }
-  EXPECT_GE(beats, 16) << "about 19 beats in 4-13.5 s at 120 bpm";
-  EXPECT_GE(on, beats - 1) << on << " of " << beats << " beat events within 30 ms of a click, in JACK frames";
+  return out;
+}
+
+TEST(Jack, BeatEventsArriveWithTheRightJackFrames) {
+  const auto dir = test::temp_dir("jack-beats");
+  const OnClicks r = beats_on_clicks(dir, 0, 256);
+  std::cout << "[ live ] " << r.log.substr(r.log.rfind("d2m live:") == std::string::npos ? 0 : r.log.rfind("d2m live:")) << std::flush;
+  EXPECT_GE(r.beats, 16) << "about 19 beats in 4-13.5 s at 120 bpm\n" << r.log;
+  EXPECT_GE(r.on, r.beats - 1) << r.on << " of " << r.beats << " beat events within 30 ms of a click, in JACK frames";
   fs::remove_all(dir);
+}
+
+// Periods longer than the engine's buffers, and a buffer-size change while it listens: every frame is
+// still heard (the analyzer takes long periods in chunks), so the beats stay on the clicks.
+TEST(Jack, LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks) {
+  struct Case {
+    int period, resize_to;
+  };
+  int server = 4;
+  for (const Case c : {Case{4096, 0}, Case{8192, 0}, Case{256, 8192}}) {
+    const auto dir = test::temp_dir("jack-period");
+    const OnClicks r = beats_on_clicks(dir, server++, c.period, c.resize_to);
+    const std::string what = "period " + std::to_string(c.period) + (c.resize_to ? ", then " + std::to_string(c.resize_to) : "");
+    // 19 clicks in 4-13.5 s; at least 80 % of them get a beat event within 30 ms.
+    EXPECT_GE(r.on, 16) << what << ": " << r.on << " of " << r.beats << " beat events on a click\n" << r.log;
+    EXPECT_LE(r.beats, 21) << what;
+    fs::remove_all(dir);
+  }
 }
 
 TEST(Jack, LiveFilePlayedIntoJackIsDancedOnJackTime) {

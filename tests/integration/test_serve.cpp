@@ -125,7 +125,7 @@ TEST(Serve, AJobGoesFromUploadToEveryResultFile) {
   for (const char* f : {"/report.json", "/report-2.json"}) {
     auto rep = c.Get("/api/jobs/" + id + f);
     ASSERT_TRUE(rep && rep->status == 200) << f;
-    EXPECT_NO_THROW((void)json::parse(rep->body)) << f;
+    EXPECT_TRUE(json::parse(rep->body, nullptr, false).is_object()) << f;
   }
   for (const auto& fig : job["files"]["figures"]) {
     auto png = c.Get(fig["url"].get<std::string>());
