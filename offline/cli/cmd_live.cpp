@@ -61,7 +61,12 @@ void add_live(CLI::App& app) {
   static bool view = false, fullscreen = false, no_foot_lock = false;
   static int monitor = 0;
   static std::string osc, vmc;
-  cmd->add_option("--osc", osc, "Send /d2m/beat, /d2m/tempo, /d2m/intensity, /d2m/segment to HOST:PORT (OSC over UDP)");
+  cmd->add_option("--osc", osc, "Send beat phase, bar phase, beats, downbeats, lock, tempo, intensity and segments to HOST:PORT (OSC over UDP; addresses in the README)");
+  static OscOptions osc_opt;
+  static double osc_lead_ms = 0;
+  cmd->add_option("--osc-lead-ms", osc_lead_ms, "Send the OSC stream this many ms early (to pay a VJ tool's own latency)")
+      ->check(finite_range(0, 2000))->capture_default_str();
+  cmd->add_option("--osc-prefix", osc_opt.prefix, "Address prefix of the OSC stream")->capture_default_str();
   cmd->add_option("--vmc", vmc, "Send the pose stream to HOST:PORT with the VMC protocol (Unity humanoid bones, 100 Hz)");
   cmd->add_flag("--view", view, "Show the dancer (the default unless --headless)");
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen");
@@ -110,7 +115,9 @@ void add_live(CLI::App& app) {
       win = std::make_unique<viewer::ViewerWindow>(db.skeleton, wo);  // no display: exit 2 before anything starts
     }
     std::unique_ptr<OscOutput> osc_out, vmc_out;
-    if (!osc.empty()) osc_out = std::make_unique<OscOutput>(osc, OscOutput::Protocol::Osc, engine->poses(), db.skeleton);
+    osc_opt.lead_s = osc_lead_ms / 1000.0;
+    osc_opt.output_latency_s = cfg.output_latency_s;
+    if (!osc.empty()) osc_out = std::make_unique<OscOutput>(osc, OscOutput::Protocol::Osc, engine->poses(), db.skeleton, osc_opt);
     if (!vmc.empty()) vmc_out = std::make_unique<OscOutput>(vmc, OscOutput::Protocol::Vmc, engine->poses(), db.skeleton);
     if (osc_out) {
       OscOutput* o = osc_out.get();

@@ -33,10 +33,19 @@ int JobRunner::resume() {
   int n = 0;
   std::lock_guard<std::mutex> lock(mu_);
   for (JobRecord& j : store_.load_all()) {
+    // A job running when the server went down twice is taken to be what brought it down: it fails
+    // instead of taking the server down in a loop.
+    if (j.state == JobState::running && ++j.interrupted >= 2) {
+      j.state = JobState::failed;
+      j.error = "the server stopped twice while this job ran (it may be what crashed it)";
+      j.stage = "failed";
+      store_.save(j);
+    }
     if (j.state == JobState::queued || j.state == JobState::running) {
       j.state = JobState::queued;
       j.progress = 0;
       j.stage = "queued again after a restart";
+      store_.save(j);
       queue_.push_back(j.id);
       ++n;
     }

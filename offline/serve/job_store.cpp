@@ -34,7 +34,7 @@ json to_json(const JobRecord& j) {
   return {{"id", j.id},           {"state", to_string(j.state)}, {"progress", j.progress}, {"stage", j.stage},
           {"error", j.error},     {"song_name", j.song_name},    {"song_file", j.song_file}, {"motions", j.motions},
           {"seed", j.seed},       {"variations", j.variations},  {"song_s", j.song_s},       {"created", j.created},
-          {"finished", j.finished}};
+          {"finished", j.finished}, {"interrupted", j.interrupted}};
 }
 
 JobRecord from_json(const json& v) {
@@ -52,6 +52,7 @@ JobRecord from_json(const json& v) {
   j.song_s = v.at("song_s").get<double>();
   j.created = v.at("created").get<double>();
   j.finished = v.at("finished").get<double>();
+  j.interrupted = v.value("interrupted", 0);
   return j;
 }
 

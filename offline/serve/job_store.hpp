@@ -26,6 +26,7 @@ struct JobRecord {
   double song_s = 0;
   double created = 0;       // Unix seconds
   double finished = 0;
+  int interrupted = 0;      // times a stop or crash of the server caught it running
 };
 
 class JobStore {

@@ -2,7 +2,9 @@
 
 #include <lo/lo.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "rt/core/error.hpp"
 #include "rt/motion/humanoid_map.hpp"
@@ -10,8 +12,14 @@
 
 namespace d2m {
 
-OscOutput::OscOutput(const std::string& target, Protocol protocol, const PoseBus& bus, const Skeleton& s)
-    : protocol_(protocol), bus_(bus), skeleton_(s) {
+OscOutput::OscOutput(const std::string& target, Protocol protocol, const PoseBus& bus, const Skeleton& s, const OscOptions& options)
+    : protocol_(protocol), opt_(options), bus_(bus), skeleton_(s) {
+  const std::string& pre = opt_.prefix;
+  if (pre.size() < 2 || pre[0] != '/' || pre.back() == '/' || pre.find_first_of(" #*,?[]{}") != std::string::npos)
+    throw InputError("OSC prefix \"" + pre + "\" must start with / and hold no spaces or OSC pattern characters (like /d2m)");
+  a_phase_ = pre + "/phase", a_bar_phase_ = pre + "/bar/phase", a_beat_ = pre + "/beat", a_downbeat_ = pre + "/downbeat";
+  a_lock_ = pre + "/lock", a_tempo_ = pre + "/tempo", a_intensity_ = pre + "/intensity", a_intensity_db_ = pre + "/intensity/db";
+  a_segment_ = pre + "/segment", a_segment_label_ = pre + "/segment/label";
   const auto colon = target.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 >= target.size())
     throw InputError("OSC target \"" + target + "\" is not HOST:PORT");
@@ -48,23 +56,48 @@ void OscOutput::notify(const MusicEvent& e) {
   if (protocol_ == Protocol::Osc) events_.push(e);
 }
 
+void OscOutput::send_f(const char* address, float v) {
+  (lo_send(static_cast<lo_address>(addr_), address, "f", v) < 0 ? errors_ : sent_)++;
+}
+
+void OscOutput::send_i(const char* address, int v) {
+  (lo_send(static_cast<lo_address>(addr_), address, "i", v) < 0 ? errors_ : sent_)++;
+}
+
+void OscOutput::send_beat(const MusicEvent& e) {
+  const int r = lo_send(static_cast<lo_address>(addr_), a_beat_.c_str(), "iiff", ++beat_index_, static_cast<int>(e.beat_in_bar),
+                        static_cast<float>(e.bpm), e.confidence);
+  (r < 0 ? errors_ : sent_)++;
+  if (e.beat_in_bar == 1) send_i(a_downbeat_.c_str(), 1);
+}
+
+// Events other than beats go out as they come; beats wait for their time (run_osc).
 void OscOutput::send_event(const MusicEvent& e) {
-  const auto a = static_cast<lo_address>(addr_);
-  int r = 0;
   switch (e.kind) {
-    case MusicEvent::Kind::Beat:
-      r = lo_send(a, "/d2m/beat", "fff", static_cast<float>(e.time_s), static_cast<float>(e.bpm), e.confidence);
-      break;
-    case MusicEvent::Kind::Tempo: r = lo_send(a, "/d2m/tempo", "f", static_cast<float>(e.bpm)); break;
-    case MusicEvent::Kind::Intensity: r = lo_send(a, "/d2m/intensity", "f", e.value); break;
-    case MusicEvent::Kind::Segment: {
-      const char label[2] = {e.label, 0};
-      r = lo_send(a, "/d2m/segment", "s", label);
+    case MusicEvent::Kind::Tempo: send_f(a_tempo_.c_str(), static_cast<float>(e.bpm)); break;
+    case MusicEvent::Kind::Intensity: {
+      // Normalised against the range of the last 30 s (at least 6 dB wide), so that 0..1 spans the
+      // song's own quiet and loud whatever the input gain.
+      intensity_window_.emplace_back(e.time_s, e.value);
+      size_t drop = 0;
+      while (drop < intensity_window_.size() && intensity_window_[drop].first < e.time_s - 30.0) ++drop;
+      intensity_window_.erase(intensity_window_.begin(), intensity_window_.begin() + static_cast<std::ptrdiff_t>(drop));
+      float lo = e.value, hi = e.value;
+      for (const auto& [t, db] : intensity_window_) lo = std::min(lo, db), hi = std::max(hi, db);
+      lo = std::min(lo, hi - 6.0f);
+      send_f(a_intensity_.c_str(), std::clamp((e.value - lo) / (hi - lo), 0.0f, 1.0f));
+      send_f(a_intensity_db_.c_str(), e.value);
       break;
     }
-    case MusicEvent::Kind::Downbeat: r = lo_send(a, "/d2m/downbeat", "f", static_cast<float>(e.time_s)); break;
+    case MusicEvent::Kind::Segment: {
+      send_i(a_segment_.c_str(), ++segment_index_);
+      const char label[2] = {e.label, 0};
+      (lo_send(static_cast<lo_address>(addr_), a_segment_label_.c_str(), "s", label) < 0 ? errors_ : sent_)++;
+      break;
+    }
+    case MusicEvent::Kind::Beat:
+    case MusicEvent::Kind::Downbeat: break;  // scheduled by run_osc
   }
-  (r < 0 ? errors_ : sent_)++;
 }
 
 void OscOutput::send_pose(const PoseFrame& f) {
@@ -125,22 +158,100 @@ void OscOutput::send_pose(const PoseFrame& f) {
 }
 
 void OscOutput::run() {
+  if (protocol_ == Protocol::Osc) return run_osc();
   std::uint64_t last = bus_.newest();
   PoseFrame f;
-  MusicEvent e;
   while (running_.load(std::memory_order_relaxed)) {
-    while (events_.pop(e)) send_event(e);
-    if (protocol_ == Protocol::Vmc) {
-      const std::uint64_t n = bus_.newest();
-      if (n > last + 8) last = n - 1;  // fell behind (freewheel): skip to the present, do not flood the network
-      while (last < n) {
-        ++last;
-        if (bus_.read(last, f)) send_pose(f);
-      }
+    const std::uint64_t n = bus_.newest();
+    if (n > last + 8) last = n - 1;  // fell behind (freewheel): skip to the present, do not flood the network
+    while (last < n) {
+      ++last;
+      if (bus_.read(last, f)) send_pose(f);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  while (events_.pop(e)) send_event(e);
+}
+
+// The engine's clock is read off the pose bus (each pose carries its time, published output_latency_s
+// ahead of it) and carried between poses by the wall clock. The tracker's beats anchor a beat grid (the
+// last beat, its tempo and its place in the bar); beats are sent where the grid puts them, at the
+// clock plus the lead, so that the beat message and the phase's wrap come together and a lead works
+// for any length (a beat the tracker then places differently moves the grid, and is not sent twice).
+void OscOutput::run_osc() {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
+  std::uint64_t last_pose = 0;
+  double pose_t = 0;
+  Clock::time_point pose_wall{};
+  double anchor_t = 0, period = 0.5, sent_t = -1e9;
+  float confidence = 0;
+  int anchor_bar = 1, meter = 4;
+  bool have_beat = false;
+  int locked = -1;
+  auto next_phase = Clock::now(), next_lock = Clock::now();
+  PoseFrame f;
+  MusicEvent e;
+  while (running_.load(std::memory_order_relaxed)) {
+    while (events_.pop(e)) {
+      if (e.kind != MusicEvent::Kind::Beat) {
+        send_event(e);
+        continue;
+      }
+      // A beat within half a period of one already sent is that beat: the grid moves, nothing is resent.
+      if (e.bpm > 0) period = 60.0 / e.bpm;
+      anchor_t = e.time_s;
+      confidence = e.confidence;
+      anchor_bar = std::max(1, static_cast<int>(e.beat_in_bar));
+      meter = std::max(1, static_cast<int>(e.meter));
+      if (std::abs(anchor_t - sent_t) < 0.5 * period) sent_t = anchor_t;
+      have_beat = true;
+    }
+    const std::uint64_t n = bus_.newest();
+    if (n != last_pose && bus_.read(n, f)) {
+      last_pose = n;
+      pose_t = f.t - opt_.output_latency_s;
+      pose_wall = Clock::now();
+      if (static_cast<int>(f.locked) != locked || Clock::now() >= next_lock) {
+        locked = f.locked;
+        send_i(a_lock_.c_str(), locked);
+        next_lock = Clock::now() + std::chrono::seconds(1);
+      }
+    }
+    if (last_pose > 0) {
+      const double now = pose_t + std::min(since(pose_wall), 0.1) + opt_.lead_s;  // the clock plus the lead
+      // Four beats past the tracker's last one, the grid stops: the music has (the tracker resets on a pause).
+      const bool running_grid = have_beat && now < anchor_t + 4.0 * period;
+      if (running_grid) {
+        const double k = std::floor((now - anchor_t) / period + 1e-9);
+        const double due = anchor_t + std::max(0.0, k) * period;
+        if (now >= anchor_t && due > sent_t + 0.5 * period) {
+          MusicEvent b;
+          b.bpm = 60.0 / period;
+          b.beat_in_bar = static_cast<std::int8_t>((anchor_bar - 1 + static_cast<int>(std::max(0.0, k))) % meter + 1);
+          b.confidence = confidence;
+          send_beat(b);
+          sent_t = due;
+        }
+      }
+      if (Clock::now() >= next_phase) {
+        float phase = 0, bar_phase = 0;
+        if (running_grid && now >= anchor_t) {
+          const double beats = (now - anchor_t) / period;
+          const double whole = std::floor(beats);
+          phase = static_cast<float>(beats - whole);
+          const int in_bar = (anchor_bar - 1 + static_cast<int>(whole)) % meter;
+          bar_phase = static_cast<float>((in_bar + phase) / meter);
+        }
+        send_f(a_phase_.c_str(), phase);
+        send_f(a_bar_phase_.c_str(), bar_phase);
+        next_phase += std::chrono::milliseconds(10);
+        if (next_phase < Clock::now()) next_phase = Clock::now() + std::chrono::milliseconds(10);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  while (events_.pop(e))
+    if (e.kind != MusicEvent::Kind::Beat) send_event(e);
 }
 
 }  // namespace d2m

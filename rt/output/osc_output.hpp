@@ -1,8 +1,15 @@
 #pragma once
 // Stage outputs over OSC/UDP (liblo), each on its own thread so that a slow network never holds up the
 // engine:
-//  - Osc: /d2m/beat (f time, f bpm, f confidence), /d2m/tempo (f bpm), /d2m/intensity (f dB),
-//    /d2m/segment (s label), for VJ software (Resolume, TouchDesigner ...).
+//  - Osc, for VJ tools (Resolume, TouchDesigner, QLab ...): one value per address where it can be, under
+//    a prefix (/d2m by default). At 100 Hz: PREFIX/phase (f 0..1 within the beat), PREFIX/bar/phase
+//    (f 0..1 within the bar). At each beat: PREFIX/beat (i index, i beat in bar, f bpm, f confidence),
+//    and PREFIX/downbeat (i 1) on the first beat of a bar. PREFIX/lock (i 0|1) when the dancer locks to
+//    the beat or loses it (and every second), PREFIX/tempo (f bpm), PREFIX/intensity (f 0..1, against
+//    the range of the last 30 s) and PREFIX/intensity/db (f), PREFIX/segment (i index) and
+//    PREFIX/segment/label (s). With a lead, everything is sent that much before its time, on the
+//    engine's clock (the tracker commits a beat about 200 ms ahead: a longer lead sends beats as soon
+//    as they are known).
 //  - Vmc: the VMC protocol at the pose stream's rate (100 Hz): a bundle per pose with /VMC/Ext/OK (i 1),
 //    /VMC/Ext/T (f time), /VMC/Ext/Root/Pos (s "root", 7 f) and /VMC/Ext/Bone/Pos (s bone, 7 f) for every
 //    joint with a Unity humanoid name. Positions in metres (a skeleton taller than 5 units is taken to be
@@ -22,11 +29,17 @@ typedef void* lo_address;
 
 namespace d2m {
 
+struct OscOptions {
+  std::string prefix = "/d2m";
+  double lead_s = 0;              // send this much early
+  double output_latency_s = 0;    // the engine's: poses on the bus are this far ahead of its clock
+};
+
 class OscOutput {
  public:
   enum class Protocol { Osc, Vmc };
-  // `target` is HOST:PORT. Throws InputError for an unusable target.
-  OscOutput(const std::string& target, Protocol protocol, const PoseBus& bus, const Skeleton& skeleton);
+  // `target` is HOST:PORT. Throws InputError for an unusable target or prefix.
+  OscOutput(const std::string& target, Protocol protocol, const PoseBus& bus, const Skeleton& skeleton, const OscOptions& options = {});
   ~OscOutput();
   OscOutput(const OscOutput&) = delete;
   OscOutput& operator=(const OscOutput&) = delete;
@@ -40,10 +53,16 @@ class OscOutput {
 
  private:
   void run();
+  void run_osc();
   void send_event(const MusicEvent& e);
+  void send_beat(const MusicEvent& e);
+  void send_f(const char* address, float v);
+  void send_i(const char* address, int v);
   void send_pose(const PoseFrame& f);
 
   Protocol protocol_;
+  OscOptions opt_;
+  std::string a_phase_, a_bar_phase_, a_beat_, a_downbeat_, a_lock_, a_tempo_, a_intensity_, a_intensity_db_, a_segment_, a_segment_label_;
   const PoseBus& bus_;
   Skeleton skeleton_;
   lo_address addr_ = nullptr;
@@ -54,6 +73,9 @@ class OscOutput {
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> sent_{0}, errors_{0};
+  // The Osc thread's own state.
+  int beat_index_ = 0, segment_index_ = 0;
+  std::vector<std::pair<double, float>> intensity_window_;  // (time, dB) of the last 30 s
 };
 
 }  // namespace d2m

@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 #include <lo/lo.h>
 
+#include <algorithm>
+#include <fstream>
+#include <iostream>
 #include <map>
+#include <sstream>
 #include <mutex>
 #include <set>
 
+#include "process.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
@@ -54,7 +59,11 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
   lo_server_thread_free(vmc);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::lock_guard<std::mutex> lock(rx.m);
-  EXPECT_EQ(rx.types["/d2m/beat"], std::set<std::string>{"fff"});
+  EXPECT_EQ(rx.types["/d2m/beat"], std::set<std::string>{"iiff"});
+  EXPECT_EQ(rx.types["/d2m/phase"], std::set<std::string>{"f"});
+  EXPECT_EQ(rx.types["/d2m/bar/phase"], std::set<std::string>{"f"});
+  EXPECT_EQ(rx.types["/d2m/lock"], std::set<std::string>{"i"});
+  EXPECT_EQ(rx.types["/d2m/intensity/db"], std::set<std::string>{"f"});
   EXPECT_EQ(rx.types["/d2m/tempo"], std::set<std::string>{"f"});
   EXPECT_EQ(rx.types["/d2m/intensity"], std::set<std::string>{"f"});
   EXPECT_EQ(rx.types["/VMC/Ext/Root/Pos"], std::set<std::string>{"sfffffff"});
@@ -70,13 +79,161 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
 }
 
 TEST(Osc, ABadTargetIsAClearError) {
-  const auto r = test::run_d2m("live --motions builtin --file /dev/null --headless --osc nowhere");
-  EXPECT_EQ(r.exit_code, 2) << r.output;
+  // A good song each time, so that only the OSC option can be what is refused.
   const auto dir = test::temp_dir("osc-bad");
   write_wav_mono((dir / "c.wav").string(), test::click_track(120, 2, 0.5, 48000), 48000);
+  const auto r = test::run_d2m("live --motions builtin --file " + (dir / "c.wav").string() + " --headless --osc nowhere");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("HOST:PORT"), std::string::npos) << r.output;
+  const auto r3 = test::run_d2m("live --motions builtin --file " + (dir / "c.wav").string() + " --headless --osc 127.0.0.1:9 --osc-prefix 'no slash'");
+  EXPECT_EQ(r3.exit_code, 2) << r3.output;
+  EXPECT_NE(r3.output.find("prefix"), std::string::npos) << r3.output;
   const auto r2 = test::run_d2m("live --motions builtin --file " + (dir / "c.wav").string() + " --headless --osc localhost:notaport");
   EXPECT_EQ(r2.exit_code, 2) << r2.output;
   EXPECT_NE(r2.output.find("HOST:PORT"), std::string::npos) << r2.output;
+  std::filesystem::remove_all(dir);
+}
+
+// The VJ stream through a real receiver: oscdump (liblo-tools), each line stamped on arrival with the
+// monotonic clock (the same clock as steady_clock here). The engine's clock is read from the VMC stream
+// (/VMC/Ext/T, sent as each pose is published) to a second oscdump.
+struct Line {
+  double at;
+  std::string address;
+  std::vector<std::string> args;
+};
+
+int free_udp_port() {
+  lo_server s = lo_server_new(nullptr, nullptr);
+  const int port = lo_server_get_port(s);
+  lo_server_free(s);
+  return port;
+}
+
+std::vector<Line> read_stamped(const std::filesystem::path& p) {
+  std::vector<Line> out;
+  std::ifstream in(p);
+  std::string text;
+  while (std::getline(in, text)) {
+    std::istringstream ls(text);
+    Line l;
+    if (!(ls >> l.at)) continue;
+    std::string tok;
+    while (ls >> tok && tok[0] != '/') {
+    }  // a bundle's time tag, if any, comes first
+    if (tok.empty() || tok[0] != '/') continue;
+    l.address = tok;
+    std::string types;
+    ls >> types;
+    while (ls >> tok) l.args.push_back(tok);
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+struct VjRun {
+  std::vector<Line> osc;
+  double wall_minus_engine = 0;  // median over VMC poses
+  std::vector<double> beats;     // the tracker's beats (engine time), from the events log
+  std::string log;
+};
+
+VjRun run_vj(const std::filesystem::path& dir, const std::string& wav, int lead_ms) {
+  VjRun r;
+  const int osc_port = free_udp_port(), vmc_port = free_udp_port();
+  const std::string stamp = " | /usr/bin/python3 -u -c \"import sys, time\nfor l in sys.stdin: print('%.6f' % time.monotonic(), l, end='', flush=True)\"";
+  const auto osc_file = dir / ("osc-" + std::to_string(lead_ms) + ".txt"), vmc_file = dir / ("vmc-" + std::to_string(lead_ms) + ".txt");
+  test::Process osc_dump("oscdump -L " + std::to_string(osc_port) + stamp, osc_file.string());
+  test::Process vmc_dump("oscdump -L " + std::to_string(vmc_port) + stamp, vmc_file.string());
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto events = dir / ("ev-" + std::to_string(lead_ms) + ".jsonl");
+  const auto res = test::run_d2m("live --motions builtin --file " + wav + " --headless --osc 127.0.0.1:" + std::to_string(osc_port) +
+                                 " --vmc 127.0.0.1:" + std::to_string(vmc_port) + " --osc-lead-ms " + std::to_string(lead_ms) +
+                                 " --events " + events.string());
+  r.log = res.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  osc_dump.signal(SIGTERM), vmc_dump.signal(SIGTERM);
+  osc_dump.wait(5), vmc_dump.wait(5);
+  if (res.exit_code != 0) return r;
+  r.osc = read_stamped(osc_file);
+  std::vector<double> d;
+  for (const auto& l : read_stamped(vmc_file))
+    if (l.address == "/VMC/Ext/T" && !l.args.empty()) d.push_back(l.at - std::stod(l.args[0]));
+  if (!d.empty()) {
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    r.wall_minus_engine = d[d.size() / 2];
+  }
+  std::istringstream ev(test::read_text(events));
+  std::string line;
+  while (std::getline(ev, line))
+    if (line.find("\"type\":\"beat\"") != std::string::npos) {
+      const auto at = line.find("\"t\":");
+      if (at != std::string::npos) r.beats.push_back(std::stod(line.substr(at + 4)));
+    }
+  return r;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(Osc, VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt) {
+  const auto dir = test::temp_dir("osc-vj");
+  const std::string wav = (dir / "clicks.wav").string();
+  write_wav_mono(wav, test::click_track(120, 9, 0.5, 48000), 48000);
+  std::map<int, double> lead_of;
+  for (int lead_ms : {0, 100}) {
+    const VjRun r = run_vj(dir, wav, lead_ms);
+    ASSERT_FALSE(r.osc.empty()) << r.log;
+    ASSERT_GT(r.beats.size(), 8u) << r.log;
+    const double t0 = r.osc.front().at + 3.0;  // after lock-in
+    std::vector<double> beat_at, leads;
+    std::vector<std::pair<double, double>> phase;
+    int downbeats = 0;
+    for (const auto& l : r.osc) {
+      if (l.at < t0 || l.at > r.osc.back().at - 0.5) continue;
+      if (l.address == "/d2m/beat") {
+        beat_at.push_back(l.at);
+        double best = 1e9;  // the tracker's beat nearest to where the engine's clock was when this one came
+        const double engine = l.at - r.wall_minus_engine;
+        for (double b : r.beats)
+          if (std::abs(b - engine - lead_ms / 1000.0) < std::abs(best)) best = b - engine - lead_ms / 1000.0;
+        leads.push_back(best + lead_ms / 1000.0);
+      }
+      if (l.address == "/d2m/phase") phase.emplace_back(l.at, std::stod(l.args.at(0)));
+      if (l.address == "/d2m/downbeat") ++downbeats;
+    }
+    ASSERT_GE(beat_at.size(), 8u) << "120 bpm for 5 s";
+    EXPECT_GE(downbeats, 1);
+    // 100 Hz, rising between beats, wrapping within a tick of each beat message.
+    EXPECT_NEAR(static_cast<double>(phase.size()) / (phase.back().first - phase.front().first), 100.0, 8.0);
+    int wraps = 0, unexplained = 0, falls = 0;
+    for (size_t i = 1; i < phase.size(); ++i) {
+      const double dv = phase[i].second - phase[i - 1].second;
+      if (dv < -0.5) {
+        ++wraps;
+        EXPECT_LT(phase[i].second, 0.1);
+        EXPECT_GT(phase[i - 1].second, 0.9);
+        double nearest = 1e9;
+        for (double b : beat_at) nearest = std::min(nearest, std::abs(b - phase[i].first));
+        unexplained += nearest > 0.010;
+      } else if (dv < -0.02) {
+        ++falls;
+      }
+    }
+    EXPECT_GE(wraps, static_cast<int>(beat_at.size()) - 2);
+    EXPECT_EQ(unexplained, 0) << "phase wraps more than one 10 ms tick from a beat message";
+    EXPECT_LE(falls, 2) << "the phase falls back between beats";
+    lead_of[lead_ms] = median(leads);
+  }
+  // Beats on time without a lead (the engine clock and the beat events agree), and the lead moves every
+  // message that much earlier.
+  std::cout << "[ osc ] beat messages vs the tracker's beats on the engine clock: lead 0 -> " << lead_of[0] * 1000
+            << " ms early, lead 100 -> " << lead_of[100] * 1000 << " ms early\n";
+  EXPECT_NEAR(lead_of[0], 0.0, 0.006);
+  EXPECT_NEAR(lead_of[100] - lead_of[0], 0.100, 0.002);
   std::filesystem::remove_all(dir);
 }
 

@@ -271,5 +271,36 @@ TEST(Serve, JobsInFlightRunAgainAfterACrash) {
   fs::remove_all(dir);
 }
 
+TEST(Serve, AJobThatTakesTheServerDownTwiceFailsInsteadOfLooping) {
+  const auto dir = test::temp_dir("serve-crashloop");
+  const std::string song = demo_song_wav(dir);
+  std::string id;
+  for (int round = 0; round < 2; ++round) {
+    Server server(dir, "--workers 1", "round" + std::to_string(round));
+    ASSERT_GT(server.port(), 0) << server.log();
+    auto c = server.client();
+    if (round == 0) {
+      auto r = post_song(c, song, "crash.wav", {{"variations", "8", "", ""}, {"motions", "builtin", "", ""}});
+      ASSERT_TRUE(r && r->status == 202);
+      id = json::parse(r->body)["id"];
+    }
+    bool running = false;
+    for (int i = 0; i < 500 && !running; ++i) {
+      running = json::parse(c.Get("/api/jobs/" + id)->body)["state"] == "running";
+      if (!running) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_TRUE(running) << "round " << round;
+    server.kill();
+  }
+  Server server(dir, "--workers 1", "round2");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  const json j = json::parse(c.Get("/api/jobs/" + id)->body);
+  EXPECT_EQ(j["state"], "failed") << j.dump();
+  EXPECT_NE(j["error"].get<std::string>().find("stopped twice"), std::string::npos) << j.dump();
+  EXPECT_EQ(c.Get("/api/health")->status, 200);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace d2m

@@ -295,7 +295,7 @@ function drawTimeline() {
     g.fillRect(x(s.start_s), 0, x(s.end_s) - x(s.start_s), 22);
     g.fillStyle = '#e8e8ee';
     g.font = '12px system-ui, sans-serif';
-    g.fillText(s.label, x(s.start_s) + 4, 15);
+    g.fillText(`${s.label} ${Math.round(s.intensity_db)} dB`, x(s.start_s) + 4, 15);
   }
   const v = a.intensity_curve.values;
   if (v.length > 1) {
