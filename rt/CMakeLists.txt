@@ -5,6 +5,7 @@ pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
 pkg_check_modules(JACK REQUIRED IMPORTED_TARGET jack)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 
 add_library(d2m_rt STATIC
   core/atomic_file.cpp
@@ -26,6 +27,7 @@ add_library(d2m_rt STATIC
   motion/leg_ik.cpp
   output/osc_output.cpp
   audio/jack_source.cpp
+  audio/library_messages.cpp
   live/live_analyzer.cpp
   live/live_engine.cpp
   motion/motion_db.cpp
@@ -41,7 +43,7 @@ add_library(d2m_rt STATIC
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
-  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO)
+  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA)
 
 # The beat model's inner loops run in the audio callback, and forward kinematics in every motion
 # analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps

@@ -14,6 +14,7 @@
 #include "rt/audio/file_source.hpp"
 #include "rt/audio/jack_source.hpp"
 #include "rt/live/live_engine.hpp"
+#include "rt/audio/library_messages.hpp"
 #include "rt/output/osc_output.hpp"
 #include "rt/audio/portaudio_source.hpp"
 #include "viewer/pose_feed.hpp"
@@ -72,6 +73,8 @@ void add_live(CLI::App& app) {
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen");
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_flag("-q,--quiet", quiet, "No status lines");
+  static bool library_verbose = false;
+  cmd->add_flag("--verbose", library_verbose, "Also show ALSA's and JACK's own messages");
   cmd->add_flag("--no-foot-lock", no_foot_lock, "Let planted feet slide (to compare)");
   cmd->callback([] {
     const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
@@ -92,6 +95,7 @@ void add_live(CLI::App& app) {
     cfg.planner.seed = seed;
     cfg.foot_lock = !no_foot_lock;
     cfg.verbose = !quiet;
+    set_audio_library_verbose(library_verbose);
     if (jack) {
       src = std::make_unique<JackSource>(client, connect);
     } else if (!device.empty()) {
@@ -260,7 +264,10 @@ void add_play(CLI::App& app) {
 
 void add_devices(CLI::App& app) {
   auto* cmd = app.add_subcommand("devices", "List the audio devices and host APIs PortAudio sees");
+  static bool verbose = false;
+  cmd->add_flag("--verbose", verbose, "Also show ALSA's and JACK's own messages");
   cmd->callback([] {
+    set_audio_library_verbose(verbose);
     const auto devices = list_audio_devices();
     if (devices.empty()) std::printf("no audio devices (a machine without a sound card; use --jack or --file)\n");
     for (const auto& d : devices)

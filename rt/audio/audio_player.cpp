@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "audio_file.hpp"
+#include "library_messages.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
@@ -14,6 +15,7 @@ AudioPlayer::AudioPlayer(const std::string& path, double max_seconds) {
     AudioFileReader probe(path, 48000.0);  // a clear error for a file that does not open, before any device
     if (probe.duration_s() > max_seconds) throw InputError(path + ": too long to play (" + std::to_string(static_cast<long>(probe.duration_s())) + " s)");
   }
+  route_audio_library_messages();
   if (Pa_Initialize() != paNoError) throw InputError("PortAudio cannot start: no audio output");
   pa_ = true;
   const PaDeviceIndex dev = Pa_GetDefaultOutputDevice();

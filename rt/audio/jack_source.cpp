@@ -5,17 +5,15 @@
 #include <cstring>
 
 #include "audio_file.hpp"
+#include "library_messages.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
 namespace {
 
-void quiet(const char*) {}
-
 jack_client_t* open_client(const std::string& name) {
   // libjack prints its own complaints when no server is there; ours below is the one that says what to do.
-  jack_set_error_function(quiet);
-  jack_set_info_function(quiet);
+  route_audio_library_messages();
   jack_status_t status{};
   jack_client_t* c = jack_client_open(name.c_str(), JackNoStartServer, &status);
   if (!c) throw InputError("cannot reach a JACK server (is jackd running?), status 0x" + std::to_string(static_cast<unsigned>(status)));

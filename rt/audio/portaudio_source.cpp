@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 
+#include "library_messages.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
@@ -12,6 +13,7 @@ namespace {
 // PortAudio keeps a global reference count: one Pa_Initialize per user, one Pa_Terminate each.
 struct PaSession {
   PaSession() {
+    route_audio_library_messages();
     const PaError e = Pa_Initialize();
     if (e != paNoError) throw InputError(std::string("PortAudio cannot start: ") + Pa_GetErrorText(e));
   }
@@ -44,6 +46,7 @@ std::vector<AudioDeviceInfo> list_audio_devices() {
 }
 
 PortAudioSource::PortAudioSource(const std::string& device, double rate, int period) : rate_(rate), period_(period) {
+  route_audio_library_messages();
   const PaError e = Pa_Initialize();
   if (e != paNoError) throw InputError(std::string("PortAudio cannot start: ") + Pa_GetErrorText(e));
   try {

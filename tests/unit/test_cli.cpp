@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <sndfile.h>
+#include <sys/wait.h>
+
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -131,6 +134,46 @@ TEST(Cli, MotionPlotWritesAPng) {
   const std::string png = test::read_text(dir / "c.png");
   ASSERT_GT(png.size(), 1000u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+}  // namespace
+}  // namespace d2m
+
+namespace d2m {
+namespace {
+
+// stderr alone, and the exit code, of a d2m command line.
+std::pair<int, std::vector<std::string>> stderr_lines(const std::string& args) {
+  const std::string cmd = "JACK_DEFAULT_SERVER=d2m-no-such-server " + std::string(D2M_BINARY) + " " + args + " 2>&1 >/dev/null";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = ::pclose(p);
+  std::vector<std::string> lines;
+  std::istringstream in(out);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, lines};
+}
+
+// ALSA's and JACK's own complaints (62 lines without a sound card) stay out of the way: at most two
+// lines, each d2m's own. (Run where there is no sound card and no JACK server by that name, as in CI;
+// with a sound card, `devices` just lists it.)
+TEST(Cli, NoSoundCardIsOneClearLineNotLibraryChatter) {
+  const auto [code, lines] = stderr_lines("devices");
+  EXPECT_EQ(code, 0);
+  EXPECT_LE(lines.size(), 2u);
+  for (const auto& l : lines) EXPECT_EQ(l.rfind("d2m:", 0), 0u) << l;
+  const auto [live_code, live_lines] = stderr_lines("live --motions builtin --device no-such-device --headless --duration 1");
+  EXPECT_EQ(live_code, 2);
+  ASSERT_GE(live_lines.size(), 1u);
+  EXPECT_LE(live_lines.size(), 2u);
+  for (const auto& l : live_lines) EXPECT_EQ(l.rfind("d2m:", 0), 0u) << l;
+  // --verbose shows them, routed through d2m.
+  const auto [v_code, v_lines] = stderr_lines("devices --verbose");
+  EXPECT_EQ(v_code, 0);
+  for (const auto& l : v_lines) EXPECT_EQ(l.rfind("d2m:", 0), 0u) << l;
 }
 
 }  // namespace
