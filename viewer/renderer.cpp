@@ -222,25 +222,29 @@ void Renderer::draw_mesh(const Mesh& m, const Eigen::Matrix4f& model, const Eige
   glDrawArrays(GL_TRIANGLES, 0, m.count);
 }
 
-void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud) {
+void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, const std::array<float, 4>& bg, bool floor) {
   glViewport(0, 0, w, h);
-  glClearColor(0.09f, 0.10f, 0.13f, 1.0f);
+  glClearColor(bg[0], bg[1], bg[2], bg[3]);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   const double hgt = height_;
   const Eigen::Matrix4f vp = OrbitCamera::perspective(0.7, static_cast<double>(w) / std::max(1, h), 0.02 * hgt, 60 * hgt) * cam.view(hgt);
   // Floor: a big quad with a grid of half-body-height cells.
-  glUseProgram(floor_);
-  glUniform1f(glGetUniformLocation(floor_, "cell"), static_cast<float>(0.3 * hgt));
-  const Eigen::Vector3f center = cam.target.cast<float>();
-  glUniform3fv(glGetUniformLocation(floor_, "center"), 1, center.data());
-  Eigen::Affine3f fm = Eigen::Affine3f::Identity();
-  fm.translate(Eigen::Vector3f(center.x(), static_cast<float>(floor_y_), center.z()));
-  fm.scale(static_cast<float>(40 * hgt));
-  draw_mesh(quad_, fm.matrix(), vp, {0.16f, 0.17f, 0.21f, 1.0f});
+  if (floor) {
+    glUseProgram(floor_);
+    glUniform1f(glGetUniformLocation(floor_, "cell"), static_cast<float>(0.3 * hgt));
+    const Eigen::Vector3f center = cam.target.cast<float>();
+    glUniform3fv(glGetUniformLocation(floor_, "center"), 1, center.data());
+    Eigen::Affine3f fm = Eigen::Affine3f::Identity();
+    fm.translate(Eigen::Vector3f(center.x(), static_cast<float>(floor_y_), center.z()));
+    fm.scale(static_cast<float>(40 * hgt));
+    draw_mesh(quad_, fm.matrix(), vp, {0.16f, 0.17f, 0.21f, 1.0f});
+  }
   // Blob shadow under the root.
   glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  // Colour blends over what is there; alpha accumulates, so over a transparent background the shadow
+  // stays as partial alpha for the compositor.
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   glDepthMask(GL_FALSE);
   glUseProgram(shadow_);
   Eigen::Affine3f sm = Eigen::Affine3f::Identity();

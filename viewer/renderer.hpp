@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <array>
 #include <vector>
 
 #include "camera.hpp"
@@ -41,7 +42,7 @@ class Renderer {
   double floor_y() const { return floor_y_; }
   // Fixes the floor (a clip's lowest point over its whole length) instead of tracking it.
   void set_floor(double y) { floor_y_ = y, have_floor_ = true, floor_fixed_ = true; }
-  void draw(int width, int height, const OrbitCamera& camera, const HudInfo* hud);
+  void draw(int width, int height, const OrbitCamera& camera, const HudInfo* hud, const std::array<float, 4>& background, bool floor);
 
  private:
   struct Mesh {

@@ -155,7 +155,7 @@ InputState ViewerWindow::frame(const Pose& pose, const HudInfo& hud, double dt) 
   renderer_->set_pose(pose);
   camera_.follow(renderer_->root_position(), renderer_->floor_y(), renderer_->body_height(), dt);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-  renderer_->draw(w_, h_, camera_, hud_on_ ? &hud : nullptr);
+  renderer_->draw(w_, h_, camera_, hud_on_ ? &hud : nullptr, opt_.background, opt_.floor && opt_.background[3] >= 1.0f);
   if (opt_.visible) {
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(win_, &fw, &fh);
@@ -180,12 +180,13 @@ InputState ViewerWindow::frame(const Pose& pose, const HudInfo& hud, double dt) 
 
 std::vector<unsigned char> ViewerWindow::pixels() const {
   glfwMakeContextCurrent(win_);
-  std::vector<unsigned char> rgb(static_cast<size_t>(w_) * static_cast<size_t>(h_) * 3);
+  const int ch = channels();
+  std::vector<unsigned char> rgb(static_cast<size_t>(w_) * static_cast<size_t>(h_) * static_cast<size_t>(ch));
   glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, w_, h_, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+  glReadPixels(0, 0, w_, h_, ch == 4 ? GL_RGBA : GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
   // GL's rows start at the bottom.
-  const size_t row = static_cast<size_t>(w_) * 3;
+  const size_t row = static_cast<size_t>(w_) * static_cast<size_t>(ch);
   for (int y = 0; y < h_ / 2; ++y)
     std::swap_ranges(rgb.begin() + static_cast<long>(y * row), rgb.begin() + static_cast<long>((y + 1) * row),
                      rgb.begin() + static_cast<long>((h_ - 1 - y) * row));
@@ -195,7 +196,7 @@ std::vector<unsigned char> ViewerWindow::pixels() const {
 void ViewerWindow::save_png(const std::string& path) const {
   const auto rgb = pixels();
   write_path_atomically(path, [&](const std::string& tmp) {
-    if (!stbi_write_png(tmp.c_str(), w_, h_, 3, rgb.data(), w_ * 3)) throw InputError("cannot write " + path);
+    if (!stbi_write_png(tmp.c_str(), w_, h_, channels(), rgb.data(), w_ * channels())) throw InputError("cannot write " + path);
   });
 }
 

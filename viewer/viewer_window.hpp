@@ -4,6 +4,7 @@
 // shows it. Keys: space pause, f full screen, h HUD, c camera preset, left/right seek, q or Esc quit.
 // Mouse: drag to orbit, wheel to zoom.
 #include <memory>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,11 @@ struct WindowOptions {
   int monitor = 0;
   bool hud = true;
   std::string title = "d2m";
+  // RGBA clear colour; alpha 0 is a transparent background: no floor is drawn, the contact shadow is
+  // kept as partial alpha, and screenshots and frames are written as PNG with alpha, for keying the
+  // dancer over other video.
+  std::array<float, 4> background{0.09f, 0.10f, 0.13f, 1.0f};
+  bool floor = true;
 };
 
 struct InputState {
@@ -47,6 +53,7 @@ class ViewerWindow {
   // The last frame drawn, as a PNG (atomic write).
   void save_png(const std::string& path) const;
   // RGB pixels of the last frame, top row first.
+  int channels() const { return opt_.background[3] < 1.0f ? 4 : 3; }  // of pixels(): RGBA over a transparent background
   std::vector<unsigned char> pixels() const;
   int width() const { return w_; }
   int height() const { return h_; }

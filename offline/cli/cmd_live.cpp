@@ -70,7 +70,9 @@ void add_live(CLI::App& app) {
   cmd->add_option("--osc-prefix", osc_opt.prefix, "Address prefix of the OSC stream")->capture_default_str();
   cmd->add_option("--vmc", vmc, "Send the pose stream to HOST:PORT with the VMC protocol (Unity humanoid bones, 100 Hz)");
   cmd->add_flag("--view", view, "Show the dancer (the default unless --headless)");
-  cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen");
+  cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen (no HUD until h)");
+  static std::string background = "default";
+  cmd->add_option("--background", background, "With the view: default, black, white, green, blue or #rrggbb")->capture_default_str();
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_flag("-q,--quiet", quiet, "No status lines");
   static bool library_verbose = false;
@@ -116,6 +118,8 @@ void add_live(CLI::App& app) {
       wo.fullscreen = fullscreen;
       wo.monitor = monitor;
       wo.title = "d2m live";
+      wo.background = parse_background(background);
+      wo.hud = !fullscreen;
       win = std::make_unique<viewer::ViewerWindow>(db.skeleton, wo);  // no display: exit 2 before anything starts
     }
     std::unique_ptr<OscOutput> osc_out, vmc_out;

@@ -37,7 +37,12 @@ void add_view(CLI::App& app) {
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_option("--width", width, "Image width")->check(CLI::Range(64, 7680))->capture_default_str();
   cmd->add_option("--height", height, "Image height")->check(CLI::Range(64, 4320))->capture_default_str();
-  cmd->add_flag("--no-hud", no_hud, "Hide the HUD (h toggles it)");
+  cmd->add_flag("--no-hud", no_hud, "Hide the HUD (h toggles it; hidden by default in full screen)");
+  static std::string background = "default";
+  static bool no_floor = false;
+  cmd->add_option("--background", background, "default, transparent (PNG with alpha for --frames and --screenshot, no floor), black, white, green, blue or #rrggbb")
+      ->capture_default_str();
+  cmd->add_flag("--no-floor", no_floor, "Draw no floor grid");
   cmd->callback([] {
     MotionClip clip = read_bvh_file(bvh);
     if (motion_fps > 0) clip.frame_time = 1.0 / motion_fps;
@@ -49,7 +54,9 @@ void add_view(CLI::App& app) {
     wo.fullscreen = fullscreen;
     wo.monitor = monitor;
     wo.width = width, wo.height = height;
-    wo.hud = !no_hud;
+    wo.background = parse_background(background);
+    wo.floor = !no_floor;
+    wo.hud = !no_hud && !fullscreen && wo.background[3] >= 1.0f;
     wo.title = std::filesystem::path(bvh).filename().string();
     if (!screenshot.empty()) {
       viewer::save_screenshot(clip, at, screenshot, wo);

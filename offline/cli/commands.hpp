@@ -1,9 +1,12 @@
 #pragma once
 // Each subcommand registers itself on the d2m app; its callback throws InputError for bad input.
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
+
+#include "rt/core/error.hpp"
 
 namespace d2m::cli {
 
@@ -23,6 +26,21 @@ inline CLI::Validator finite_range(double lo, double hi) {
         return {};
       },
       "FLOAT in [" + num(lo) + " - " + num(hi) + "]");
+}
+
+// --background: a colour name, #rrggbb, or transparent (alpha 0).
+inline std::array<float, 4> parse_background(const std::string& s) {
+  if (s == "default") return {0.09f, 0.10f, 0.13f, 1.0f};
+  if (s == "transparent") return {0.0f, 0.0f, 0.0f, 0.0f};
+  if (s == "black") return {0, 0, 0, 1};
+  if (s == "white") return {1, 1, 1, 1};
+  if (s == "green") return {0, 1, 0, 1};  // chroma key
+  if (s == "blue") return {0, 0, 1, 1};
+  unsigned v = 0;
+  int used = 0;
+  if (s.size() == 7 && s[0] == '#' && std::sscanf(s.c_str() + 1, "%6x%n", &v, &used) == 1 && used == 6)
+    return {((v >> 16) & 255) / 255.0f, ((v >> 8) & 255) / 255.0f, (v & 255) / 255.0f, 1.0f};
+  throw InputError("--background \"" + s + "\" is not a colour: use default, transparent, black, white, green, blue or #rrggbb");
 }
 
 void add_motion_db(CLI::App& app);

@@ -175,6 +175,43 @@ TEST_F(Viewer, FrameDumpWritesEveryFrame) {
   EXPECT_NE(r.output.find("ffmpeg"), std::string::npos);
 }
 
+// For keying the dancer over other video: frames with an alpha channel, transparent away from the
+// dancer, opaque on it, no floor.
+TEST_F(Viewer, TransparentFramesHaveAlphaZeroAwayFromTheDancerAndOpaqueOnIt) {
+  test::write_text(dir_ / "t.bvh", t_pose_bvh(0));
+  const auto r = test::run_d2m("view " + (dir_ / "t.bvh").string() + " --frames " + (dir_ / "frames").string() +
+                               " --fps 30 --width 640 --height 360 --background transparent");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int w = 0, h = 0, n = 0;
+  unsigned char* d = stbi_load((dir_ / "frames" / "frame_000000.png").string().c_str(), &w, &h, &n, 0);
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(n, 4) << "a PNG with alpha";
+  ASSERT_EQ(w, 640);
+  long on = 0, opaque_on = 0, off = 0, clear_off = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const unsigned char* p = d + (static_cast<size_t>(y) * w + x) * n;
+      const bool figure = p[3] > 0 && p[0] > 140 && p[0] > p[2] + 60;
+      if (figure) ++on, opaque_on += p[3] == 255;
+      // Away from the dancer: the outer fifth of the picture on each side, and the top rows.
+      if (x < w / 5 || x > 4 * w / 5 || y < h / 20) ++off, clear_off += p[3] == 0;
+    }
+  stbi_image_free(d);
+  EXPECT_GT(on, 500) << "the dancer is drawn";
+  EXPECT_EQ(opaque_on, on) << "the dancer is opaque";
+  EXPECT_EQ(clear_off, off) << "away from the dancer the background is transparent (and there is no floor)";
+  // The default background stays opaque RGB, and a bad colour is a clear error.
+  const auto rd = test::run_d2m("view " + (dir_ / "t.bvh").string() + " --screenshot " + (dir_ / "o.png").string() + " --background '#102030'");
+  ASSERT_EQ(rd.exit_code, 0) << rd.output;
+  unsigned char* o = stbi_load((dir_ / "o.png").string().c_str(), &w, &h, &n, 0);
+  ASSERT_NE(o, nullptr);
+  stbi_image_free(o);
+  EXPECT_EQ(n, 3);
+  const auto bad = test::run_d2m("view " + (dir_ / "t.bvh").string() + " --screenshot " + (dir_ / "b.png").string() + " --background mauve");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("not a colour"), std::string::npos) << bad.output;
+}
+
 TEST_F(Viewer, LiveViewDrawsWithoutHoldingUpTheEngine) {
   ASSERT_EQ(test::run_d2m("demo-song -o " + (dir_ / "s.wav").string()).exit_code, 0);
   const auto r = test::run_d2m("live --motions builtin --file " + (dir_ / "s.wav").string() + " --view --duration 3 --record " + (dir_ / "r.bvh").string());
