@@ -1,26 +1,34 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package d2m needs to build, test and run, non-interactively.
+# Installs the Debian 12 packages d2m needs, non-interactively: with --runtime only what building and
+# running it needs (the quick start), otherwise also everything the tests and benches use.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
-PACKAGES=(
-  # build
-  cmake ninja-build g++ pkg-config clang libclang-rt-14-dev
+# What building and running d2m needs (the quick start installs only these).
+RUNTIME=(
+  cmake ninja-build g++ pkg-config
   # libraries named by the design, and the well-kept ones we use instead of writing our own
-  libeigen3-dev libkissfft-dev libboost-dev portaudio19-dev libjack-jackd2-dev libglfw3-dev libgl-dev
+  libeigen3-dev libkissfft-dev libboost-dev portaudio19-dev libasound2-dev libjack-jackd2-dev libglfw3-dev libgl-dev
   libsndfile1-dev libsamplerate0-dev libcli11-dev nlohmann-json3-dev libstb-dev zlib1g-dev liblo-dev
   # the web application: its HTTP server, and three.js for its page (served from disk, no CDN)
   libcpp-httplib-dev libjs-three
-  libgtest-dev libgmock-dev libbenchmark-dev
-  # real services and peers the tests and benches start: JACK with the dummy driver, an X server,
-  # OSC tools, the beat trackers we measure against, and the scorer
-  jackd2 xvfb xauth libgl1-mesa-dri liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
+  # a screen for the demo's screenshot on a machine without one
+  xvfb xauth libgl1-mesa-dri
+)
+# What the tests and benches need on top.
+TESTING=(
+  clang libclang-rt-14-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # real services and peers the tests and benches start: JACK with the dummy driver, OSC tools, the
+  # beat trackers we measure against, and the scorer
+  jackd2 liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
   # the web page's test: a real browser driven by WebDriver
   chromium chromium-driver python3-selenium
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
   mma fluidsynth fluid-soundfont-gm bc
 )
+PACKAGES=("${RUNTIME[@]}")
+if [ "${1:-}" != "--runtime" ]; then PACKAGES+=("${TESTING[@]}"); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -175,7 +175,7 @@ TEST(DefaultLibrary, GzipBvhReadsAsItsTextAndBadGzipIsAClearError) {
   const MotionClip back = read_bvh_file(gz);
   EXPECT_EQ(back.name, "one");
   EXPECT_EQ(bvh_string(back), bvh_string(read_bvh(text, "one.bvh")));
-  test::write_text(dir / "bad.bvh.gz", std::string("\x1f\x8b\x08garbage that is not deflate at all", 40));
+  test::write_text(dir / "bad.bvh.gz", std::string("\x1f\x8b\x08") + "garbage that is not deflate at all");
   try {
     read_bvh_file((dir / "bad.bvh.gz").string());
     FAIL() << "a broken gzip file was read";
