@@ -6,6 +6,7 @@ pkg_check_modules(JACK REQUIRED IMPORTED_TARGET jack)
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswresample)
 
 add_library(d2m_rt STATIC
   core/atomic_file.cpp
@@ -21,6 +22,7 @@ add_library(d2m_rt STATIC
   dsp/constant_q.cpp
   output/event_log.cpp
   live/energy_sections.cpp
+  audio/ffmpeg_decoder.cpp
   audio/file_source.cpp
   motion/foot_planter.cpp
   motion/humanoid_map.cpp
@@ -43,7 +45,7 @@ add_library(d2m_rt STATIC
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
-  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA)
+  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA PkgConfig::FFMPEG)
 
 # The beat model's inner loops run in the audio callback, and forward kinematics in every motion
 # analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps

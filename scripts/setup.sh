@@ -11,6 +11,8 @@ RUNTIME=(
   # libraries named by the design, and the well-kept ones we use instead of writing our own
   libeigen3-dev libkissfft-dev libboost-dev portaudio19-dev libasound2-dev libjack-jackd2-dev libglfw3-dev libgl-dev
   libsndfile1-dev libsamplerate0-dev libcli11-dev nlohmann-json3-dev libstb-dev zlib1g-dev liblo-dev
+  # AAC / M4A and other audio libsndfile does not read
+  libavformat-dev libavcodec-dev libavutil-dev libswresample-dev
   # the web application: its HTTP server, and three.js for its page (served from disk, no CDN)
   libcpp-httplib-dev libjs-three
   # a screen for the demo's screenshot on a machine without one
@@ -22,6 +24,8 @@ TESTING=(
   # real services and peers the tests and benches start: JACK with the dummy driver, OSC tools, the
   # beat trackers we measure against, and the scorer
   jackd2 liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
+  # ffmpeg makes the M4A files the audio tests read
+  ffmpeg
   # the web page's test: a real browser driven by WebDriver
   chromium chromium-driver python3-selenium
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)

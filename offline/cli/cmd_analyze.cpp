@@ -16,7 +16,7 @@ namespace d2m::cli {
 void add_analyze(CLI::App& app) {
   auto* cmd = app.add_subcommand("analyze", "Analyse a song: tempo, beats, downbeats, segments, intensity");
   static std::string song, json_out, plots;
-  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF)")->required();
+  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, MP3, AIFF; AAC / M4A and other formats through FFmpeg)")->required();
   cmd->add_option("--json", json_out, "Write the analysis as JSON here (default: print a summary)");
   cmd->add_option("--plots", plots, "Write the paper's Fig. 2 and the onset figure into this folder");
   cmd->callback([] {

@@ -21,7 +21,7 @@ void add_dance(CLI::App& app) {
   static int variations = 1;
   static std::optional<double> fps;
   static std::string beats_file;
-  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF)")->required();
+  cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, MP3, AIFF; AAC / M4A and other formats through FFmpeg)")->required();
   cmd->add_option("-o,--output", out, "Output BVH (with --variations N: NAME_1.bvh ... NAME_N.bvh)")->required();
   cmd->add_option("--motions", motions, "Motion library: a .d2mdb file, a folder of BVH clips, or builtin (the procedural dancer); default: the CMU salsa capture shipped with d2m");
   cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(finite_range(1.0, 10000.0));

@@ -62,6 +62,8 @@ std::string mime_for(const std::string& name) {
   if (ext == ".flac") return "audio/flac";
   if (ext == ".ogg" || ext == ".oga") return "audio/ogg";
   if (ext == ".mp3") return "audio/mpeg";
+  if (ext == ".m4a" || ext == ".aac" || ext == ".mp4") return "audio/mp4";
+  if (ext == ".opus" || ext == ".webm") return "audio/webm";
   if (ext == ".aif" || ext == ".aiff") return "audio/aiff";
   if (ext == ".bvh") return "text/plain; charset=utf-8";
   if (ext == ".json") return "application/json";

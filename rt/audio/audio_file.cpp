@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "ffmpeg_decoder.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/core/error.hpp"
 
@@ -41,30 +42,45 @@ AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : 
   if (std::filesystem::file_size(path, ec) == 0) throw NotAudioError(path + ": empty file, not audio");
   SF_INFO info{};
   file_ = sf_open(path.c_str(), SFM_READ, &info);
-  if (!file_) throw NotAudioError(path + ": not a readable audio file (" + sf_strerror(nullptr) + ")");
+  if (!file_) {
+    // Not one of libsndfile's formats: FFmpeg's libraries read AAC / M4A and the audio of most containers.
+    const std::string sndfile_says = sf_strerror(nullptr);
+    try {
+      ffmpeg_ = std::make_unique<FfmpegDecoder>(path);
+    } catch (const NotAudioError&) {
+      throw NotAudioError(path + ": not a readable audio file (" + sndfile_says + ")");
+    }
+    info.samplerate = ffmpeg_->sample_rate();
+    info.channels = ffmpeg_->channels();
+    info.frames = ffmpeg_->frames();  // 0 (a stream without a length) is refused below
+  }
   source_rate_ = info.samplerate;
   channels_ = info.channels;
   frames_ = info.frames;
+  const auto close_source = [this] {
+    if (file_) sf_close(file_), file_ = nullptr;
+    ffmpeg_.reset();
+  };
   if (source_rate_ < 8000 || source_rate_ > 192000) {
-    sf_close(file_);
+    close_source();
     throw InputError(path + ": sample rate " + std::to_string(info.samplerate) + " Hz is outside 8 kHz to 192 kHz");
   }
   if (channels_ < 1 || channels_ > 64) {
-    sf_close(file_);
+    close_source();
     throw InputError(path + ": implausible channel count " + std::to_string(channels_));
   }
   if (frames_ <= 0) {
-    sf_close(file_);
+    close_source();
     throw InputError(path + ": no audio frames (zero length or truncated)");
   }
-  if (const std::string t = truncation(file_); !t.empty()) {
-    sf_close(file_);
+  if (const std::string t = file_ ? truncation(file_) : std::string(); !t.empty()) {
+    close_source();
     throw InputError(path + ": truncated: " + t);
   }
   int err = 0;
   src_ = src_new(SRC_SINC_FASTEST, 1, &err);
   if (!src_) {
-    sf_close(file_);
+    close_source();
     throw std::runtime_error(std::string("libsamplerate: ") + src_strerror(err));
   }
   interleaved_.resize(kBlock * static_cast<size_t>(channels_));
@@ -76,12 +92,18 @@ AudioFileReader::~AudioFileReader() {
   if (file_) sf_close(file_);
 }
 
+size_t AudioFileReader::read_source(float* interleaved, size_t frames) {
+  if (ffmpeg_) return ffmpeg_->read(interleaved, frames);
+  const sf_count_t got = sf_readf_float(file_, interleaved, static_cast<sf_count_t>(frames));
+  return got > 0 ? static_cast<size_t>(got) : 0;
+}
+
 size_t AudioFileReader::read(float* out, size_t max) {
   size_t written = 0;
   const double ratio = target_rate_ / source_rate_;
   while (written < max) {
     if (mono_pos_ == mono_len_ && !eof_) {
-      const sf_count_t got = sf_readf_float(file_, interleaved_.data(), static_cast<sf_count_t>(kBlock));
+      const auto got = static_cast<long long>(read_source(interleaved_.data(), kBlock));
       if (got <= 0) {
         eof_ = true;
         // A compressed file cut short (FLAC, Ogg) decodes up to the cut and then ends early: its header
@@ -90,8 +112,8 @@ size_t AudioFileReader::read(float* out, size_t max) {
           throw InputError(path_ + ": truncated: the header promises " + std::to_string(frames_) + " frames, the audio ends after " +
                            std::to_string(read_frames_));
       }
-      read_frames_ += std::max<sf_count_t>(got, 0);
-      mono_len_ = static_cast<size_t>(std::max<sf_count_t>(got, 0));
+      read_frames_ += std::max<long long>(got, 0);
+      mono_len_ = static_cast<size_t>(std::max<long long>(got, 0));
       mono_pos_ = 0;
       for (size_t i = 0; i < mono_len_; ++i) {
         float s = 0.0f;
@@ -135,6 +157,8 @@ std::vector<std::string> readable_audio_formats() {
     if (ext == "m1a") ext = "mp3";  // libsndfile names MPEG audio by its rarest extension
     if (std::find(out.begin(), out.end(), ext) == out.end()) out.push_back(ext);
   }
+  for (const char* ext : {"m4a", "aac", "mp4", "opus", "wma", "webm", "mkv"})  // through FFmpeg
+    if (std::find(out.begin(), out.end(), ext) == out.end()) out.push_back(ext);
   return out;
 }
 

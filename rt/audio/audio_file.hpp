@@ -1,5 +1,6 @@
 #pragma once
-// Audio files in (WAV, FLAC, OGG, AIFF and whatever else libsndfile reads), any rate and channel count,
+// Audio files in (WAV, FLAC, OGG, AIFF, MP3 and whatever else libsndfile reads; AAC / M4A and the rest
+// through FFmpeg's libraries), any rate and channel count,
 // mixed to mono and resampled with libsamplerate to the analysis rate, block by block so that a file of
 // any length is read in bounded memory.
 #include <cstddef>
@@ -9,7 +10,11 @@
 typedef struct sf_private_tag SNDFILE;
 typedef struct SRC_STATE_tag SRC_STATE;
 
+#include <memory>
+
 namespace d2m {
+
+class FfmpegDecoder;
 
 class AudioFileReader {
  public:
@@ -27,8 +32,11 @@ class AudioFileReader {
   size_t read(float* out, size_t max);
 
  private:
+  size_t read_source(float* interleaved, size_t frames);
+
   std::string path_;
   SNDFILE* file_ = nullptr;
+  std::unique_ptr<FfmpegDecoder> ffmpeg_;  // when libsndfile cannot read the file
   SRC_STATE* src_ = nullptr;
   double source_rate_ = 0, target_rate_ = 0;
   int channels_ = 0;
@@ -39,7 +47,8 @@ class AudioFileReader {
   size_t mono_pos_ = 0, mono_len_ = 0;
 };
 
-// File extensions of the formats this libsndfile reads ("wav", "flac", "ogg", "mp3", ...).
+// File extensions of the formats read ("wav", "flac", "ogg", "mp3", ... from libsndfile; "m4a", "aac"
+// ... through FFmpeg).
 std::vector<std::string> readable_audio_formats();
 
 // The whole file at `rate`, for tests and short clips.

@@ -178,3 +178,58 @@ TEST(Cli, NoSoundCardIsOneClearLineNotLibraryChatter) {
 
 }  // namespace
 }  // namespace d2m
+
+namespace d2m {
+namespace {
+
+std::vector<double> beat_times(const std::string& text) {
+  std::vector<double> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty() && (std::isdigit(static_cast<unsigned char>(l[0])) || l[0] == '.')) out.push_back(std::stod(l));
+  return out;
+}
+
+// F-measure with the usual 70 ms window, each reference beat matched at most once.
+double f_measure(const std::vector<double>& ref, const std::vector<double>& est) {
+  if (ref.empty() || est.empty()) return 0;
+  std::vector<bool> used(ref.size(), false);
+  int hits = 0;
+  for (double e : est)
+    for (size_t i = 0; i < ref.size(); ++i)
+      if (!used[i] && std::abs(ref[i] - e) <= 0.07) {
+        used[i] = true, ++hits;
+        break;
+      }
+  return 2.0 * hits / static_cast<double>(ref.size() + est.size());
+}
+
+// What phones and music stores give people: AAC in M4A, read through FFmpeg's libraries, with the same
+// beats as the WAV it was made from, and the same refusal when it is cut short.
+TEST(Cli, M4aGivesTheBeatsOfItsWavAndACutOneIsRefused) {
+  ASSERT_EQ(std::system("command -v ffmpeg > /dev/null"), 0) << "ffmpeg is not installed (scripts/setup.sh installs it)";
+  const auto dir = test::temp_dir("m4a");
+  const std::string wav = (dir / "song.wav").string();
+  ASSERT_EQ(test::run_d2m("demo-song -o " + wav).exit_code, 0);
+  for (const char* flags : {"", "-movflags +faststart"}) {
+    const std::string m4a = (dir / "song.m4a").string();
+    ASSERT_EQ(std::system(("ffmpeg -loglevel error -y -i " + wav + " -c:a aac -b:a 128k " + flags + " " + m4a).c_str()), 0);
+    const auto a = test::run_d2m("beats " + wav), b = test::run_d2m("beats " + m4a);
+    ASSERT_EQ(a.exit_code, 0) << a.output;
+    ASSERT_EQ(b.exit_code, 0) << b.output;
+    const auto ref = beat_times(a.output), est = beat_times(b.output);
+    EXPECT_GT(ref.size(), 60u);
+    EXPECT_GE(f_measure(ref, est), 0.99) << flags;
+    // Cut to a third: refused with exit 2 either way (with the index at the end the file no longer
+    // opens; with it at the start the audio ends before the length it gives).
+    const std::string bytes = test::read_text(m4a);
+    test::write_text(dir / "cut.m4a", bytes.substr(0, bytes.size() / 3));
+    const auto cut = test::run_d2m("beats " + (dir / "cut.m4a").string());
+    EXPECT_EQ(cut.exit_code, 2) << flags << ": " << cut.output;
+    EXPECT_NE(cut.output.find("cut.m4a"), std::string::npos) << cut.output;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace d2m

@@ -1,0 +1,48 @@
+#pragma once
+// Audio libsndfile cannot read — AAC / M4A from phones and music stores, the audio of a video file —
+// decoded with FFmpeg's libraries (libavformat, libavcodec, libswresample), block by block, to
+// interleaved float at the stream's own rate and channel count.
+#include <cstddef>
+#include <string>
+
+struct AVFormatContext;
+struct AVCodecContext;
+struct AVPacket;
+struct AVFrame;
+struct SwrContext;
+
+namespace d2m {
+
+class FfmpegDecoder {
+ public:
+  // Throws NotAudioError when FFmpeg cannot open the file or it has no audio stream.
+  explicit FfmpegDecoder(const std::string& path);
+  ~FfmpegDecoder();
+  FfmpegDecoder(const FfmpegDecoder&) = delete;
+  FfmpegDecoder& operator=(const FfmpegDecoder&) = delete;
+
+  int sample_rate() const { return rate_; }
+  int channels() const { return channels_; }
+  long long frames() const { return frames_; }  // as the container says (0 when it does not)
+  std::string format() const { return format_; }
+  // Up to `max_frames` interleaved frames; 0 at the end. A decoding error is an InputError.
+  size_t read(float* interleaved, size_t max_frames);
+
+ private:
+  bool decode_more();  // false at the end of the stream
+  void release();
+
+  std::string path_, format_;
+  AVFormatContext* fmt_ = nullptr;
+  AVCodecContext* codec_ = nullptr;
+  AVPacket* packet_ = nullptr;
+  AVFrame* frame_ = nullptr;
+  SwrContext* swr_ = nullptr;
+  int stream_ = -1, rate_ = 0, channels_ = 0;
+  long long frames_ = 0;
+  bool flushing_ = false, done_ = false;
+  float* pending_ = nullptr;       // converted samples not handed out yet
+  size_t pending_frames_ = 0, pending_at_ = 0, pending_cap_ = 0;
+};
+
+}  // namespace d2m
