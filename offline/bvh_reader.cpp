@@ -213,18 +213,12 @@ class Parser {
   int frame_line_ = 0;
 };
 
-std::string base_name(const std::string& path) {
-  auto slash = path.find_last_of('/');
-  std::string b = slash == std::string::npos ? path : path.substr(slash + 1);
-  auto dot = b.rfind('.');
-  return dot == std::string::npos ? b : b.substr(0, dot);
-}
 
 }  // namespace
 
 MotionClip read_bvh(std::string_view text, const std::string& source_name, const BvhLimits& limits) {
   MotionClip clip = Parser(text, source_name, limits).parse();
-  clip.name = base_name(source_name);
+  clip.name = bvh_clip_name(source_name);
   return clip;
 }
 
@@ -280,9 +274,7 @@ MotionClip read_bvh_file(const std::string& path, const BvhLimits& limits) {
     ss << in.rdbuf();
     text = ss.str();
   }
-  MotionClip clip = read_bvh(text, path, limits);
-  clip.name = bvh_clip_name(path);
-  return clip;
+  return read_bvh(text, path, limits);
 }
 
 }  // namespace d2m

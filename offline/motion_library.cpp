@@ -142,7 +142,7 @@ MotionDatabase open_default_library(const std::string& dir) {
 
 MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps) {
   if (spec == "builtin") return builtin_motion_db();
-  if (spec.empty()) {
+  if (spec.empty() || spec == "default") {
     if (const auto dir = default_library_dir()) return open_default_library(*dir);
     std::fprintf(stderr, "d2m: the default motion library (data/motions/cmu-salsa) is missing: dancing the built-in dancer\n");
     return builtin_motion_db();

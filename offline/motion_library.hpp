@@ -26,7 +26,7 @@ MotionDatabase builtin_motion_db();
 // (the build copies it there) or in the source tree.
 std::optional<std::string> default_library_dir();
 
-// `spec` is a .d2mdb file, a BVH folder or file, "builtin" (the procedural dancer), or empty: the
+// `spec` is a .d2mdb file, a BVH folder or file, "builtin" (the procedural dancer), or empty or "default": the
 // default library (the built-in dancer, with a note, if it is missing).
 MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps = {});
 

@@ -76,7 +76,7 @@ void add_motion_db(CLI::App& app) {
   info->add_option("library", path, ".d2mdb file, a BVH folder, 'builtin' (the procedural dancer) or 'default' (the shipped CMU salsa library)")->required();
   info->add_flag("--json", json, "Print JSON");
   info->callback([] {
-    const MotionDatabase mdb = open_motion_library(path == "default" ? "" : path);
+    const MotionDatabase mdb = open_motion_library(path);
     const auto j = db_info(mdb);
     if (json) {
       std::printf("%s\n", j.dump(1).c_str());

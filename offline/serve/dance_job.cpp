@@ -15,7 +15,7 @@ namespace d2m::serve {
 namespace fs = std::filesystem;
 
 void run_dance_job(const DanceJobInput& in, const std::function<void(double, const char*)>& progress) {
-  // Progress shares: the analysis half, the dances 30 %, the figures the rest (roughly their times).
+  // Progress shares, a rough guide for the bar (not measured): the analysis half, the dances 30 %, the figures the rest.
   progress(0.0, "analysis");
   const MusicAnalysis music = analyze_music((in.dir / in.song_file).string(), [&](double f) { progress(0.5 * f, "analysis"); });
   const std::string analysis = analysis_json(music).dump();

@@ -252,16 +252,13 @@ void run_server(const ServeOptions& opt, const std::function<void(const std::str
         if (!out.flush()) throw std::runtime_error("cannot store the upload (disk full?)");
       }
       job.song_s = check_song(song.string(), opt.max_song_s);
-    } catch (const NotAudioError& e) {
-      store.remove(job.id);
-      std::string why = e.what();
-      if (const auto p = why.find(song.string()); p != std::string::npos) why.replace(p, song.string().size(), job.song_name);
-      return fail(res, 415, why);
     } catch (const std::exception& e) {
+      // The reason names the uploaded file, never the server's path.
       store.remove(job.id);
       std::string why = e.what();
       if (const auto p = why.find(song.string()); p != std::string::npos) why.replace(p, song.string().size(), job.song_name);
-      return fail(res, dynamic_cast<const InputError*>(&e) ? 400 : 500, why);
+      const int status = dynamic_cast<const NotAudioError*>(&e) ? 415 : dynamic_cast<const InputError*>(&e) ? 400 : 500;
+      return fail(res, status, why);
     }
     const std::string id = job.id;
     if (!runner.submit(std::move(job))) {

@@ -18,7 +18,7 @@ namespace d2m::serve {
 class JobRunner {
  public:
   JobRunner(const JobStore& store, const MotionCatalogue& motions, int workers, size_t max_queue);
-  ~JobRunner();  // lets running jobs finish their current write; queued ones stay queued on disk
+  ~JobRunner();  // waits for the running jobs to finish; queued ones stay queued on disk
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 

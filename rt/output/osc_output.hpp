@@ -7,9 +7,9 @@
 //    and PREFIX/downbeat (i 1) on the first beat of a bar. PREFIX/lock (i 0|1) when the dancer locks to
 //    the beat or loses it (and every second), PREFIX/tempo (f bpm), PREFIX/intensity (f 0..1, against
 //    the range of the last 30 s) and PREFIX/intensity/db (f), PREFIX/segment (i index) and
-//    PREFIX/segment/label (s). With a lead, everything is sent that much before its time, on the
-//    engine's clock (the tracker commits a beat about 200 ms ahead: a longer lead sends beats as soon
-//    as they are known).
+//    PREFIX/segment/label (s). With a lead, everything is sent that much before its time on the
+//    engine's clock: beats and phases come from a beat grid the tracker's beats anchor, so a lead of
+//    any length works.
 //  - Vmc: the VMC protocol at the pose stream's rate (100 Hz): a bundle per pose with /VMC/Ext/OK (i 1),
 //    /VMC/Ext/T (f time), /VMC/Ext/Root/Pos (s "root", 7 f) and /VMC/Ext/Bone/Pos (s bone, 7 f) for every
 //    joint with a Unity humanoid name. Positions in metres (a skeleton taller than 5 units is taken to be

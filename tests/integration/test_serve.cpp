@@ -78,6 +78,17 @@ json wait_done(httplib::Client& c, const std::string& id, double timeout_s = 240
   return j;
 }
 
+// Polls the job until it is in `state`; false after `timeout_s`.
+bool wait_state(httplib::Client& c, const std::string& id, const std::string& state, double timeout_s = 10) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    auto r = c.Get("/api/jobs/" + id);
+    if (r && r->status == 200 && json::parse(r->body)["state"] == state) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 std::string demo_song_wav(const fs::path& dir, double seconds = 0) {
   DemoSongSpec spec;
   if (seconds > 0) spec.form.resize(1);
@@ -211,10 +222,7 @@ TEST(Serve, AFullQueueSays429WithRetryAfter) {
   auto first = post_song(c, song, "one.wav", {{"variations", "4", "", ""}});
   ASSERT_TRUE(first && first->status == 202);
   const std::string id1 = json::parse(first->body)["id"];
-  for (int i = 0; i < 200; ++i) {  // the worker takes it off the queue
-    if (json::parse(c.Get("/api/jobs/" + id1)->body)["state"] != "queued") break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  wait_state(c, id1, "running");  // the worker takes it off the queue
   auto second = post_song(c, song, "two.wav");
   ASSERT_TRUE(second && second->status == 202) << second->body;
   const std::string id2 = json::parse(second->body)["id"];
@@ -244,10 +252,7 @@ TEST(Serve, JobsInFlightRunAgainAfterACrash) {
       ASSERT_TRUE(r && r->status == 202) << (r ? r->body : "no answer");
       ids.push_back(json::parse(r->body)["id"]);
     }
-    for (int i = 0; i < 500; ++i) {
-      if (json::parse(c.Get("/api/jobs/" + ids[0])->body)["state"] == "running") break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    wait_state(c, ids[0], "running");
     server.kill();  // no chance to clean up: a crash or a power cut
   }
   // Back without the "extra" library: the two builtin jobs finish, the third fails with the reason, and
@@ -284,12 +289,7 @@ TEST(Serve, AJobThatTakesTheServerDownTwiceFailsInsteadOfLooping) {
       ASSERT_TRUE(r && r->status == 202);
       id = json::parse(r->body)["id"];
     }
-    bool running = false;
-    for (int i = 0; i < 500 && !running; ++i) {
-      running = json::parse(c.Get("/api/jobs/" + id)->body)["state"] == "running";
-      if (!running) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    ASSERT_TRUE(running) << "round " << round;
+    ASSERT_TRUE(wait_state(c, id, "running")) << "round " << round;
     server.kill();
   }
   Server server(dir, "--workers 1", "round2");

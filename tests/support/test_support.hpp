@@ -34,9 +34,9 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-// Runs the d2m executable (path from the D2M_BINARY compile definition) with a shell argument string.
-inline RunResult run_d2m(const std::string& args) {
-  const std::string cmd = std::string(D2M_BINARY) + " " + args + " 2>&1";
+// Runs a shell command line and collects its stdout; run_d2m runs the d2m executable (path from the
+// D2M_BINARY compile definition) with a shell argument string, stdout and stderr together.
+inline RunResult run_shell(const std::string& cmd) {
   FILE* p = ::popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -45,6 +45,7 @@ inline RunResult run_d2m(const std::string& args) {
   const int status = ::pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, out};
 }
+inline RunResult run_d2m(const std::string& args) { return run_shell(std::string(D2M_BINARY) + " " + args + " 2>&1"); }
 
 // ../shared/data from the source tree. Tests that need it skip when it is absent, and fail instead
 // when D2M_REQUIRE_DATA=1 (as in CI).

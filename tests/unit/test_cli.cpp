@@ -144,17 +144,11 @@ namespace {
 
 // stderr alone, and the exit code, of a d2m command line.
 std::pair<int, std::vector<std::string>> stderr_lines(const std::string& args) {
-  const std::string cmd = "JACK_DEFAULT_SERVER=d2m-no-such-server " + std::string(D2M_BINARY) + " " + args + " 2>&1 >/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
+  const auto r = test::run_shell("JACK_DEFAULT_SERVER=d2m-no-such-server " + std::string(D2M_BINARY) + " " + args + " 2>&1 >/dev/null");
   std::vector<std::string> lines;
-  std::istringstream in(out);
+  std::istringstream in(r.output);
   for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, lines};
+  return {r.exit_code, lines};
 }
 
 // ALSA's and JACK's own complaints (62 lines without a sound card) stay out of the way: at most two
