@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Load on `d2m serve`: N concurrent uploads (default 20) of 3-minute songs with 2 workers. Reports how
-# many finished, lost or duplicated jobs, the p50 / p95 time from upload to result, and the server's
-# peak RSS. Also the time to the first dance of a 4-minute song with the salsa library (when
+# many finished, lost or duplicated jobs, the p50 / p95 time from upload to result, the server's peak
+# RSS and that of its job processes (each job runs in one), sampled every 0.1 s. Also the time to the first dance of a 4-minute song with the salsa library (when
 # ../shared/data is there).  Usage: bench/serve_load.sh [BUILD_DIR] [N]
 set -euo pipefail
 build=${1:-build/release}
@@ -51,6 +51,38 @@ def rss_peak_mb():
         if line.startswith('VmHWM'):
             return int(line.split()[1]) / 1024
 
+def rss_mb(p):
+    try:
+        for line in open(f'/proc/{p}/status'):
+            if line.startswith('VmRSS'):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return 0.0
+
+def job_pids():
+    import glob
+    pids = []
+    for f in glob.glob(f'/proc/{pid}/task/*/children'):
+        pids += open(f).read().split()
+    # Just after fork a child is still a copy of the server (its RSS is the server's): only count jobs.
+    def is_job(p):
+        try:
+            return b'serve-job' in open(f'/proc/{p}/cmdline', 'rb').read()
+        except OSError:
+            return False
+    return [p for p in pids if is_job(p)]
+
+peak = {'job': 0.0, 'total': 0.0}
+sampling = True
+def sampler():
+    while sampling:
+        jobs = [rss_mb(p) for p in job_pids()]
+        peak['job'] = max([peak['job']] + jobs)
+        peak['total'] = max(peak['total'], rss_mb(pid) + sum(jobs))
+        time.sleep(0.1)
+threading.Thread(target=sampler, daemon=True).start()
+
 results, lock = {}, threading.Lock()
 def client(i):
     t0 = time.time()
@@ -75,7 +107,8 @@ lat = sorted(r[2] for r in results.values())
 q = lambda p: lat[min(len(lat) - 1, int(round(p * (len(lat) - 1))))]
 print(f'{n} concurrent uploads of 3-minute songs, 2 workers: {done} done, {n - done} failed or lost, '
       f'{len(ids) - len(set(ids))} duplicated ids; upload to result p50 {q(0.5):.1f} s, p95 {q(0.95):.1f} s, '
-      f'all in {wall:.1f} s; server peak RSS {rss_peak_mb():.0f} MB')
+      f'all in {wall:.1f} s; server peak RSS {rss_peak_mb():.0f} MB, one job process at most {peak["job"]:.0f} MB, '
+      f'server and jobs together at most {peak["total"]:.0f} MB')
 if have_salsa:
     import wave
     r = wave.open(f'{tmp}/s1.wav', 'rb'); p = r.getparams(); d = r.readframes(r.getnframes()); r.close()

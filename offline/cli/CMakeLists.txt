@@ -11,6 +11,7 @@ add_executable(d2m
   cmd_motion_plot.cpp
   cmd_rhythm_model.cpp
   cmd_serve.cpp
+  cmd_serve_job.cpp
 )
 target_link_libraries(d2m PRIVATE d2m_offline d2m_serve d2m_viewer CLI11::CLI11)
 set_target_properties(d2m PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -33,6 +33,9 @@ void add_serve(CLI::App& app) {
   cmd->add_option("--max-upload-mb", opt.max_upload_mb, "Largest upload accepted")->check(finite_range(0.01, 4096))->capture_default_str();
   cmd->add_option("--max-song-s", opt.max_song_s, "Longest song accepted, in seconds")->check(finite_range(1, 3600))->capture_default_str();
   cmd->add_option("--max-queue", opt.max_queue, "Jobs waiting at most; more uploads get 429")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--job-timeout-s", opt.job_timeout_s, "A job still running after this long is stopped and fails")
+      ->check(finite_range(1, 86400))
+      ->capture_default_str();
   cmd->add_option("--three", opt.three_dir, "three.js folder (Debian's libjs-three)")->capture_default_str();
   cmd->callback([] {
     // Signals go to one watcher thread, which stops the server; every other thread keeps them blocked.

@@ -57,5 +57,6 @@ void add_devices(CLI::App& app);
 void add_view(CLI::App& app);
 void add_rhythm_model(CLI::App& app);
 void add_serve(CLI::App& app);
+void add_serve_job(CLI::App& app);
 
 }  // namespace d2m::cli

@@ -16,6 +16,7 @@ file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/web_assets.inc.new ${CMAKE_CURRENT_BI
 add_library(d2m_serve STATIC
   dance_job.cpp
   http_server.cpp
+  job_process.cpp
   job_runner.cpp
   job_store.cpp
   motion_catalogue.cpp

@@ -148,9 +148,12 @@ void stop_server() {
 
 void run_server(const ServeOptions& opt, const std::function<void(const std::string&)>& on_listening) {
   const JobStore store(opt.data_dir);
-  const MotionCatalogue catalogue(opt.motions);
+  const MotionCatalogue catalogue(opt.motions, (std::filesystem::path(opt.data_dir) / "libraries").string());
   const int workers = opt.workers > 0 ? opt.workers : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  JobRunner runner(store, catalogue, workers, static_cast<size_t>(opt.max_queue));
+  std::error_code ec;
+  const std::string exe = opt.job_exe.empty() ? std::filesystem::read_symlink("/proc/self/exe", ec).string() : opt.job_exe;
+  if (exe.empty()) throw InputError("cannot find the d2m binary to run jobs with (/proc/self/exe)");
+  JobRunner runner(store, catalogue, workers, static_cast<size_t>(opt.max_queue), exe, opt.job_timeout_s);
   const int resumed = runner.resume();
   if (resumed > 0) std::printf("d2m serve: %d interrupted job%s queued again\n", resumed, resumed == 1 ? "" : "s");
 

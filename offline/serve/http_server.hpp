@@ -22,6 +22,8 @@ struct ServeOptions {
   double max_song_s = 600;
   int max_queue = 32;
   int max_variations = 8;
+  double job_timeout_s = 900;     // a job still running then is stopped and failed
+  std::string job_exe;            // the d2m binary that runs jobs (`serve-job`); empty: this one
   std::string three_dir = "/usr/share/javascript/three";  // Debian's libjs-three
 };
 

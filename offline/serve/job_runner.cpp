@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "dance_job.hpp"
+#include "job_process.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m::serve {
@@ -15,8 +15,9 @@ double now_s() {
 }
 }  // namespace
 
-JobRunner::JobRunner(const JobStore& store, const MotionCatalogue& motions, int workers, size_t max_queue)
-    : store_(store), motions_(motions), max_queue_(max_queue) {
+JobRunner::JobRunner(const JobStore& store, const MotionCatalogue& motions, int workers, size_t max_queue,
+                     std::string job_exe, double job_timeout_s)
+    : store_(store), motions_(motions), max_queue_(max_queue), job_exe_(std::move(job_exe)), job_timeout_s_(job_timeout_s) {
   for (int i = 0; i < std::max(1, workers); ++i) threads_.emplace_back([this] { work(); });
 }
 
@@ -109,19 +110,22 @@ void JobRunner::work() {
       store_.save(snapshot);
       const CatalogueEntry* lib = motions_.find(snapshot.motions);
       if (!lib) throw InputError("the motion library " + snapshot.motions + " is no longer offered");
-      DanceJobInput in{store_.dir(id), snapshot.song_file, &lib->db, snapshot.seed, snapshot.variations};
-      run_dance_job(in, [&](double f, const char* stage) {
-        std::lock_guard<std::mutex> g(mu_);
-        jobs_[id].progress = f;
-        jobs_[id].stage = stage;
-      });
+      const JobProcessResult r = run_job_process(
+          job_exe_,
+          {"serve-job", "--dir", store_.dir(id).string(), "--song", snapshot.song_file, "--db", lib->db_file, "--seed",
+           std::to_string(snapshot.seed), "--variations", std::to_string(snapshot.variations)},
+          job_timeout_s_, [&](double f, const std::string& stage) {
+            std::lock_guard<std::mutex> g(mu_);
+            jobs_[id].progress = std::clamp(f, 0.0, 1.0);
+            jobs_[id].stage = stage;
+          });
+      if (!r.ok) error = r.error.empty() ? "failed" : r.error;
     } catch (const std::exception& e) {
-      // A job that throws fails alone; the server goes on serving.
       error = e.what();
-      const std::string dir = store_.dir(id).string() + "/";
-      for (size_t p; (p = error.find(dir)) != std::string::npos;) error.erase(p, dir.size());
-      if (error.empty()) error = "failed";
     }
+    // Reasons name files by their name in the job, not by the server's folders.
+    const std::string dir = store_.dir(id).string() + "/";
+    for (size_t p; (p = error.find(dir)) != std::string::npos;) error.erase(p, dir.size());
     lock.lock();
     --running_;
     JobRecord& done = jobs_[id];

@@ -1,6 +1,7 @@
 #pragma once
 // A bounded pool of workers that run dance jobs one each, and a bounded queue in front of it: many
-// uploads wait their turn instead of overloading the machine, and a full queue says so at once.
+// uploads wait their turn instead of overloading the machine, and a full queue says so at once. Each job
+// runs in its own process (`job_exe serve-job ...`), so a crash fails one job, not the server.
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -17,7 +18,8 @@ namespace d2m::serve {
 
 class JobRunner {
  public:
-  JobRunner(const JobStore& store, const MotionCatalogue& motions, int workers, size_t max_queue);
+  JobRunner(const JobStore& store, const MotionCatalogue& motions, int workers, size_t max_queue, std::string job_exe,
+            double job_timeout_s);
   ~JobRunner();  // waits for the running jobs to finish; queued ones stay queued on disk
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
@@ -39,6 +41,8 @@ class JobRunner {
   const JobStore& store_;
   const MotionCatalogue& motions_;
   size_t max_queue_;
+  std::string job_exe_;
+  double job_timeout_s_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::map<std::string, JobRecord> jobs_;

@@ -14,7 +14,7 @@ double library_seconds(const MotionDatabase& db) {
 }
 }  // namespace
 
-MotionCatalogue::MotionCatalogue(const std::vector<std::string>& specs) {
+MotionCatalogue::MotionCatalogue(const std::vector<std::string>& specs, const std::string& db_dir) {
   for (const auto& spec : specs) {
     std::filesystem::path p(spec);
     while (p.has_parent_path() && p.filename().empty()) p = p.parent_path();  // "salsa/" -> "salsa"
@@ -35,6 +35,15 @@ MotionCatalogue::MotionCatalogue(const std::vector<std::string>& specs) {
     CatalogueEntry e{"builtin", "built-in", open_motion_library("builtin"), 0};
     e.seconds = library_seconds(e.db);
     entries_.push_back(std::move(e));
+  }
+  std::filesystem::create_directories(db_dir);
+  for (auto& e : entries_) {
+    if (e.source.size() > 6 && e.source.ends_with(".d2mdb")) {
+      e.db_file = std::filesystem::absolute(e.source).string();
+    } else {
+      e.db_file = std::filesystem::absolute(std::filesystem::path(db_dir) / (e.name + ".d2mdb")).string();
+      save_motion_db(e.db_file, e.db);
+    }
   }
 }
 

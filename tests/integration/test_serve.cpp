@@ -40,6 +40,7 @@ class Server {
     }
   }
   int port() const { return port_; }
+  pid_t pid() const { return proc_->pid(); }
   httplib::Client client() const {
     httplib::Client c("127.0.0.1", port_);
     c.set_read_timeout(60);
@@ -87,6 +88,43 @@ bool wait_state(httplib::Client& c, const std::string& id, const std::string& st
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
+}
+
+// The demo song played `times` times over: a job on it takes seconds, long enough to catch it running.
+std::string long_song_wav(const fs::path& dir, int times) {
+  const DemoSong song = generate_demo_song(DemoSongSpec{});
+  std::vector<float> s;
+  for (int k = 0; k < times; ++k) s.insert(s.end(), song.samples.begin(), song.samples.end());
+  const fs::path p = dir / "long.wav";
+  write_wav_mono(p.string(), s, song.rate);
+  return file_bytes(p);
+}
+
+// The processes the server has started (its jobs), from /proc.
+std::vector<pid_t> job_processes(pid_t server) {
+  std::vector<pid_t> pids;
+  std::error_code ec;
+  for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(server) + "/task", ec)) {
+    std::ifstream f(task.path() / "children");
+    for (pid_t p; f >> p;) pids.push_back(p);
+  }
+  return pids;
+}
+
+// The job process once it runs `d2m serve-job` (just after fork it is still a copy of the server); -1 if
+// none within 2 s.
+pid_t wait_job_process(pid_t server) {
+  for (int i = 0; i < 100; ++i) {
+    for (pid_t p : job_processes(server))
+      if (test::read_text("/proc/" + std::to_string(p) + "/cmdline").find("serve-job") != std::string::npos) return p;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
+bool process_alive(pid_t p) {
+  // A zombie has no cmdline left; a live job does.
+  return !test::read_text("/proc/" + std::to_string(p) + "/cmdline").empty();
 }
 
 std::string demo_song_wav(const fs::path& dir, double seconds = 0) {
@@ -299,6 +337,65 @@ TEST(Serve, AJobThatTakesTheServerDownTwiceFailsInsteadOfLooping) {
   EXPECT_EQ(j["state"], "failed") << j.dump();
   EXPECT_NE(j["error"].get<std::string>().find("stopped twice"), std::string::npos) << j.dump();
   EXPECT_EQ(c.Get("/api/health")->status, 200);
+  fs::remove_all(dir);
+}
+
+TEST(Serve, AJobWhoseProcessCrashesFailsAloneAndTheServerGoesOn) {
+  const auto dir = test::temp_dir("serve-job-crash");
+  Server server(dir, "--workers 1");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  const std::string song = demo_song_wav(dir);
+  auto r = post_song(c, song, "crash.wav", {{"variations", "8", "", ""}, {"motions", "builtin", "", ""}});
+  ASSERT_TRUE(r && r->status == 202);
+  const std::string id = json::parse(r->body)["id"];
+  ASSERT_TRUE(wait_state(c, id, "running"));
+  const pid_t job = wait_job_process(server.pid());
+  ASSERT_GT(job, 0) << "the job runs in a process of its own";
+  EXPECT_EQ(job_processes(server.pid()).size(), 1u);
+  ::kill(job, SIGSEGV);
+  const json j = wait_done(c, id);
+  EXPECT_EQ(j["state"], "failed") << j.dump();
+  EXPECT_NE(j["error"].get<std::string>().find("crashed (signal 11"), std::string::npos) << j.dump();
+  // The server is still there and runs the next job to the end.
+  ASSERT_EQ(c.Get("/api/health")->status, 200);
+  auto next = post_song(c, demo_song_wav(dir, 12), "next.wav", {{"motions", "builtin", "", ""}});
+  ASSERT_TRUE(next && next->status == 202);
+  EXPECT_EQ(wait_done(c, json::parse(next->body)["id"])["state"], "done");
+  EXPECT_EQ(server.stop(), 0) << server.log();
+  fs::remove_all(dir);
+}
+
+TEST(Serve, AJobOverItsTimeLimitIsStoppedAndAKilledServerLeavesNoJobBehind) {
+  const auto dir = test::temp_dir("serve-job-timeout");
+  const std::string song = long_song_wav(dir, 4);
+  {
+    Server server(dir, "--workers 1 --job-timeout-s 1", "timeout");
+    ASSERT_GT(server.port(), 0) << server.log();
+    auto c = server.client();
+    auto r = post_song(c, song, "slow.wav", {{"variations", "8", "", ""}, {"motions", "builtin", "", ""}});
+    ASSERT_TRUE(r && r->status == 202);
+    const json j = wait_done(c, json::parse(r->body)["id"]);
+    EXPECT_EQ(j["state"], "failed") << j.dump();
+    EXPECT_NE(j["error"].get<std::string>().find("longer than 1 s"), std::string::npos) << j.dump();
+    EXPECT_TRUE(job_processes(server.pid()).empty());
+  }
+  Server server(dir, "--workers 1", "killed");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  auto r = post_song(c, song, "orphan.wav", {{"variations", "8", "", ""}, {"motions", "builtin", "", ""}});
+  ASSERT_TRUE(r && r->status == 202);
+  ASSERT_TRUE(wait_state(c, json::parse(r->body)["id"], "running"));
+  const pid_t job = wait_job_process(server.pid());
+  ASSERT_GT(job, 0);
+  // SIGKILL reaches the server's process group only; the job, in a group of its own, must go with it.
+  server.kill();
+  bool gone = false;
+  for (int i = 0; i < 250 && !gone; ++i) {
+    gone = !process_alive(job);
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(gone) << "job process " << job << " outlived its server";
   fs::remove_all(dir);
 }
 

@@ -37,6 +37,7 @@ class Process {
     }
   }
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   bool running() {
     if (pid_ <= 0 || done_) return false;
     const pid_t r = ::waitpid(pid_, &status_, WNOHANG);
