@@ -9,6 +9,9 @@ add_library(d2m_offline STATIC
   foot_lock.cpp
   demo_song.cpp
   joint_weights.cpp
+  latency/click_track.cpp
+  latency/latency_analysis.cpp
+  latency/latency_report.cpp
   manifest.cpp
   motion_analysis.cpp
   music_analysis.cpp

@@ -28,6 +28,7 @@ add_library(d2m_rt STATIC
   motion/humanoid_map.cpp
   motion/leg_ik.cpp
   output/osc_output.cpp
+  audio/jack_duplex.cpp
   audio/jack_source.cpp
   audio/library_messages.cpp
   live/live_analyzer.cpp

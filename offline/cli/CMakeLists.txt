@@ -4,6 +4,7 @@ add_executable(d2m
   cmd_beats.cpp
   cmd_builtin.cpp
   cmd_dance.cpp
+  cmd_latency.cpp
   cmd_live.cpp
   cmd_view.cpp
   cmd_demo_song.cpp

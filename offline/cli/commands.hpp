@@ -58,5 +58,6 @@ void add_view(CLI::App& app);
 void add_rhythm_model(CLI::App& app);
 void add_serve(CLI::App& app);
 void add_serve_job(CLI::App& app);
+void add_latency(CLI::App& app);
 
 }  // namespace d2m::cli

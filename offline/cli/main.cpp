@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   d2m::cli::add_rhythm_model(app);
   d2m::cli::add_serve(app);
   d2m::cli::add_serve_job(app);
+  d2m::cli::add_latency(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

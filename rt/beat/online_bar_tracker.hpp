@@ -51,6 +51,8 @@ class OnlineBarTracker {
   void reset();
   // From the newest sample to the instant the newest feature frame describes.
   int latency_samples() const { return flux_.latency_samples(); }
+  // The constant-Q magnitudes' latency, in input samples (the transform runs at half the rate).
+  int intensity_latency_samples() const { return 2 * cq_.latency_samples(); }
   double bpm() const { return bpm_; }
   int meter() const { return meter_; }
   // Changes of tempo octave (a period outside the current hypothesis took over), and of meter.

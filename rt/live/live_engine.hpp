@@ -82,6 +82,7 @@ class LiveEngine {
   const PoseBus& poses() const { return *bus_; }
   LiveStats stats() const;
   int latency_samples() const { return analyzer_.latency_samples(); }
+  const LiveAnalyzer& analyzer() const { return analyzer_; }  // its declared latencies
   double audio_time() const;
 
  private:

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 #include <jack/jack.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 
 #include "process.hpp"
@@ -256,6 +259,111 @@ TEST(Jack, ServerStopsMidRunAndComesBack) {
   const std::string bvh = test::read_text(dir / "rec.bvh");
   const long frames = std::stol(bvh.substr(bvh.find("Frames: ") + 8));
   EXPECT_GT(frames, static_cast<long>(0.85 * 100 * wall)) << frames << " poses in " << wall << " s";
+  fs::remove_all(dir);
+}
+
+// The median of (predicted beat - click) over the beats within 70 ms of a click, nearest-rank as the
+// latency report's p50.
+double median_prediction_ms(const std::vector<double>& predicted, const std::vector<double>& clicks) {
+  std::vector<double> err;
+  std::vector<bool> taken(clicks.size(), false);
+  for (double t : predicted) {
+    size_t best = clicks.size();
+    double d = 0.07;
+    for (size_t k = 0; k < clicks.size(); ++k)
+      if (std::abs(clicks[k] - t) <= d) d = std::abs(clicks[k] - t), best = k;
+    if (best == clicks.size() || taken[best]) continue;
+    taken[best] = true;
+    err.push_back((t - clicks[best]) * 1000.0);
+  }
+  if (err.empty()) return 1e9;
+  std::sort(err.begin(), err.end());
+  return err[static_cast<size_t>(std::floor(0.5 * static_cast<double>(err.size() - 1) + 0.5))];
+}
+
+TEST(Jack, LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks) {
+  const auto dir = test::temp_dir("jack-latency");
+  JackServer jack(dir, 4, 256);
+  ASSERT_TRUE(jack.start()) << jack.log();
+  // JACK's own tool on a software loop: its out port straight to its in port.
+  long long iodelay = -1;
+  {
+    test::Process io("jack_iodelay", (dir / "iodelay.log").string());
+    ASSERT_TRUE(wait_for_port("jack_delay:out", 10));
+    ASSERT_EQ(std::system("jack_connect jack_delay:out jack_delay:in"), 0);
+    const std::regex frames(R"(([0-9.]+) frames\s+[0-9.]+ ms total roundtrip latency)");
+    for (int i = 0; i < 100 && iodelay < 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      const std::string text = test::read_text(dir / "iodelay.log");
+      for (std::sregex_iterator m(text.begin(), text.end(), frames), end; m != end; ++m) iodelay = std::llround(std::stod((*m)[1]));
+    }
+    io.signal(SIGTERM);
+    io.wait(5);
+  }
+  ASSERT_GT(iodelay, 0) << test::read_text(dir / "iodelay.log");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = test::run_d2m("latency --jack --software-loop --duration 20 --report " + (dir / "r.json").string() + " --plot " +
+                               (dir / "r.png").string() + " --write-clicks " + (dir / "clicks.wav").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20 + kStartTimeout);
+  const json rep = json::parse(test::read_text(dir / "r.json"));
+  EXPECT_EQ(rep["period_frames"], 256);
+  EXPECT_LE(std::abs(rep["round_trip_ms"]["frames"].get<double>() - static_cast<double>(iodelay)), 256.0)
+      << "d2m " << rep["round_trip_ms"].dump() << ", jack_iodelay " << iodelay << " frames";
+  for (const char* k : {"round_trip_ms", "detection_ms", "prediction_error_ms", "engine_ms"})
+    for (const char* q : {"mean", "p50", "p90", "max"}) EXPECT_TRUE(rep[k].contains(q)) << k << "." << q;
+  for (const char* q : {"mean", "p999", "max"}) EXPECT_TRUE(rep["callback_cpu_pct"].contains(q)) << q;
+  EXPECT_TRUE(rep.contains("xruns"));
+  EXPECT_GT(rep["beats"]["matched"].get<int>(), rep["beats"]["clicks"].get<int>() / 2) << rep["beats"].dump();
+  EXPECT_GT(fs::file_size(dir / "r.png"), 1000u);
+
+  // The same clicks through `d2m live --file`, as they came back (delayed by the round trip: the tracker's
+  // hops fall elsewhere on a shifted signal, which moves its predictions by a few ms): the prediction
+  // error the latency command reports is what the engine does on those clicks.
+  const auto rt = static_cast<size_t>(rep["round_trip_ms"]["frames"].get<double>());
+  std::vector<float> heard(rt, 0.0f);
+  const std::vector<float> played = read_audio_mono((dir / "clicks.wav").string(), 48000);
+  heard.insert(heard.end(), played.begin(), played.end());
+  write_wav_mono((dir / "heard.wav").string(), heard, 48000);
+  ASSERT_EQ(test::run_d2m("live --file " + (dir / "heard.wav").string() + " --freewheel --headless -q --motions builtin --rate 48000 "
+                          "--period 256 --events " + (dir / "ev.jsonl").string()).exit_code, 0);
+  std::vector<double> predicted, clicks;
+  for (const auto& e : read_events(dir / "ev.jsonl"))
+    if (e["type"] == "beat") predicted.push_back(e["t"].get<double>());
+  std::istringstream beats(test::read_text(dir / "clicks.beats"));
+  for (double t; beats >> t;) {
+    clicks.push_back(t + static_cast<double>(rt) / 48000.0);
+    beats.ignore(64, '\n');
+  }
+  ASSERT_GT(clicks.size(), 30u);
+  EXPECT_NEAR(rep["prediction_error_ms"]["p50"].get<double>(), median_prediction_ms(predicted, clicks), 5.0) << rep.dump(1);
+  fs::remove_all(dir);
+}
+
+TEST(Jack, LatencyWithNothingToHearSaysSoAndWritesNothing) {
+  const auto dir = test::temp_dir("jack-latency-bad");
+  JackServer jack(dir, 5, 256);
+  ASSERT_TRUE(jack.start()) << jack.log();
+  const std::string report = (dir / "r.json").string();
+  // The dummy driver's capture port is silence: as if the loopback cable were not plugged in.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = test::run_d2m("latency --jack --in system:capture_1 --out system:playback_1 --duration 30 --report " + report);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("nothing came back on system:capture_1"), std::string::npos) << r.output;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0 + kStartTimeout / 12);
+  EXPECT_FALSE(fs::exists(report));
+  r = test::run_d2m("latency --jack --in nosuch:port --report " + report);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no port named nosuch:port"), std::string::npos) << r.output;
+  r = test::run_d2m("latency --jack --report " + report);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--software-loop"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(report));
+  jack.stop();
+  r = test::run_d2m("latency --jack --software-loop --report " + report);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("cannot reach a JACK server"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
 

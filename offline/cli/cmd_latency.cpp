@@ -1,0 +1,183 @@
+// d2m latency: measures a rig and the engine on it. Plays a click track out of JACK, listens to it
+// coming back (a loopback cable, or JACK's own connection with --software-loop), and runs the live
+// engine on what comes back: the rig's round trip, and d2m's detection, prediction and engine figures.
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "offline/latency/click_track.hpp"
+#include "offline/latency/latency_analysis.hpp"
+#include "offline/latency/latency_report.hpp"
+#include "offline/motion_library.hpp"
+#include "rt/audio/jack_duplex.hpp"
+#include "rt/core/atomic_file.hpp"
+#include "rt/live/live_engine.hpp"
+
+namespace d2m::cli {
+namespace {
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+struct Options {
+  bool jack = false, software_loop = false;
+  std::string out, in, report, plot, motions, clicks, client = "d2m-latency";
+  double duration = 30, display_ms = 0, max_round_trip_ms = 500;
+};
+
+// Written by the audio callback into storage sized before it starts, read by the others.
+struct Capture {
+  std::vector<float> heard;
+  std::vector<float> callback_pct;
+  std::vector<std::int64_t> period_end_frame, period_end_ns;
+  std::atomic<size_t> frames{0}, periods{0};
+};
+
+void run_latency(const Options& o) {
+  if (!o.jack) throw InputError("d2m latency needs --jack (a JACK server; PortAudio devices are not measured yet)");
+  if (!o.software_loop && o.in.empty())
+    throw InputError("nothing to listen to: give --in PORT (the capture port your loopback cable comes back on) or --software-loop");
+  const MotionDatabase db = open_motion_library(o.motions.empty() ? "builtin" : o.motions);
+  JackDuplex jack(o.client);
+  const double rate = jack.sample_rate();
+  const ClickTrack track = make_click_track(rate, o.duration);
+  if (!o.clicks.empty()) write_click_track(track, o.clicks);
+  const double tail_s = o.max_round_trip_ms / 1000.0 + 0.5;  // the last clicks still coming back
+  const size_t total = track.samples.size() + static_cast<size_t>(tail_s * rate);
+
+  Capture cap;
+  cap.heard.assign(total, 0.0f);
+  const size_t max_periods = total / 16 + 16;  // JACK's smallest period is 16 frames
+  cap.callback_pct.assign(max_periods, 0.0f);
+  cap.period_end_frame.assign(max_periods, 0);
+  cap.period_end_ns.assign(max_periods, 0);
+
+  LiveEngineConfig cfg;
+  cfg.input_rate = rate;
+  cfg.max_period = std::max(4096, jack.period_frames());
+  cfg.verbose = false;
+  LiveEngine engine(db, cfg);
+  std::vector<BeatRecord> beats;
+  beats.reserve(track.clicks.size() * 2 + 64);
+  engine.set_listener([&](const MusicEvent& e) {
+    if (e.kind != MusicEvent::Kind::Beat || beats.size() == beats.capacity()) return;
+    // The period that emitted it: the first whose end is at or after its frame.
+    const size_t n = cap.periods.load(std::memory_order_acquire);
+    const auto end = cap.period_end_frame.begin() + static_cast<std::ptrdiff_t>(n);
+    const auto it = std::lower_bound(cap.period_end_frame.begin(), end, e.frame);
+    const double engine_ms = it == end ? 0.0 : (now_ns() - cap.period_end_ns[static_cast<size_t>(it - cap.period_end_frame.begin())]) / 1e6;
+    beats.push_back({e.frame, e.time_s, engine_ms});
+  });
+  engine.start();
+
+  size_t played = 0;  // audio thread only
+  jack.start(
+      [&](const float* in, float* out, int frames) {
+        const std::int64_t t0 = now_ns();
+        const auto n = static_cast<size_t>(frames);
+        for (size_t i = 0; i < n; ++i) out[i] = played + i < track.samples.size() ? track.samples[played + i] : 0.0f;
+        played += n;
+        const size_t at = cap.frames.load(std::memory_order_relaxed);
+        if (at < total) std::memcpy(&cap.heard[at], in, std::min(n, total - at) * sizeof(float));
+        engine.audio(&in, 1, frames);
+        const size_t p = cap.periods.load(std::memory_order_relaxed);
+        if (p < max_periods) {
+          const std::int64_t t1 = now_ns();
+          cap.callback_pct[p] = static_cast<float>((t1 - t0) / 1e9 / (frames / rate) * 100.0);
+          cap.period_end_frame[p] = static_cast<std::int64_t>(at + n);
+          cap.period_end_ns[p] = t1;
+          cap.periods.store(p + 1, std::memory_order_release);
+        }
+        cap.frames.store(std::min(total, at + n), std::memory_order_release);
+      },
+      o.out, o.in, o.software_loop);
+
+  // Watch: the server, the input's connection, and whether the clicks come back at all.
+  const auto started = std::chrono::steady_clock::now();
+  bool heard_something = false;
+  const double silence_check_s = 0.5 + 1.0 + o.max_round_trip_ms / 1000.0;  // the first click, a beat on, back
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const size_t f = cap.frames.load(std::memory_order_acquire);
+    if (f >= total) break;
+    if (!jack.alive()) throw InputError("the JACK server went away after " + num(f / rate) + " s of the measurement; nothing was written");
+    if (!o.software_loop && !jack.input_connected())
+      throw InputError("the input " + o.in + " is no longer connected (its port vanished?) after " + num(f / rate) + " s; nothing was written");
+    if (!heard_something) {
+      float peak = 0;
+      for (size_t i = 0; i < f; ++i) peak = std::max(peak, std::abs(cap.heard[i]));
+      heard_something = peak > 1e-3f;  // -60 dBFS
+      if (!heard_something && f / rate > std::min(silence_check_s, o.duration))
+        throw InputError("nothing came back on " + (o.software_loop ? std::string("the software loop") : o.in) + " within " +
+                         num(f / rate) + " s (silence below -60 dBFS): is the loopback connected? nothing was written");
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (wall > 2.0 * (o.duration + tail_s) + 5.0)
+      throw InputError("JACK ran far slower than real time (" + num(f / rate) + " s of audio in " + num(wall) + " s); nothing was written");
+  }
+  engine.stop();
+  const std::uint64_t xruns = jack.xruns();
+  const int capture = jack.capture_latency_frames(), playback = jack.playback_latency_frames();
+  const int period = jack.period_frames();
+  jack.stop();
+
+  LatencyResult r;
+  r.sample_rate = rate;
+  r.duration_s = o.duration;
+  r.display_ms = o.display_ms;
+  r.period_frames = period;
+  r.software_loop = o.software_loop;
+  r.round_trip = measure_round_trip(track, cap.heard, static_cast<int>(o.max_round_trip_ms / 1000.0 * rate));
+  if (!r.round_trip.found)
+    throw InputError("the clicks did not come back within " + num(o.max_round_trip_ms) + " ms (something else is on the input?); nothing was written");
+  r.capture_latency_frames = capture;
+  r.playback_latency_frames = playback;
+  r.beats = match_beats(track, r.round_trip.frames, beats);
+  r.callback_pct.assign(cap.callback_pct.begin(), cap.callback_pct.begin() + static_cast<std::ptrdiff_t>(cap.periods.load()));
+  r.xruns = xruns;
+  const LiveAnalyzer& an = engine.analyzer();
+  r.stages = {{"resampler", "beats", an.resampler_delay_s() * 1000.0},
+              {"onsets", "beats", an.onset_latency_s() * 1000.0},
+              {"tracker", "beats", -an.tracker_mean_lead_s() * 1000.0},
+              {"constant-Q", "intensity", an.intensity_latency_s() * 1000.0}};
+  std::fputs(latency_table(r).c_str(), stdout);
+  if (!o.report.empty()) {
+    const std::string j = latency_json(r).dump(2);
+    write_file_atomically(o.report, [&](std::ostream& s) { s << j << '\n'; });
+  }
+  if (!o.plot.empty()) plot_latency(r, o.plot);
+}
+
+}  // namespace
+
+void add_latency(CLI::App& app) {
+  auto* cmd = app.add_subcommand("latency", "Measure your rig and d2m on it: round trip, beat detection and prediction, callback load");
+  static Options o;
+  cmd->add_flag("--jack", o.jack, "Measure through JACK (the server must be running)");
+  cmd->add_option("--out", o.out, "Play the clicks to this port (\"system\": the first playback port)");
+  cmd->add_option("--in", o.in, "Listen on this port (\"system\": the first capture port), where the loopback comes back");
+  cmd->add_flag("--software-loop", o.software_loop, "Connect the clicks straight back in, inside JACK (no hardware)");
+  cmd->add_option("--duration", o.duration, "Seconds of clicks (three tempi)")->check(finite_range(5, 600))->capture_default_str();
+  cmd->add_option("--display-ms", o.display_ms, "Your projector's or screen's delay, for the --output-latency advice")
+      ->check(finite_range(0, 1000))
+      ->capture_default_str();
+  cmd->add_option("--max-round-trip-ms", o.max_round_trip_ms, "Longest round trip looked for")->check(finite_range(1, 2000))->capture_default_str();
+  cmd->add_option("--motions", o.motions, "Motion library for the engine (default: the built-in dancer)");
+  cmd->add_option("--report", o.report, "Write the figures as JSON");
+  cmd->add_option("--plot", o.plot, "Write histograms of the beat errors and the callback's load as PNG");
+  cmd->add_option("--write-clicks", o.clicks, "Also write the click track as WAV (and its .beats)");
+  cmd->add_option("--client-name", o.client, "The JACK client name")->capture_default_str();
+  cmd->callback([] { run_latency(o); });
+}
+
+}  // namespace d2m::cli

@@ -1,0 +1,105 @@
+#include "jack_duplex.hpp"
+
+#include <jack/jack.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "library_messages.hpp"
+#include "rt/core/error.hpp"
+
+namespace d2m {
+namespace {
+
+std::string resolve(jack_client_t* c, const std::string& want, unsigned long flags) {
+  if (want != "system") {
+    if (!jack_port_by_name(c, want.c_str())) throw InputError("JACK has no port named " + want + " (see jack_lsp)");
+    return want;
+  }
+  const char** ports = jack_get_ports(c, nullptr, JACK_DEFAULT_AUDIO_TYPE, JackPortIsPhysical | flags);
+  if (!ports || !ports[0]) {
+    if (ports) jack_free(ports);
+    throw InputError("JACK has no physical ports to connect to");
+  }
+  std::string p = ports[0];
+  jack_free(ports);
+  return p;
+}
+
+}  // namespace
+
+JackDuplex::JackDuplex(const std::string& name) : name_(name) {
+  route_audio_library_messages();
+  jack_status_t status{};
+  client_ = jack_client_open(name.c_str(), JackNoStartServer, &status);
+  if (!client_) throw InputError("cannot reach a JACK server (is jackd running?), status 0x" + std::to_string(static_cast<unsigned>(status)));
+  rate_ = jack_get_sample_rate(client_);
+  period_ = static_cast<int>(jack_get_buffer_size(client_));
+  in_ = jack_port_register(client_, "in", JACK_DEFAULT_AUDIO_TYPE, JackPortIsInput, 0);
+  out_ = jack_port_register(client_, "out", JACK_DEFAULT_AUDIO_TYPE, JackPortIsOutput, 0);
+  if (!in_ || !out_) {
+    jack_client_close(client_);
+    client_ = nullptr;
+    throw InputError("cannot register the JACK ports of " + name);
+  }
+  jack_set_process_callback(client_, &JackDuplex::on_process, this);
+  jack_set_xrun_callback(client_, [](void* a) { static_cast<JackDuplex*>(a)->xruns_.fetch_add(1); return 0; }, this);
+  jack_set_buffer_size_callback(client_, [](jack_nframes_t n, void* a) { static_cast<JackDuplex*>(a)->period_ = static_cast<int>(n); return 0; }, this);
+  jack_on_info_shutdown(client_, [](jack_status_t, const char*, void* a) { static_cast<JackDuplex*>(a)->alive_ = false; }, this);
+}
+
+JackDuplex::~JackDuplex() { stop(); }
+
+void JackDuplex::start(DuplexCallback cb, const std::string& play_to, const std::string& listen_to, bool software_loop) {
+  callback_ = std::move(cb);
+  alive_ = true;
+  if (jack_activate(client_) != 0) throw InputError("cannot activate the JACK client");
+  auto connect = [&](const std::string& from, const std::string& to) {
+    const int r = jack_connect(client_, from.c_str(), to.c_str());
+    if (r != 0 && r != EEXIST) throw InputError("cannot connect JACK port " + from + " to " + to);
+  };
+  const std::string out = jack_port_name(out_), in = jack_port_name(in_);
+  if (software_loop) connect(out, in);
+  if (!play_to.empty()) connect(out, resolve(client_, play_to, JackPortIsInput));
+  if (!listen_to.empty()) connect(resolve(client_, listen_to, JackPortIsOutput), in);
+  ready_.store(true, std::memory_order_release);  // from the next period on, with every connection made
+}
+
+void JackDuplex::stop() {
+  if (!client_) return;
+  ready_ = false;
+  if (alive_) jack_deactivate(client_);
+  jack_client_close(client_);
+  client_ = nullptr;
+  alive_ = false;
+}
+
+bool JackDuplex::input_connected() const { return client_ && alive_ && jack_port_connected(in_) > 0; }
+
+int JackDuplex::capture_latency_frames() const {
+  if (!client_) return 0;
+  jack_latency_range_t r{};
+  jack_port_get_latency_range(in_, JackCaptureLatency, &r);
+  return static_cast<int>(r.max);
+}
+
+int JackDuplex::playback_latency_frames() const {
+  if (!client_) return 0;
+  jack_latency_range_t r{};
+  jack_port_get_latency_range(out_, JackPlaybackLatency, &r);
+  return static_cast<int>(r.max);
+}
+
+int JackDuplex::on_process(unsigned nframes, void* arg) {
+  auto* self = static_cast<JackDuplex*>(arg);
+  auto* out = static_cast<float*>(jack_port_get_buffer(self->out_, nframes));
+  const auto* in = static_cast<const float*>(jack_port_get_buffer(self->in_, nframes));
+  if (!self->ready_.load(std::memory_order_acquire)) {
+    std::memset(out, 0, nframes * sizeof(float));
+    return 0;
+  }
+  self->callback_(in, out, static_cast<int>(nframes));
+  return 0;
+}
+
+}  // namespace d2m
