@@ -11,15 +11,23 @@ echo "== release build and tests"
 scripts/build.sh build/test -DCMAKE_BUILD_TYPE=Release -DD2M_WERROR=ON
 ctest --test-dir build/test --output-on-failure -j "$jobs"
 
-echo "== libFuzzer: BVH reader"
+echo "== libFuzzer: BVH reader and motion database loader"
 CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DD2M_FUZZ=ON -DD2M_BENCH=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" >/dev/null
-cmake --build build/fuzz --target fuzz_bvh_reader -j "$jobs"
+cmake --build build/fuzz --target fuzz_bvh_reader fuzz_motion_db -j "$jobs"
 corpus=build/fuzz/corpus
 mkdir -p "$corpus"
 build/test/d2m builtin-library -o build/fuzz/seed >/dev/null
 for f in build/fuzz/seed/*.bvh; do head -c 6000 "$f" > "$corpus/$(basename "$f")"; done
 build/fuzz/tests/fuzz_bvh_reader -runs=30000 -max_len=8192 -rss_limit_mb=1024 "$corpus" 2>&1 | tail -3
+# The loader's seed: a real database of one short clip, its payload without the header.
+dbcorpus=build/fuzz/corpus-d2mdb
+mkdir -p "$dbcorpus"
+clip=$(ls build/fuzz/seed/*.bvh | head -1)
+awk 'n && NR > n + 90 {exit} /^Frames:/ {print "Frames: 90"; next} {print} /^Frame Time:/ {n = NR}' "$clip" > build/fuzz/tiny.bvh
+build/test/d2m motion-db build build/fuzz/tiny.bvh -o build/fuzz/tiny.d2mdb >/dev/null
+tail -c +33 build/fuzz/tiny.d2mdb > "$dbcorpus/tiny"
+build/fuzz/tests/fuzz_motion_db -runs=20000 -max_len=$(($(stat -c %s "$dbcorpus/tiny") + 1024)) -rss_limit_mb=1024 "$dbcorpus" 2>&1 | tail -3
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF

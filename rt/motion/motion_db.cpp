@@ -1,10 +1,11 @@
 #include "motion_db.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -74,6 +75,12 @@ Skeleton get_skeleton(ByteReader& r) {
 template <class V>
 void check_size(const ByteReader& r, const V& v, size_t expected, const char* what) {
   if (v.size() != expected) r.fail(std::string(what) + " has the wrong size");
+}
+
+// A NaN or an infinity would pass through every pose to the outputs: refused where it is read.
+void check_finite(const ByteReader& r, const std::vector<float>& v, const std::string& what) {
+  for (float x : v)
+    if (!std::isfinite(x)) r.fail(what + " holds a value that is not a finite number");
 }
 
 }  // namespace
@@ -165,6 +172,7 @@ MotionDatabase deserialize_motion_db(std::string_view bytes, const std::string& 
   db.skeleton = get_skeleton(r);
   const size_t nj = db.skeleton.joints.size();
   db.height = r.get<double>();
+  if (!(db.height > 0 && db.height < 1e6)) r.fail("implausible skeleton height");
   db.translating_joints = r.get_vector<std::int32_t>(nj);
   db.feature_joints = r.get_vector<std::int32_t>(nj);
   for (auto j : db.translating_joints)
@@ -174,6 +182,8 @@ MotionDatabase deserialize_motion_db(std::string_view bytes, const std::string& 
   db.joint_weights = r.get_vector<float>(nj);
   check_size(r, db.joint_weights, nj, "joint weights");
   db.thresholds = r.get<ConnectabilityThresholds>();
+  if (!std::isfinite(db.thresholds.max_pose) || !std::isfinite(db.thresholds.max_velocity)) r.fail("connectability thresholds are not finite");
+  check_finite(r, db.joint_weights, "joint weights");
   const auto nclips = r.get<std::uint32_t>();
   if (nclips > 100000) r.fail("implausible clip count");
   const std::uint64_t cap = r.remaining();
@@ -199,6 +209,11 @@ MotionDatabase deserialize_motion_db(std::string_view bytes, const std::string& 
     check_size(r, c.intensity, c.keyframes.empty() ? 0 : c.keyframes.size() - 1, "intensity");
     c.features = r.get_vector<float>(cap);
     check_size(r, c.features, f * db.feature_stride(), "features");
+    check_finite(r, c.rotations, "clip " + c.name + ": rotations");
+    check_finite(r, c.translations, "clip " + c.name + ": translations");
+    check_finite(r, c.effort, "clip " + c.name + ": effort");
+    check_finite(r, c.intensity, "clip " + c.name + ": intensity");
+    check_finite(r, c.features, "clip " + c.name + ": features");
   }
   db.transitions = r.get_vector<Transition>(cap);
   for (const auto& t : db.transitions)
@@ -215,31 +230,39 @@ void save_motion_db(const std::string& path, const MotionDatabase& db) {
 }
 
 MotionDatabase load_motion_db(const std::string& path) {
-  // Mapped, not read into a buffer: the payload is parsed straight from the page cache, so a large
-  // library is copied (and page-faulted) once instead of twice.
+  // The header is read and checked first, then the file is read into memory (not mapped: a file cut
+  // short while mapped would raise SIGBUS in the parser instead of an error).
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(path + ": cannot open");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw InputError(path + ": not a regular file");
-  }
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw InputError(path + ": not a regular file");
   const auto size = static_cast<size_t>(st.st_size);
-  if (size == 0) {
-    ::close(fd);
-    throw InputError(path + ": empty file, not a d2m motion database");
-  }
-  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-  ::close(fd);
-  if (map == MAP_FAILED) throw InputError(path + ": cannot map the file");
-  try {
-    MotionDatabase db = deserialize_motion_db(std::string_view(static_cast<const char*>(map), size), path);
-    ::munmap(map, size);
-    return db;
-  } catch (...) {
-    ::munmap(map, size);
-    throw;
-  }
+  if (size == 0) throw InputError(path + ": empty file, not a d2m motion database");
+  std::string bytes(std::min(size, kHeaderBytes), '\0');
+  auto read_at = [&](size_t from, size_t n) {
+    for (size_t done = 0; done < n;) {
+      const ssize_t r = ::pread(fd, bytes.data() + from + done, n - done, static_cast<off_t>(from + done));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) throw InputError(path + ": cannot read (the file shrank while it was read?)");
+      done += static_cast<size_t>(r);
+    }
+  };
+  read_at(0, bytes.size());
+  if (bytes.size() < kHeaderBytes || std::string_view(bytes.data(), 8) != std::string_view(kMagic, 8))
+    throw InputError(path + ": not a d2m motion database (bad magic)");
+  // The payload size the header claims must be what the file holds, before anything that large is read.
+  std::uint64_t claimed = 0;
+  std::memcpy(&claimed, bytes.data() + 16, sizeof claimed);
+  if (claimed != size - kHeaderBytes)
+    throw InputError(path + ": truncated or padded: header says " + std::to_string(claimed) + " payload bytes, file has " +
+                     std::to_string(size - kHeaderBytes));
+  bytes.resize(size);
+  read_at(kHeaderBytes, size - kHeaderBytes);
+  return deserialize_motion_db(bytes, path);
 }
 
 }  // namespace d2m

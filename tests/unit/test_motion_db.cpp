@@ -1,5 +1,8 @@
 // The motion database: contents, the file format's checks, skeleton mixing, transitions.
 #include <gtest/gtest.h>
+#include <limits>
+#include <cstring>
+#include <chrono>
 #include <zlib.h>
 
 #include "offline/bvh_reader.hpp"
@@ -102,6 +105,87 @@ TEST(MotionDb, CorruptTruncatedAndWrongVersionAreClearErrors) {
   version[8] = 99;
   expect(version, "version 99");
   expect("hello world, not a database", "bad magic");
+}
+
+// Each structural fault written by the serializer itself, so the checksum is valid and only the
+// structural checks can refuse it.
+TEST(MotionDb, StructuralFaultsWithAValidChecksumAreRefusedByName) {
+  auto expect = [](MotionDatabase db, const std::string& what) {
+    try {
+      deserialize_motion_db(serialize_motion_db(db), "lib.d2mdb");
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+    }
+  };
+  ASSERT_FALSE(small_db().transitions.empty());
+  MotionDatabase db = small_db();
+  db.transitions[0].to_clip = 99;
+  expect(db, "transition refers to a clip or keyframe that does not exist");
+  db = small_db();
+  db.transitions.back().from_key = 1u << 30;
+  expect(db, "transition refers to a clip or keyframe that does not exist");
+  db = small_db();
+  std::swap(db.clips[1].keyframes[0], db.clips[1].keyframes[1]);
+  expect(db, "keyframes out of order or range");
+  db = small_db();
+  db.clips[0].keyframes.back() = db.clips[0].frames;
+  expect(db, "keyframes out of order or range");
+  db = small_db();
+  db.clips[2].fps = 0;
+  expect(db, "invalid fps or frame count");
+  db = small_db();
+  db.feature_joints[0] = 10000;
+  expect(db, "feature joint index out of range");
+  db = small_db();
+  db.clips[0].rotations.pop_back();
+  expect(db, "rotations has the wrong size");
+  db = small_db();
+  db.clips[0].intensity.push_back(1.0f);
+  expect(db, "intensity has the wrong size");
+  db = small_db();
+  db.clips[1].rotations[7] = std::numeric_limits<float>::quiet_NaN();
+  expect(db, "rotations holds a value that is not a finite number");
+  db = small_db();
+  db.clips[0].features[3] = std::numeric_limits<float>::infinity();
+  expect(db, "features holds a value that is not a finite number");
+  db = small_db();
+  db.height = std::numeric_limits<double>::quiet_NaN();
+  expect(db, "implausible skeleton height");
+  db = small_db();
+  db.skeleton.joints[2].parent = 5;
+  expect(db, "joint 2 has an invalid parent");
+  // Bytes after the transition table, the checksum made to match them.
+  std::string bytes = serialize_motion_db(small_db());
+  bytes += "extra";
+  std::string_view payload(bytes.data() + 32, bytes.size() - 32);
+  const std::uint64_t n = payload.size();
+  const auto crc = static_cast<std::uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size())));
+  std::memcpy(bytes.data() + 16, &n, 8);
+  std::memcpy(bytes.data() + 24, &crc, 4);
+  try {
+    deserialize_motion_db(bytes, "lib.d2mdb");
+    ADD_FAILURE() << "accepted trailing bytes";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trailing bytes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionDb, AHeaderClaimingGigabytesIsRefusedBeforeAnythingIsRead) {
+  const auto dir = test::temp_dir("db-claim");
+  std::string bytes = serialize_motion_db(small_db()).substr(0, 4096);
+  const std::uint64_t two_gb = 2ull << 30;
+  std::memcpy(bytes.data() + 16, &two_gb, 8);
+  test::write_text(dir / "claim.d2mdb", bytes);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = test::run_d2m("motion-db info " + (dir / "claim.d2mdb").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("claim.d2mdb: truncated or padded: header says 2147483648 payload bytes, file has 4064"), std::string::npos) << r.output;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  test::write_text(dir / "text.d2mdb", "D2M but not really");
+  EXPECT_NE(test::run_d2m("motion-db info " + (dir / "text.d2mdb").string()).output.find("bad magic"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(MotionDb, RefusesToMixSkeletons) {
