@@ -33,6 +33,7 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(AbletonLink REQUIRED CONFIG)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 enable_testing()

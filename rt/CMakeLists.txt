@@ -29,6 +29,7 @@ add_library(d2m_rt STATIC
   motion/leg_ik.cpp
   output/osc_output.cpp
   audio/jack_duplex.cpp
+  output/link_output.cpp
   audio/jack_source.cpp
   audio/library_messages.cpp
   live/live_analyzer.cpp
@@ -46,7 +47,7 @@ add_library(d2m_rt STATIC
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
-  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA PkgConfig::FFMPEG)
+  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA PkgConfig::FFMPEG Ableton::Link)
 
 # The beat model's inner loops run in the audio callback, and forward kinematics in every motion
 # analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps

@@ -53,6 +53,11 @@ pkg_check_modules(LIBLO_T REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(STB_T REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(HTTPLIB_T REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T PkgConfig::LIBLO_T PkgConfig::STB_T PkgConfig::HTTPLIB_T)
+# A second, independent Ableton Link peer that the Link test starts beside d2m.
+add_executable(link_peer support/link_peer.cpp)
+target_link_libraries(link_peer PRIVATE Ableton::Link PkgConfig::JACK_T)
+add_dependencies(d2m_service_tests link_peer)
+target_compile_definitions(d2m_service_tests PRIVATE D2M_LINK_PEER="$<TARGET_FILE:link_peer>")
 
 # The web page in a real browser (headless Chromium through WebDriver), against its own d2m serve.
 add_test(NAME WebApp.PageUploadsPlaysSeeksAndDownloads

@@ -15,6 +15,7 @@
 #include "rt/audio/jack_source.hpp"
 #include "rt/live/live_engine.hpp"
 #include "rt/audio/library_messages.hpp"
+#include "rt/output/link_output.hpp"
 #include "rt/output/osc_output.hpp"
 #include "rt/audio/portaudio_source.hpp"
 #include "viewer/pose_feed.hpp"
@@ -68,6 +69,8 @@ void add_live(CLI::App& app) {
   cmd->add_option("--osc-lead-ms", osc_lead_ms, "Send the OSC stream this many ms early (to pay a VJ tool's own latency)")
       ->check(finite_range(0, 2000))->capture_default_str();
   cmd->add_option("--osc-prefix", osc_opt.prefix, "Address prefix of the OSC stream")->capture_default_str();
+  static bool link = false;
+  cmd->add_flag("--link", link, "Join the Ableton Link session and lead it: the tempo and beat phase heard, the bar as quantum");
   cmd->add_option("--vmc", vmc, "Send the pose stream to HOST:PORT with the VMC protocol (Unity humanoid bones, 100 Hz)");
   cmd->add_flag("--view", view, "Show the dancer (the default unless --headless)");
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen (no HUD until h)");
@@ -127,11 +130,18 @@ void add_live(CLI::App& app) {
     osc_opt.output_latency_s = cfg.output_latency_s;
     if (!osc.empty()) osc_out = std::make_unique<OscOutput>(osc, OscOutput::Protocol::Osc, engine->poses(), db.skeleton, osc_opt);
     if (!vmc.empty()) vmc_out = std::make_unique<OscOutput>(vmc, OscOutput::Protocol::Vmc, engine->poses(), db.skeleton);
-    if (osc_out) {
+    std::unique_ptr<LinkOutput> link_out;
+    if (link) link_out = std::make_unique<LinkOutput>(*engine, cfg.input_rate);
+    if (osc_out || link_out) {
       OscOutput* o = osc_out.get();
-      engine->set_listener([o](const MusicEvent& e) { o->notify(e); });
-      osc_out->start();
+      LinkOutput* l = link_out.get();
+      engine->set_listener([o, l](const MusicEvent& e) {
+        if (o) o->notify(e);
+        if (l) l->notify(e);
+      });
     }
+    if (osc_out) osc_out->start();
+    if (link_out) link_out->start();
     if (vmc_out) vmc_out->start();
     viewer::PoseFeed feed(engine->poses());
     Pose shown;
@@ -235,6 +245,12 @@ void add_live(CLI::App& app) {
     engine->stop();
     if (osc_out) osc_out->stop();
     if (vmc_out) vmc_out->stop();
+    if (link_out) {
+      if (!quiet)
+        std::fprintf(stderr, "d2m live: Link: %llu beats published, %zu peers at the end\n",
+                     static_cast<unsigned long long>(link_out->beats_published()), link_out->peers());
+      link_out->stop();
+    }
     const LiveStats s = engine->stats();
     if (!quiet)
       std::fprintf(stderr,

@@ -1,5 +1,7 @@
 #include "live_engine.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -46,6 +48,25 @@ LiveEngine::~LiveEngine() {
 void LiveEngine::audio(const float* const* ch, int nch, int frames) {
   analyzer_.process(ch, nch, frames);
   frames_.store(analyzer_.frames_seen(), std::memory_order_release);
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);  // the vDSO: no system call
+  const std::uint32_t s = cb_seq_.load(std::memory_order_relaxed);
+  cb_seq_.store(s + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  cb_frames_.store(analyzer_.frames_seen(), std::memory_order_relaxed);
+  cb_ns_.store(static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec, std::memory_order_relaxed);
+  cb_seq_.store(s + 2, std::memory_order_release);
+}
+
+bool LiveEngine::last_callback(std::int64_t& frames, std::int64_t& mono_ns) const {
+  for (;;) {
+    const std::uint32_t a = cb_seq_.load(std::memory_order_acquire);
+    if (a & 1u) continue;
+    frames = cb_frames_.load(std::memory_order_relaxed);
+    mono_ns = cb_ns_.load(std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (cb_seq_.load(std::memory_order_relaxed) == a) return a != 0;
+  }
 }
 
 void LiveEngine::start() {

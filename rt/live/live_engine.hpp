@@ -83,6 +83,9 @@ class LiveEngine {
   LiveStats stats() const;
   int latency_samples() const { return analyzer_.latency_samples(); }
   const LiveAnalyzer& analyzer() const { return analyzer_; }  // its declared latencies
+  // The audio clock against CLOCK_MONOTONIC as of the last callback: input frames seen by then and when
+  // it ended (ns). False before the first callback. For outputs that map beats to another clock (Link).
+  bool last_callback(std::int64_t& frames, std::int64_t& mono_ns) const;
   double audio_time() const;
 
  private:
@@ -102,6 +105,8 @@ class LiveEngine {
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<std::int64_t> frames_{0}, handled_frames_{-1}, frame_origin_{0};
+  std::atomic<std::uint32_t> cb_seq_{0};  // seqlock over the two below: odd while they are written
+  std::atomic<std::int64_t> cb_frames_{0}, cb_ns_{0};
   // Engine-thread state.
   Pose pose_;
   std::vector<float> packed_;

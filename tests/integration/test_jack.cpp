@@ -367,5 +367,74 @@ TEST(Jack, LatencyWithNothingToHearSaysSoAndWritesNothing) {
   fs::remove_all(dir);
 }
 
+// d2m live --link against a second, real Link peer: the session's tempo is d2m's, and the session's
+// beats fall on d2m's beat events. Both read through JACK's frame clock: the peer logs the session beside
+// JACK's frame time, d2m logs its beats in JACK frames.
+TEST(Jack, LinkPeersFollowTheTempoAndBeatsD2mHears) {
+  const auto dir = test::temp_dir("jack-link");
+  JackServer jack(dir, 6, 256);
+  ASSERT_TRUE(jack.start()) << jack.log();
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(123, 14, 0.5, 48000), 48000);
+  test::Process peer(std::string(D2M_LINK_PEER) + " " + (dir / "peer.txt").string() + " 20", (dir / "peer.log").string());
+  test::Process live(d2m_bin + " live --motions builtin --jack --link --headless --duration 16 --events " + (dir / "ev.jsonl").string(),
+                     (dir / "live.log").string());
+  ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
+  test::Process play(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play.log").string());
+  ASSERT_EQ(play.wait(40), 0) << test::read_text(dir / "play.log");
+  ASSERT_EQ(live.wait(40), 0) << test::read_text(dir / "live.log");
+  ASSERT_EQ(peer.wait(30), 0) << test::read_text(dir / "peer.log");
+  EXPECT_NE(test::read_text(dir / "live.log").find("Link:"), std::string::npos) << test::read_text(dir / "live.log");
+
+  struct Sample {
+    double frame, us, beat, tempo;
+    int peers;
+  };
+  std::vector<Sample> samples;
+  std::istringstream in(test::read_text(dir / "peer.txt"));
+  for (Sample x; in >> x.frame >> x.us >> x.beat >> x.tempo >> x.peers;) samples.push_back(x);
+  ASSERT_GT(samples.size(), 100u);
+  EXPECT_GE(std::max_element(samples.begin(), samples.end(), [](auto& a, auto& b) { return a.peers < b.peers; })->peers, 1)
+      << "the peer never saw d2m in the session";
+  // JACK frames to Link microseconds near frame F: the median offset over the peer's samples within half
+  // a second (an xrun moves JACK's frame clock against the wall clock, so one offset for the run is not enough).
+  auto offset_near = [&](double frame) {
+    std::vector<double> offs;
+    for (const auto& x : samples)
+      if (std::abs(x.frame - frame) < 12000) offs.push_back(x.us - x.frame / 48000.0 * 1e6);
+    if (offs.empty()) return std::nan("");
+    std::nth_element(offs.begin(), offs.begin() + static_cast<long>(offs.size() / 2), offs.end());
+    return offs[offs.size() / 2];
+  };
+
+  std::vector<double> phase_ms, tempo_diff;
+  for (const auto& e : read_events(dir / "ev.jsonl")) {
+    if (e["type"] != "beat" || e["t"].get<double>() < 5.0) continue;
+    // The beat's JACK frame as a time: a cycle delivers what was captured in the period before it, so
+    // the sound at frame F was heard one period before JACK's clock reached F.
+    const double frame = static_cast<double>(e["frame"].get<long long>() - 256);
+    const double us = offset_near(frame) + frame / 48000.0 * 1e6;
+    if (!std::isfinite(us)) continue;
+    // The peer's session at that instant, read back from its first sample after it (d2m maps each beat
+    // before it happens, so by then the session holds it); beats move with the tempo in between.
+    const auto it = std::lower_bound(samples.begin(), samples.end(), us, [](const Sample& x, double u) { return x.us < u; });
+    if (it == samples.begin() || it == samples.end()) continue;
+    const double beat = it->beat - (it->us - us) / 1e6 * it->tempo / 60.0;
+    phase_ms.push_back(std::abs(beat - std::round(beat)) * 60.0 / it->tempo * 1000.0);
+    // 100 ms after the beat, the session's tempo is the one d2m heard.
+    const auto later = std::lower_bound(samples.begin(), samples.end(), us + 1e5, [](const Sample& x, double u) { return x.us < u; });
+    if (later != samples.end()) tempo_diff.push_back(std::abs(later->tempo - e["bpm"].get<double>()));
+  }
+  ASSERT_GT(phase_ms.size(), 10u);
+  std::sort(phase_ms.begin(), phase_ms.end());
+  std::sort(tempo_diff.begin(), tempo_diff.end());
+  EXPECT_LE(phase_ms[phase_ms.size() / 2], 10.0) << "median " << phase_ms[phase_ms.size() / 2] << " ms";
+  EXPECT_LE(phase_ms[phase_ms.size() * 9 / 10], 10.0) << "p90 " << phase_ms[phase_ms.size() * 9 / 10] << " ms";
+  EXPECT_LE(tempo_diff[tempo_diff.size() * 9 / 10], 0.5) << "p90 tempo difference " << tempo_diff[tempo_diff.size() * 9 / 10];
+  std::printf("Link: %zu beats, session beat vs d2m beat median %.2f ms, p90 %.2f ms, max %.2f ms; tempo difference p90 %.3f bpm\n",
+              phase_ms.size(), phase_ms[phase_ms.size() / 2], phase_ms[phase_ms.size() * 9 / 10], phase_ms.back(),
+              tempo_diff[tempo_diff.size() * 9 / 10]);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace d2m

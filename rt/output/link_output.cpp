@@ -1,0 +1,92 @@
+#include "link_output.hpp"
+
+#include <time.h>
+
+#include <ableton/Link.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "rt/live/live_engine.hpp"
+
+namespace d2m {
+
+struct LinkOutput::Impl {
+  ableton::Link link{120.0};
+};
+
+namespace {
+std::int64_t mono_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+}  // namespace
+
+LinkOutput::LinkOutput(const LiveEngine& engine, double input_rate)
+    : impl_(std::make_unique<Impl>()), engine_(engine), rate_(input_rate), recent_(1024, {-1e300, 1e300}) {}
+
+LinkOutput::~LinkOutput() { stop(); }
+
+void LinkOutput::start() {
+  impl_->link.enable(true);
+  running_ = true;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LinkOutput::stop() {
+  if (!running_.exchange(false)) return;
+  thread_.join();
+  impl_->link.enable(false);
+}
+
+void LinkOutput::notify(const MusicEvent& e) {
+  if (e.kind == MusicEvent::Kind::Beat) events_.push(e);
+}
+
+std::size_t LinkOutput::peers() const { return impl_->link.numPeers(); }
+
+std::int64_t LinkOutput::host_micros_at(double t) const {
+  if (!have_clock_.load()) return 0;
+  return static_cast<std::int64_t>(std::llround((t + offset_s_.load()) * 1e6)) + mono_to_link_us_.load();
+}
+
+void LinkOutput::run() {
+  ableton::Link& link = impl_->link;
+  std::int64_t last_frames = -1;
+  MusicEvent e;
+  while (running_.load(std::memory_order_relaxed)) {
+    // Link's clock is CLOCK_MONOTONIC_RAW, the callbacks' CLOCK_MONOTONIC: their difference, now.
+    const std::int64_t m0 = mono_us(), l = link.clock().micros().count(), m1 = mono_us();
+    mono_to_link_us_ = l - (m0 + m1) / 2;
+    std::int64_t frames = 0, ns = 0;
+    if (engine_.last_callback(frames, ns) && frames != last_frames) {
+      last_frames = frames;
+      const double now_s = ns / 1e9;
+      recent_[recent_at_] = {now_s, now_s - frames / rate_};
+      recent_at_ = (recent_at_ + 1) % recent_.size();
+      double best = 1e300;
+      for (const auto& [when, off] : recent_)
+        if (now_s - when <= 0.2) best = std::min(best, off);
+      offset_s_ = best;
+      have_clock_ = true;
+    }
+    while (events_.pop(e)) {
+      if (!have_clock_.load() || e.bpm <= 0) continue;
+      const std::chrono::microseconds at(host_micros_at(e.time_s));
+      const double quantum = std::max(1, static_cast<int>(e.meter));
+      auto state = link.captureAppSessionState();
+      state.setTempo(e.bpm, at);
+      // The session's beat nearest this one whose place in the bar is the tracker's, mapped to its time.
+      const double here = state.beatAtTime(at, quantum);
+      const double want_phase = std::max(0, e.beat_in_bar - 1);
+      const double beat = std::round((here - want_phase) / quantum) * quantum + want_phase;
+      state.forceBeatAtTime(beat, at, quantum);
+      link.commitAppSessionState(state);
+      published_.fetch_add(1);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+}  // namespace d2m
