@@ -157,7 +157,7 @@ void add_live(CLI::App& app) {
       }
     } stop_source{src};
     LiveEngine* eng = engine.get();
-    const AudioCallback cb = [eng](const float* const* ch, int n, int frames) { eng->audio(ch, n, frames); };
+    const AudioCallback cb = [eng](const float* const* ch, int n, int frames, std::int64_t capture_us) { eng->audio(ch, n, frames, capture_us); };
     if (!quiet)
       std::fprintf(stderr, "d2m live: %s; %zu clips; detection latency %d samples; output latency %.0f ms\n", src->describe().c_str(),
                    db.clips.size(), engine->latency_samples(), output_latency_ms);
@@ -260,6 +260,9 @@ void add_live(CLI::App& app) {
                    static_cast<unsigned long long>(s.locked_keyframes), static_cast<unsigned long long>(s.poses),
                    static_cast<unsigned long long>(s.dropped_events), static_cast<unsigned long long>(src ? src->xruns() : 0),
                    s.min_planned_ahead_s, static_cast<unsigned long long>(s.replans), static_cast<unsigned long long>(s.holdovers));
+    if (s.dropped_writes > 0)
+      std::fprintf(stderr, "d2m live: the disk fell behind: %llu event-log lines and recorded frames were dropped\n",
+                   static_cast<unsigned long long>(s.dropped_writes));
   });
 }
 

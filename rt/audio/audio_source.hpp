@@ -8,7 +8,9 @@
 namespace d2m {
 
 // Called on the source's audio thread: channels[c][i], `frames` frames. It must not allocate or block.
-using AudioCallback = std::function<void(const float* const* channels, int channel_count, int frames)>;
+// `capture_us`: when the period's newest sample was captured, in CLOCK_MONOTONIC_RAW microseconds (the
+// clock of JACK and of Ableton Link), where the source knows it (JACK's cycle start); 0 where it does not.
+using AudioCallback = std::function<void(const float* const* channels, int channel_count, int frames, std::int64_t capture_us)>;
 
 class AudioSource {
  public:

@@ -22,7 +22,7 @@ void FileSource::start(AudioCallback cb) {
         const size_t got = reader_->read(buf.data(), buf.size());
         if (got == 0) break;
         std::fill(buf.begin() + static_cast<long>(got), buf.end(), 0.0f);
-        cb(&ch, 1, period_);
+        cb(&ch, 1, period_, 0);
         ++n;
         if (freewheel_) {
           if (between_) between_();

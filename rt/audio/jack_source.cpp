@@ -2,6 +2,7 @@
 
 #include <jack/jack.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "audio_file.hpp"
@@ -81,9 +82,11 @@ int JackSource::on_process(unsigned nframes, void* arg) {
   auto* self = static_cast<JackSource*>(arg);
   jack_port_t* port = self->port_.load(std::memory_order_acquire);
   if (!port) return 0;  // active, the port not registered yet
-  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(jack_last_frame_time(self->client_));
+  const jack_nframes_t now = jack_last_frame_time(self->client_);
+  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(now);
   const float* buf = static_cast<const float*>(jack_port_get_buffer(port, nframes));
-  if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes));
+  const auto capture = static_cast<std::int64_t>(jack_frames_to_time(self->client_, now));
+  if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes), capture);
   return 0;
 }
 
@@ -149,7 +152,8 @@ int JackPlayer::on_process(unsigned nframes, void* arg) {
   self->pos_.store(pos, std::memory_order_relaxed);
   if (self->tap_) {
     const float* ch = out;
-    self->tap_(&ch, 1, static_cast<int>(nframes));
+    self->tap_(&ch, 1, static_cast<int>(nframes),
+               static_cast<std::int64_t>(jack_frames_to_time(self->client_, jack_last_frame_time(self->client_))));
   }
   return 0;
 }

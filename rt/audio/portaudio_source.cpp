@@ -107,7 +107,7 @@ bool PortAudioSource::alive() const { return stream_ && Pa_IsStreamActive(static
 int PortAudioSource::on_audio(const void* in, void*, unsigned long frames, const void*, unsigned long flags, void* arg) {
   auto* self = static_cast<PortAudioSource*>(arg);
   if (flags & (paInputOverflow | paInputUnderflow)) self->xruns_.fetch_add(1);
-  if (in && self->callback_) self->callback_(static_cast<const float* const*>(in), self->channels_, static_cast<int>(frames));
+  if (in && self->callback_) self->callback_(static_cast<const float* const*>(in), self->channels_, static_cast<int>(frames), 0);
   return paContinue;
 }
 

@@ -45,25 +45,28 @@ LiveEngine::~LiveEngine() {
   if (thread_.joinable()) thread_.join();
 }
 
-void LiveEngine::audio(const float* const* ch, int nch, int frames) {
+void LiveEngine::audio(const float* const* ch, int nch, int frames, std::int64_t capture_us) {
   analyzer_.process(ch, nch, frames);
   frames_.store(analyzer_.frames_seen(), std::memory_order_release);
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);  // the vDSO: no system call
+  if (capture_us == 0) {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC_RAW, &ts);  // the vDSO: no system call
+    capture_us = static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+  }
   const std::uint32_t s = cb_seq_.load(std::memory_order_relaxed);
   cb_seq_.store(s + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
   cb_frames_.store(analyzer_.frames_seen(), std::memory_order_relaxed);
-  cb_ns_.store(static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec, std::memory_order_relaxed);
+  cb_us_.store(capture_us, std::memory_order_relaxed);
   cb_seq_.store(s + 2, std::memory_order_release);
 }
 
-bool LiveEngine::last_callback(std::int64_t& frames, std::int64_t& mono_ns) const {
+bool LiveEngine::last_callback(std::int64_t& frames, std::int64_t& raw_us) const {
   for (;;) {
     const std::uint32_t a = cb_seq_.load(std::memory_order_acquire);
     if (a & 1u) continue;
     frames = cb_frames_.load(std::memory_order_relaxed);
-    mono_ns = cb_ns_.load(std::memory_order_relaxed);
+    raw_us = cb_us_.load(std::memory_order_relaxed);
     std::atomic_thread_fence(std::memory_order_acquire);
     if (cb_seq_.load(std::memory_order_relaxed) == a) return a != 0;
   }
@@ -94,6 +97,7 @@ LiveStats LiveEngine::stats() const {
   s.dropped_events = queue_.dropped(), s.replans = replans_, s.min_planned_ahead_s = min_ahead_, s.bpm = bpm_;
   s.holdover = in_holdover_, s.holdovers = holdovers_, s.planned_ahead_s = ahead_;
   s.planner_mean_us = plan_n_ ? plan_sum_us_ / static_cast<double>(plan_n_) : 0.0, s.planner_max_us = plan_max_us_;
+  s.dropped_writes = (log_ ? log_->dropped() : 0) + (recorder_ ? recorder_->dropped() : 0);
   return s;
 }
 

@@ -48,6 +48,7 @@ struct LiveEngineConfig {
 
 struct LiveStats {
   std::uint64_t beats = 0, keyframes = 0, locked_keyframes = 0, poses = 0, dropped_events = 0, replans = 0;
+  std::uint64_t dropped_writes = 0;  // event-log lines and recorded frames a slow disk made us drop
   double min_planned_ahead_s = 1e9;  // the least look-ahead seen when a pose was published
   double bpm = 0;
   double planned_ahead_s = 0;  // now
@@ -63,8 +64,9 @@ class LiveEngine {
   LiveEngine(const LiveEngine&) = delete;
   LiveEngine& operator=(const LiveEngine&) = delete;
 
-  // Audio thread: one period. No allocation, no lock, no system call.
-  void audio(const float* const* channels, int channel_count, int frames);
+  // Audio thread: one period. No allocation, no lock, no system call. `capture_us` as the source gives it
+  // (AudioCallback); 0: the period is taken to have arrived now.
+  void audio(const float* const* channels, int channel_count, int frames, std::int64_t capture_us = 0);
   // The audio source's label for the log (e.g. JACK frame time of the first callback).
   void set_frame_origin(std::int64_t origin) { frame_origin_.store(origin, std::memory_order_relaxed); }
 
@@ -83,9 +85,10 @@ class LiveEngine {
   LiveStats stats() const;
   int latency_samples() const { return analyzer_.latency_samples(); }
   const LiveAnalyzer& analyzer() const { return analyzer_; }  // its declared latencies
-  // The audio clock against CLOCK_MONOTONIC as of the last callback: input frames seen by then and when
-  // it ended (ns). False before the first callback. For outputs that map beats to another clock (Link).
-  bool last_callback(std::int64_t& frames, std::int64_t& mono_ns) const;
+  // The audio clock against CLOCK_MONOTONIC_RAW as of the last callback: input frames seen by then, and
+  // when the newest of them was captured (the source's time, or the callback's) in microseconds. False
+  // before the first callback. For outputs that map beats to another clock (Link).
+  bool last_callback(std::int64_t& frames, std::int64_t& raw_us) const;
   double audio_time() const;
 
  private:
@@ -106,7 +109,7 @@ class LiveEngine {
   std::atomic<bool> running_{false};
   std::atomic<std::int64_t> frames_{0}, handled_frames_{-1}, frame_origin_{0};
   std::atomic<std::uint32_t> cb_seq_{0};  // seqlock over the two below: odd while they are written
-  std::atomic<std::int64_t> cb_frames_{0}, cb_ns_{0};
+  std::atomic<std::int64_t> cb_frames_{0}, cb_us_{0};
   // Engine-thread state.
   Pose pose_;
   std::vector<float> packed_;

@@ -16,9 +16,9 @@ struct LinkOutput::Impl {
 };
 
 namespace {
-std::int64_t mono_us() {
+std::int64_t raw_us() {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(CLOCK_MONOTONIC_RAW, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
 }  // namespace
@@ -56,13 +56,13 @@ void LinkOutput::run() {
   std::int64_t last_frames = -1;
   MusicEvent e;
   while (running_.load(std::memory_order_relaxed)) {
-    // Link's clock is CLOCK_MONOTONIC_RAW, the callbacks' CLOCK_MONOTONIC: their difference, now.
-    const std::int64_t m0 = mono_us(), l = link.clock().micros().count(), m1 = mono_us();
+    // The callbacks' times are CLOCK_MONOTONIC_RAW, which Link's clock is on Linux: any difference, now.
+    const std::int64_t m0 = raw_us(), l = link.clock().micros().count(), m1 = raw_us();
     mono_to_link_us_ = l - (m0 + m1) / 2;
-    std::int64_t frames = 0, ns = 0;
-    if (engine_.last_callback(frames, ns) && frames != last_frames) {
+    std::int64_t frames = 0, us = 0;
+    if (engine_.last_callback(frames, us) && frames != last_frames) {
       last_frames = frames;
-      const double now_s = ns / 1e9;
+      const double now_s = us / 1e6;
       recent_[recent_at_] = {now_s, now_s - frames / rate_};
       recent_at_ = (recent_at_ + 1) % recent_.size();
       double best = 1e300;

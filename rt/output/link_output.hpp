@@ -48,8 +48,8 @@ class LinkOutput {
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> published_{0};
   // Audio time -> Link time: host_us = 1e6 * (t + offset_s_) + mono_to_link_us_. offset_s_ is the least
-  // (callback's CLOCK_MONOTONIC time - its audio time) over the last second of callbacks: a callback
-  // can run late, never early, so the least is the truest.
+  // (period's capture time - its audio time) over the last 0.2 s of callbacks: where the source does not
+  // give the capture time, a callback's own time can be late, never early, so the least is the truest.
   std::atomic<double> offset_s_{0};
   std::atomic<std::int64_t> mono_to_link_us_{0};
   std::atomic<bool> have_clock_{false};
