@@ -18,6 +18,7 @@ add_library(d2m_rt STATIC
   beat/online_bar_tracker.cpp
   beat/rhythm_model.cpp
   output/bvh_recorder.cpp
+  motion/bvh_export.cpp
   motion/bvh_writer.cpp
   dsp/constant_q.cpp
   output/event_log.cpp
@@ -29,6 +30,7 @@ add_library(d2m_rt STATIC
   motion/leg_ik.cpp
   output/osc_output.cpp
   audio/jack_duplex.cpp
+  output/disk_writer.cpp
   output/link_output.cpp
   audio/jack_source.cpp
   audio/library_messages.cpp

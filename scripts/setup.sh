@@ -28,8 +28,8 @@ TESTING=(
   jackd2 liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
   # ffmpeg makes the M4A files the audio tests read
   ffmpeg
-  # the web page's test: a real browser driven by WebDriver
-  chromium chromium-driver python3-selenium
+  # the web page's test: a real browser driven by WebDriver; three.js's BVHLoader as a real importer
+  chromium chromium-driver python3-selenium nodejs
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
   mma fluidsynth fluid-soundfont-gm bc
 )

@@ -65,6 +65,7 @@ add_test(NAME WebApp.PageUploadsPlaysSeeksAndDownloads
 set_tests_properties(WebApp.PageUploadsPlaysSeeksAndDownloads PROPERTIES LABELS d2m_browser_tests RUN_SERIAL TRUE TIMEOUT 600)
 unset(D2M_TEST_PROPERTIES)
 d2m_test(d2m_data_tests
+  data/test_bvh_importers.cpp
   data/test_mocap_data.cpp
 )
 

@@ -9,6 +9,7 @@
 #include "offline/dance_synthesis.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/core/atomic_file.hpp"
+#include "rt/motion/bvh_export.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/core/error.hpp"
 
@@ -20,13 +21,16 @@ void add_dance(CLI::App& app) {
   static DanceOptions opt;
   static int variations = 1;
   static std::optional<double> fps;
-  static std::string beats_file;
+  static std::string beats_file, units = "source";
+  static double out_fps = 0;
   cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, MP3, AIFF; AAC / M4A and other formats through FFmpeg)")->required();
   cmd->add_option("-o,--output", out, "Output BVH (with --variations N: NAME_1.bvh ... NAME_N.bvh)")->required();
   cmd->add_option("--motions", motions, "Motion library: a .d2mdb file, a folder of BVH clips, or builtin (the procedural dancer); default: the CMU salsa capture shipped with d2m");
   cmd->add_option("--fps", fps, "True frame rate of the BVH clips given with --motions")->check(finite_range(1.0, 10000.0));
   cmd->add_option("--beats", beats_file, "Dance to these beat times (seconds, first column of each line) instead of the tracked ones")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--units", units, "Units of the BVH: m, cm, or source (the library's)")->check(CLI::IsMember({"m", "cm", "source"}))->capture_default_str();
+  cmd->add_option("--out-fps", out_fps, "Frame rate of the BVH (default: the library's), resampled")->check(finite_range(1.0, 1000.0));
   cmd->add_option("--report", report, "Write a JSON report of the chosen pieces");
   cmd->add_option("--seed", opt.seed, "Seed: near-equal choices are drawn with it")->capture_default_str();
   cmd->add_option("--variations", variations, "Write this many different dances")->check(CLI::Range(1, 100));
@@ -70,7 +74,7 @@ void add_dance(CLI::App& app) {
       const Dance dance = synthesize_dance(db, music, o);
       std::filesystem::path path = out;
       if (variations > 1) path.replace_filename(path.stem().string() + "_" + std::to_string(v + 1) + path.extension().string());
-      write_bvh_file(path.string(), dance.motion);
+      write_bvh_file(path.string(), export_clip(dance.motion, {parse_units(units), out_fps}));
       if (!report.empty()) {
         std::filesystem::path rp = report;
         if (variations > 1) rp.replace_filename(rp.stem().string() + "_" + std::to_string(v + 1) + rp.extension().string());

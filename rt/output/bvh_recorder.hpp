@@ -1,10 +1,15 @@
 #pragma once
 // Records a pose stream of any length as BVH in bounded memory: frames go to a temporary file as they
 // come, and finish() writes the header (which must state the frame count) and the frames to the target
-// atomically. Destroyed without finish(), it leaves nothing behind.
+// atomically. Frames are written by a DiskWriter's thread, so a slow disk never holds up the pose clock;
+// a frame the disk is too far behind for is dropped and counted. Destroyed without finish(), it leaves
+// nothing behind.
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "disk_writer.hpp"
 
 #include "rt/motion/pose.hpp"
 #include "rt/motion/skeleton.hpp"
@@ -19,7 +24,8 @@ class BvhRecorder {
   BvhRecorder& operator=(const BvhRecorder&) = delete;
 
   void add(const Pose& pose);
-  long frames() const { return frames_; }
+  long frames() const { return frames_; }  // added (written, or dropped)
+  std::uint64_t dropped() const { return writer_ ? writer_->dropped() : 0; }
   void finish();
 
  private:
@@ -27,6 +33,7 @@ class BvhRecorder {
   Skeleton skeleton_;
   double frame_time_;
   std::FILE* motion_ = nullptr;
+  std::unique_ptr<DiskWriter> writer_;
   long frames_ = 0;
   std::vector<double> prev_, cur_;
   std::string line_;

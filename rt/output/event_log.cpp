@@ -27,21 +27,23 @@ std::string json_string(const std::string& text) {
 EventLog::EventLog(const std::string& path) : path_(path), tmp_(path + "." + std::to_string(::getpid()) + ".tmp") {
   f_ = std::fopen(tmp_.c_str(), "wb");
   if (!f_) throw InputError("cannot write " + path + ": its directory is not writable");
+  writer_ = std::make_unique<DiskWriter>(f_);
 }
 
 EventLog::~EventLog() {
+  if (writer_) writer_->drain();
   if (f_) std::fclose(f_), std::remove(tmp_.c_str());
 }
 
 void EventLog::line(const std::string& json) {
   if (!f_) return;
-  std::fwrite(json.data(), 1, json.size(), f_);
-  std::fputc('\n', f_);
+  writer_->write(json + '\n');
 }
 
 void EventLog::finish() {
   if (!f_) return;
-  const bool ok = std::fflush(f_) == 0 && ::fsync(::fileno(f_)) == 0;
+  writer_->drain();
+  const bool ok = !writer_->failed() && std::fflush(f_) == 0 && ::fsync(::fileno(f_)) == 0;
   std::fclose(f_);
   f_ = nullptr;
   if (!ok || std::rename(tmp_.c_str(), path_.c_str()) != 0) {

@@ -1,4 +1,5 @@
-// libFuzzer target: any byte string given to the BVH reader parses or raises InputError, nothing else.
+// libFuzzer target: any byte string given to the BVH reader parses or raises InputError, nothing else,
+// under the reader's production limits.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -7,11 +8,10 @@
 #include "rt/core/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  d2m::BvhLimits limits;
-  limits.max_joints = 256;
-  limits.max_values = 1 << 20;  // keep allocations small enough for the fuzzer's memory limit
+  // The production limits: what a header may claim is bounded by the bytes that follow it, so they are
+  // safe to fuzz under the fuzzer's memory limit.
   try {
-    auto clip = d2m::read_bvh(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.bvh", limits);
+    auto clip = d2m::read_bvh(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.bvh");
     (void)clip;
   } catch (const d2m::InputError&) {
   }

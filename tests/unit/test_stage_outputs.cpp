@@ -4,11 +4,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <map>
+#include <thread>
+#include <unistd.h>
 
 #include "rt/live/energy_sections.hpp"
 #include "rt/motion/humanoid_map.hpp"
 
+#include "rt/output/disk_writer.hpp"
 #include "rt/output/event_log.hpp"
 
 namespace d2m {
@@ -95,6 +99,39 @@ TEST(EventLog, NamesAreEscaped) {
   EXPECT_EQ(json_string("a\"b\\c\nd\te"), "\"a\\\"b\\\\c\\u000ad\\u0009e\"");
   const nlohmann::json parsed = nlohmann::json::parse(json_string("x\"\n\x01y"));
   EXPECT_EQ(parsed.get<std::string>(), "x\"\n\x01y");
+}
+
+// A disk that stops (a pipe nobody reads): the producer is never held up, every line is either written
+// or counted as dropped, and once the disk moves again everything queued is written.
+TEST(DiskWriter, AStalledDiskNeverBlocksTheProducerAndDropsAreCounted) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  std::FILE* out = ::fdopen(fds[1], "w");
+  ASSERT_NE(out, nullptr);
+  std::setvbuf(out, nullptr, _IONBF, 0);
+  DiskWriter w(out);
+  const std::string line(99, 'x');
+  const int n = 20000;  // 2 MB: far more than the pipe (64 KB) and the queue hold
+  const auto t0 = std::chrono::steady_clock::now();
+  int accepted = 0;
+  for (int i = 0; i < n; ++i) accepted += w.write(line + "\n");
+  const double push_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(push_s, 0.5) << "the producer waited for the disk";
+  EXPECT_GT(w.dropped(), 0u);
+  EXPECT_EQ(static_cast<std::uint64_t>(n - accepted), w.dropped());
+  // The disk moves again: a reader empties the pipe; drain() writes everything that was queued.
+  std::size_t bytes = 0;
+  std::thread reader([&] {
+    char buf[65536];
+    for (ssize_t r; (r = ::read(fds[0], buf, sizeof buf)) > 0;) bytes += static_cast<std::size_t>(r);
+  });
+  w.drain();
+  std::fclose(out);
+  reader.join();
+  ::close(fds[0]);
+  EXPECT_FALSE(w.failed());
+  EXPECT_EQ(w.written() + w.dropped(), static_cast<std::uint64_t>(n));
+  EXPECT_EQ(bytes, w.written() * 100);
 }
 
 TEST(EnergySections, QuietLoudQuietIsABA) {
