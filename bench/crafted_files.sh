@@ -56,10 +56,11 @@ PY
 # A manifest that excludes every clip, then a later rule for the same clips that sets only fps.
 mkdir -p conflict
 cp tiny.bvh conflict/a.bvh
-printf '{"*": {"exclude": true}, "a*": {"fps": 60}}\n' > conflict/d2m-manifest.json
-# A clip whose name holds a quote and a newline, danced live with an event log.
+printf '{"clips": {"*": {"exclude": true}, "a*": {"fps": 60}}}\n' > conflict/d2m-manifest.json
+# A clip whose name holds a quote and a newline (one of the built-in dancer's), danced live with an event log.
+"$d2m" builtin-library -o builtin > /dev/null
 mkdir -p names
-cp tiny.bvh "names/say \"hi\"
+cp "$(ls builtin/*.bvh | head -1)" "names/say \"hi\"
 there.bvh"
 "$d2m" demo-song -o song.wav > /dev/null
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "rt/core/error.hpp"
 
@@ -263,16 +264,59 @@ std::string bvh_clip_name(const std::string& path) {
   return dot == std::string::npos ? b : b.substr(0, dot);
 }
 
+namespace {
+
+// The file into memory once (no second copy), a megabyte at a time; while the hierarchy is being read,
+// its joints are counted, so that a file declaring more joints than the reader accepts is refused after
+// reading them, not after reading (and holding) all of a huge file.
+std::string read_plain(const std::string& path, const BvhLimits& limits) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(path + ": cannot open");
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path + ": cannot read");
+  in.seekg(0);
+  const auto total = static_cast<size_t>(size);
+  std::string text;
+  text.reserve(total);  // reserved, not written: memory is touched only as the file is read
+  std::vector<char> chunk(size_t{1} << 20);
+  size_t scanned = 0;
+  long line = 1, joints = 0;
+  bool in_hierarchy = true;
+  while (text.size() < total) {
+    const size_t n = std::min(total - text.size(), chunk.size());
+    if (!in.read(chunk.data(), static_cast<std::streamsize>(n))) throw InputError(path + ": cannot read (the file shrank?)");
+    text.append(chunk.data(), n);
+    const size_t have = text.size();
+    // Whole lines only: a keyword is never split between two reads.
+    const size_t last_nl = text.rfind('\n', have - 1);
+    const size_t upto = have == total || last_nl == std::string::npos ? (have == total ? have : scanned) : last_nl + 1;
+    for (size_t at = scanned; in_hierarchy && at < upto;) {
+      const size_t end = std::min(upto, text.find('\n', at) == std::string::npos ? upto : text.find('\n', at) + 1);
+      const std::string_view l = std::string_view(text).substr(at, end - at);
+      const size_t first = l.find_first_not_of(" \t\r");
+      if (first != std::string_view::npos) {
+        const std::string_view word = l.substr(first, l.find_first_of(" \t\r\n", first) - first);
+        if (word == "MOTION") in_hierarchy = false;
+        else if ((word == "JOINT" || word == "ROOT") && ++joints > limits.max_joints)
+          throw InputError(path + ":" + std::to_string(line) + ": more than " + std::to_string(limits.max_joints) +
+                           " joints: not a skeleton this reader accepts");
+      }
+      ++line;
+      at = end;
+    }
+    scanned = upto;
+  }
+  return text;
+}
+
+}  // namespace
+
 MotionClip read_bvh_file(const std::string& path, const BvhLimits& limits) {
   std::string text;
   if (path.ends_with(".gz")) {
     text = read_gzip(path, size_t{1} << 30);
   } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot open");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
+    text = read_plain(path, limits);
   }
   return read_bvh(text, path, limits);
 }
