@@ -3,6 +3,7 @@
 #include <fnmatch.h>
 
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "rt/core/error.hpp"
@@ -21,11 +22,17 @@ ClipSettings Manifest::settings_for(const std::string& clip_name) const {
 }
 
 Manifest read_manifest(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open manifest");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_manifest(text.str(), path);
+}
+
+Manifest parse_manifest(std::string_view text, const std::string& path) {
   nlohmann::ordered_json j;
   try {
-    j = nlohmann::ordered_json::parse(in);
+    j = nlohmann::ordered_json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }

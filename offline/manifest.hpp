@@ -5,6 +5,7 @@
 // Keys are shell globs on the clip's file name without extension; later keys override earlier ones.
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace d2m {
@@ -27,5 +28,7 @@ struct Manifest {
 };
 
 Manifest read_manifest(const std::string& path);
+// The same from the manifest's text; `path` names it in errors.
+Manifest parse_manifest(std::string_view text, const std::string& path);
 
 }  // namespace d2m

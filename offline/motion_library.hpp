@@ -30,4 +30,8 @@ std::optional<std::string> default_library_dir();
 // default library (the built-in dancer, with a note, if it is missing).
 MotionDatabase open_motion_library(const std::string& spec, std::optional<double> fps = {});
 
+// For "builtin" and the default library: the .d2mdb that open_motion_library keeps in the user's cache for
+// this binary, if there is one (a web server hands it to its job processes instead of writing a copy).
+std::optional<std::string> cached_library_file(const std::string& spec);
+
 }  // namespace d2m

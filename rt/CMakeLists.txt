@@ -56,5 +56,6 @@ target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KI
 # up with a real-time JACK server and starts in seconds.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_source_files_properties(beat/band_flux.cpp beat/bar_pointer.cpp beat/bar_pointer_filter.cpp beat/rhythm_model.cpp
-    beat/online_bar_tracker.cpp motion/pose.cpp motion/rotation.cpp motion/skeleton.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+    beat/online_bar_tracker.cpp motion/pose.cpp motion/rotation.cpp motion/skeleton.cpp motion/motion_db.cpp
+    motion/bvh_export.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 endif()

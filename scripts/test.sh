@@ -11,10 +11,10 @@ echo "== release build and tests"
 scripts/build.sh build/test -DCMAKE_BUILD_TYPE=Release -DD2M_WERROR=ON
 ctest --test-dir build/test --output-on-failure -j "$jobs"
 
-echo "== libFuzzer: BVH reader and motion database loader"
+echo "== libFuzzer: BVH reader, motion database loader, manifest"
 CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DD2M_FUZZ=ON -DD2M_BENCH=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" >/dev/null
-cmake --build build/fuzz --target fuzz_bvh_reader fuzz_motion_db -j "$jobs"
+cmake --build build/fuzz --target fuzz_bvh_reader fuzz_motion_db fuzz_manifest -j "$jobs"
 corpus=build/fuzz/corpus
 mkdir -p "$corpus"
 build/test/d2m builtin-library -o build/fuzz/seed >/dev/null
@@ -27,6 +27,10 @@ clip=$(ls build/fuzz/seed/*.bvh | head -1)
 awk 'n && NR > n + 90 {exit} /^Frames:/ {print "Frames: 90"; next} {print} /^Frame Time:/ {n = NR}' "$clip" > build/fuzz/tiny.bvh
 build/test/d2m motion-db build build/fuzz/tiny.bvh -o build/fuzz/tiny.d2mdb >/dev/null
 tail -c +33 build/fuzz/tiny.d2mdb > "$dbcorpus/tiny"
+mcorpus=build/fuzz/corpus-manifest
+mkdir -p "$mcorpus"
+cp data/motions/cmu-salsa/d2m-manifest.json "$mcorpus/"
+build/fuzz/tests/fuzz_manifest -runs=20000 -max_len=4096 -rss_limit_mb=1024 "$mcorpus" 2>&1 | tail -1
 build/fuzz/tests/fuzz_motion_db -runs=20000 -max_len=$(($(stat -c %s "$dbcorpus/tiny") + 1024)) -rss_limit_mb=1024 "$dbcorpus" 2>&1 | tail -3
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"

@@ -70,12 +70,19 @@ d2m_test(d2m_data_tests
 )
 
 if(D2M_FUZZ)
-  add_executable(fuzz_bvh_reader fuzz/fuzz_bvh_reader.cpp)
-  target_compile_options(fuzz_bvh_reader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_bvh_reader PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_bvh_reader PRIVATE d2m_offline)
-  add_executable(fuzz_motion_db fuzz/fuzz_motion_db.cpp)
-  target_compile_options(fuzz_motion_db PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_motion_db PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_motion_db PRIVATE d2m_rt ZLIB::ZLIB)
+  # Each target is built from the sources it exercises, not from the whole library: CI's fuzz stage
+  # compiles a handful of files instead of all of rt/ and offline/ a second time.
+  set(fuzz_motion ${PROJECT_SOURCE_DIR}/rt/motion/skeleton.cpp ${PROJECT_SOURCE_DIR}/rt/motion/pose.cpp
+                  ${PROJECT_SOURCE_DIR}/rt/motion/rotation.cpp)
+  function(d2m_fuzz name)
+    add_executable(${name} ${ARGN})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${name} PRIVATE Eigen3::Eigen ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  endfunction()
+  d2m_fuzz(fuzz_bvh_reader fuzz/fuzz_bvh_reader.cpp ${PROJECT_SOURCE_DIR}/offline/bvh_reader.cpp ${fuzz_motion})
+  d2m_fuzz(fuzz_motion_db fuzz/fuzz_motion_db.cpp ${PROJECT_SOURCE_DIR}/rt/motion/motion_db.cpp
+           ${PROJECT_SOURCE_DIR}/rt/core/atomic_file.cpp ${fuzz_motion})
+  d2m_fuzz(fuzz_manifest fuzz/fuzz_manifest.cpp ${PROJECT_SOURCE_DIR}/offline/manifest.cpp)
 endif()

@@ -47,8 +47,9 @@ void run_latency(const Options& o) {
   if (!o.jack) throw InputError("d2m latency needs --jack (a JACK server; PortAudio devices are not measured yet)");
   if (!o.software_loop && o.in.empty())
     throw InputError("nothing to listen to: give --in PORT (the capture port your loopback cable comes back on) or --software-loop");
-  const MotionDatabase db = open_motion_library(o.motions.empty() ? "builtin" : o.motions);
   JackDuplex jack(o.client);
+  jack.check_ports(o.out, o.in);  // a missing port is said before the motion library is loaded
+  const MotionDatabase db = open_motion_library(o.motions.empty() ? "builtin" : o.motions);
   const double rate = jack.sample_rate();
   const ClickTrack track = make_click_track(rate, o.duration);
   if (!o.clicks.empty()) write_click_track(track, o.clicks);

@@ -38,8 +38,17 @@ MotionCatalogue::MotionCatalogue(const std::vector<std::string>& specs, const st
   }
   std::filesystem::create_directories(db_dir);
   for (auto& e : entries_) {
+    const std::optional<std::string> cached = cached_library_file(e.source == "built-in" ? "builtin" : e.source);
     if (e.source.size() > 6 && e.source.ends_with(".d2mdb")) {
       e.db_file = std::filesystem::absolute(e.source).string();
+    } else if (cached) {
+      // The user's cache already holds it: a hard link (a copy across file systems) keeps it for the jobs
+      // even if the cache lets it go.
+      e.db_file = std::filesystem::absolute(std::filesystem::path(db_dir) / (e.name + ".d2mdb")).string();
+      std::error_code ec;
+      std::filesystem::remove(e.db_file, ec);
+      std::filesystem::create_hard_link(*cached, e.db_file, ec);
+      if (ec) std::filesystem::copy_file(*cached, e.db_file, std::filesystem::copy_options::overwrite_existing);
     } else {
       e.db_file = std::filesystem::absolute(std::filesystem::path(db_dir) / (e.name + ".d2mdb")).string();
       save_motion_db(e.db_file, e.db);

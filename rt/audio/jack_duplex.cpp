@@ -74,6 +74,11 @@ void JackDuplex::stop() {
   alive_ = false;
 }
 
+void JackDuplex::check_ports(const std::string& play_to, const std::string& listen_to) const {
+  if (!play_to.empty()) resolve(client_, play_to, JackPortIsInput);
+  if (!listen_to.empty()) resolve(client_, listen_to, JackPortIsOutput);
+}
+
 bool JackDuplex::input_connected() const { return client_ && alive_ && jack_port_connected(in_) > 0; }
 
 int JackDuplex::capture_latency_frames() const {

@@ -30,6 +30,8 @@ class JackDuplex {
   // physical port; empty: not connected), or "out" to "in" when `software_loop`. Throws InputError for a
   // port that does not exist or cannot be connected.
   void start(DuplexCallback callback, const std::string& play_to, const std::string& listen_to, bool software_loop);
+  // The same ports' existence, checked without starting (InputError naming the one that is missing).
+  void check_ports(const std::string& play_to, const std::string& listen_to) const;
   void stop();
   bool alive() const { return alive_.load(); }
   // Whether anything is connected to "in" now (a port that vanished leaves it unconnected).

@@ -136,6 +136,35 @@ TEST(BvhReader, AbsurdSizesAreRefusedBeforeAllocating) {
   }
 }
 
+// Well-formed to the end (closed braces, a MOTION section), so only the joint limit can refuse it: from a
+// string by the parser, from a file already while it is read (the joints counted as the hierarchy arrives).
+TEST(BvhReader, TooManyJointsIsRefusedByTheLimitWithItsLine) {
+  const int n = 5000;
+  std::string deep = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  for (int i = 1; i < n; ++i) deep += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  deep += "End Site\n{\nOFFSET 0 1 0\n}\n";
+  for (int i = 0; i < n; ++i) deep += "}\n";
+  deep += "MOTION\nFrames: 1\nFrame Time: 0.01\n";
+  for (int i = 0; i < 3 * n; ++i) deep += "0 ";
+  deep += "\n";
+  const std::string line = ":" + std::to_string(2 + 4 * 4096) + ": more than 4096 joints";  // the 4097th joint's line
+  try {
+    read_bvh(deep, "deep.bvh");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 4096 joints"), std::string::npos) << e.what();
+  }
+  const auto dir = test::temp_dir("bvh-deep");
+  test::write_text(dir / "deep.bvh", deep);
+  try {
+    read_bvh_file((dir / "deep.bvh").string());
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("deep.bvh" + line), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BvhWriter, FileWriteIsAtomic) {
   const auto dir = test::temp_dir("bvh-atomic");
   const MotionClip c = read_bvh(kSmall, "small.bvh");
