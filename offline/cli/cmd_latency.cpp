@@ -102,6 +102,16 @@ void run_latency(const Options& o) {
         cap.frames.store(std::min(total, at + n), std::memory_order_release);
       },
       o.out, o.in, o.software_loop);
+  // Whatever ends this function (an error thrown below included), the JACK callback and the engine
+  // thread stop before the buffers, the engine and the beat list they write to are destroyed.
+  struct StopFirst {
+    JackDuplex& jack;
+    LiveEngine& engine;
+    ~StopFirst() {
+      jack.stop();
+      engine.stop();
+    }
+  } stop_first{jack, engine};
 
   // Watch: the server, the input's connection, and whether the clicks come back at all.
   const auto started = std::chrono::steady_clock::now();
