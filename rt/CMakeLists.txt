@@ -29,6 +29,7 @@ add_library(d2m_rt STATIC
   motion/humanoid_map.cpp
   motion/leg_ik.cpp
   output/osc_output.cpp
+  audio/jack_client.cpp
   audio/jack_duplex.cpp
   output/disk_writer.cpp
   output/link_output.cpp

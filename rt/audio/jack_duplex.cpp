@@ -5,34 +5,13 @@
 #include <cerrno>
 #include <cstring>
 
-#include "library_messages.hpp"
+#include "jack_client.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
-namespace {
-
-std::string resolve(jack_client_t* c, const std::string& want, unsigned long flags) {
-  if (want != "system") {
-    if (!jack_port_by_name(c, want.c_str())) throw InputError("JACK has no port named " + want + " (see jack_lsp)");
-    return want;
-  }
-  const char** ports = jack_get_ports(c, nullptr, JACK_DEFAULT_AUDIO_TYPE, JackPortIsPhysical | flags);
-  if (!ports || !ports[0]) {
-    if (ports) jack_free(ports);
-    throw InputError("JACK has no physical ports to connect to");
-  }
-  std::string p = ports[0];
-  jack_free(ports);
-  return p;
-}
-
-}  // namespace
 
 JackDuplex::JackDuplex(const std::string& name) : name_(name) {
-  route_audio_library_messages();
-  jack_status_t status{};
-  client_ = jack_client_open(name.c_str(), JackNoStartServer, &status);
-  if (!client_) throw InputError("cannot reach a JACK server (is jackd running?), status 0x" + std::to_string(static_cast<unsigned>(status)));
+  client_ = open_jack_client(name);
   rate_ = jack_get_sample_rate(client_);
   period_ = static_cast<int>(jack_get_buffer_size(client_));
   in_ = jack_port_register(client_, "in", JACK_DEFAULT_AUDIO_TYPE, JackPortIsInput, 0);
@@ -60,8 +39,8 @@ void JackDuplex::start(DuplexCallback cb, const std::string& play_to, const std:
   };
   const std::string out = jack_port_name(out_), in = jack_port_name(in_);
   if (software_loop) connect(out, in);
-  if (!play_to.empty()) connect(out, resolve(client_, play_to, JackPortIsInput));
-  if (!listen_to.empty()) connect(resolve(client_, listen_to, JackPortIsOutput), in);
+  if (!play_to.empty()) connect(out, resolve_jack_port(client_, play_to, JackPortIsInput));
+  if (!listen_to.empty()) connect(resolve_jack_port(client_, listen_to, JackPortIsOutput), in);
   ready_.store(true, std::memory_order_release);  // from the next period on, with every connection made
 }
 
@@ -75,8 +54,8 @@ void JackDuplex::stop() {
 }
 
 void JackDuplex::check_ports(const std::string& play_to, const std::string& listen_to) const {
-  if (!play_to.empty()) resolve(client_, play_to, JackPortIsInput);
-  if (!listen_to.empty()) resolve(client_, listen_to, JackPortIsOutput);
+  if (!play_to.empty()) resolve_jack_port(client_, play_to, JackPortIsInput);
+  if (!listen_to.empty()) resolve_jack_port(client_, listen_to, JackPortIsOutput);
 }
 
 bool JackDuplex::input_connected() const { return client_ && alive_ && jack_port_connected(in_) > 0; }

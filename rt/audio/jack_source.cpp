@@ -2,42 +2,16 @@
 
 #include <jack/jack.h>
 
-#include <algorithm>
 #include <cstring>
 
 #include "audio_file.hpp"
-#include "library_messages.hpp"
+#include "jack_client.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
-namespace {
-
-jack_client_t* open_client(const std::string& name) {
-  // libjack prints its own complaints when no server is there; ours below is the one that says what to do.
-  route_audio_library_messages();
-  jack_status_t status{};
-  jack_client_t* c = jack_client_open(name.c_str(), JackNoStartServer, &status);
-  if (!c) throw InputError("cannot reach a JACK server (is jackd running?), status 0x" + std::to_string(static_cast<unsigned>(status)));
-  return c;
-}
-
-// "system" (or "system:capture") means the first physical capture port.
-std::string resolve_source_port(jack_client_t* c, const std::string& want, unsigned long flags) {
-  if (want != "system") return want;
-  const char** ports = jack_get_ports(c, nullptr, JACK_DEFAULT_AUDIO_TYPE, JackPortIsPhysical | flags);
-  if (!ports || !ports[0]) {
-    if (ports) jack_free(ports);
-    throw InputError("JACK has no physical ports to connect to");
-  }
-  std::string p = ports[0];
-  jack_free(ports);
-  return p;
-}
-
-}  // namespace
 
 JackSource::JackSource(const std::string& name, const std::string& connect) : name_(name), connect_(connect) {
-  client_ = open_client(name);
+  client_ = open_jack_client(name);
   rate_ = jack_get_sample_rate(client_);
   period_ = static_cast<int>(jack_get_buffer_size(client_));
   jack_set_process_callback(client_, &JackSource::on_process, this);
@@ -59,7 +33,7 @@ void JackSource::start(AudioCallback cb) {
   if (!port) throw InputError("cannot register a JACK input port");
   port_.store(port);
   if (!connect_.empty()) {
-    const std::string src = resolve_source_port(client_, connect_, JackPortIsOutput);
+    const std::string src = resolve_jack_port(client_, connect_, JackPortIsOutput);
     const int r = jack_connect(client_, src.c_str(), jack_port_name(port));
     if (r != 0 && r != EEXIST) throw InputError("cannot connect JACK port " + src + " to " + jack_port_name(port));
   }
@@ -110,7 +84,7 @@ JackPlayer::JackPlayer(const std::string& name, const std::string& path, const s
       throw InputError(path + ": " + std::to_string(static_cast<long>(probe.duration_s())) + " s is longer than the player's limit of " +
                        std::to_string(static_cast<long>(max_seconds)) + " s");
   }
-  client_ = open_client(name);
+  client_ = open_jack_client(name);
   rate_ = jack_get_sample_rate(client_);
   samples_ = read_audio_mono(path, rate_);
   port_ = jack_port_register(client_, "out", JACK_DEFAULT_AUDIO_TYPE, JackPortIsOutput, 0);
@@ -131,7 +105,7 @@ void JackPlayer::stop() {
 void JackPlayer::start() {
   if (jack_activate(client_) != 0) throw InputError("cannot activate the JACK client");
   if (!connect_.empty()) {
-    const std::string dst = resolve_source_port(client_, connect_, JackPortIsInput);
+    const std::string dst = resolve_jack_port(client_, connect_, JackPortIsInput);
     const int r = jack_connect(client_, jack_port_name(port_), dst.c_str());
     if (r != 0 && r != EEXIST) throw InputError("cannot connect " + std::string(jack_port_name(port_)) + " to JACK port " + dst);
   }
