@@ -104,7 +104,7 @@ class Parser {
     if (tok_.expect("HIERARCHY") != "HIERARCHY") tok_.fail("expected HIERARCHY at the start of the file");
     auto root = tok_.expect("ROOT");
     if (root != "ROOT") tok_.fail("expected ROOT, got '" + std::string(root) + "'");
-    joint(clip.skeleton, -1);
+    joints(clip.skeleton);
     clip.skeleton.index_channels();
     auto m = tok_.expect("MOTION");
     if (m == "ROOT") tok_.fail("more than one ROOT: only one skeleton per file is supported");
@@ -121,7 +121,34 @@ class Parser {
     return o;
   }
 
-  void joint(Skeleton& s, int parent) {
+  // The hierarchy is read with an explicit stack of open joints rather than by recursion: a file that
+  // nests thousands of joints must meet the joint limit with a clear error, not exhaust the call stack.
+  void joints(Skeleton& s) {
+    std::vector<int> open;
+    begin_joint(s, -1);
+    open.push_back(0);
+    while (!open.empty()) {
+      const int index = open.back();
+      auto t = tok_.expect("JOINT, End Site or '}'");
+      if (t == "}") {
+        open.pop_back();
+      } else if (t == "JOINT") {
+        open.push_back(begin_joint(s, index));
+      } else if (t == "End") {
+        if (tok_.expect("Site") != "Site") tok_.fail("expected 'End Site'");
+        if (s.joints[index].has_end_site) tok_.fail("joint " + s.joints[index].name + " has two End Sites");
+        if (tok_.expect("{") != "{") tok_.fail("expected '{' after End Site");
+        s.joints[index].end_site = offset();
+        s.joints[index].has_end_site = true;
+        if (tok_.expect("}") != "}") tok_.fail("expected '}' to close End Site");
+      } else {
+        tok_.fail("unknown keyword '" + std::string(t) + "' in joint " + s.joints[index].name);
+      }
+    }
+  }
+
+  // A joint's name, offset and channels; what it holds is read by joints().
+  int begin_joint(Skeleton& s, int parent) {
     if (static_cast<int>(s.joints.size()) >= limits_.max_joints)
       tok_.fail("more than " + std::to_string(limits_.max_joints) + " joints: not a skeleton this reader accepts");
     auto name = tok_.rest_of_line();
@@ -141,22 +168,7 @@ class Parser {
       if (!parse_channel(t, c)) tok_.fail("unknown channel '" + std::string(t) + "'");
       s.joints[index].channels.push_back(c);
     }
-    for (;;) {
-      auto t = tok_.expect("JOINT, End Site or '}'");
-      if (t == "}") return;
-      if (t == "JOINT") {
-        joint(s, index);
-      } else if (t == "End") {
-        if (tok_.expect("Site") != "Site") tok_.fail("expected 'End Site'");
-        if (s.joints[index].has_end_site) tok_.fail("joint " + std::string(name) + " has two End Sites");
-        if (tok_.expect("{") != "{") tok_.fail("expected '{' after End Site");
-        s.joints[index].end_site = offset();
-        s.joints[index].has_end_site = true;
-        if (tok_.expect("}") != "}") tok_.fail("expected '}' to close End Site");
-      } else {
-        tok_.fail("unknown keyword '" + std::string(t) + "' in joint " + std::string(name));
-      }
-    }
+    return index;
   }
 
   void motion(MotionClip& clip) {

@@ -6,12 +6,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 jobs=$(nproc)
+start=$SECONDS
+stage() { echo "== $1 (at $((SECONDS - start)) s)"; }
 
-echo "== release build and tests"
+stage "release build and tests"
 scripts/build.sh build/test -DCMAKE_BUILD_TYPE=Release -DD2M_WERROR=ON
 ctest --test-dir build/test --output-on-failure -j "$jobs"
 
-echo "== libFuzzer: BVH reader, motion database loader, manifest"
+stage "libFuzzer: BVH reader, motion database loader, manifest"
 CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DD2M_FUZZ=ON -DD2M_BENCH=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" >/dev/null
 cmake --build build/fuzz --target fuzz_bvh_reader fuzz_motion_db fuzz_manifest -j "$jobs"
@@ -33,6 +35,11 @@ cp data/motions/cmu-salsa/d2m-manifest.json "$mcorpus/"
 build/fuzz/tests/fuzz_manifest -runs=20000 -max_len=4096 -rss_limit_mb=1024 "$mcorpus" 2>&1 | tail -1
 build/fuzz/tests/fuzz_motion_db -runs=20000 -max_len=$(($(stat -c %s "$dbcorpus/tiny") + 1024)) -rss_limit_mb=1024 "$dbcorpus" 2>&1 | tail -3
 
-echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
+stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
-ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j "$jobs"
+# Left out here, run above in the release build: the tests that judge real-time timing over a minute
+# or more of music (their code paths are also in shorter tests below) and the browser test (the server
+# it drives is in the Serve tests below). Under the sanitizers they took about four of CI's 30 minutes.
+realtime='^(Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*)$'
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j "$jobs" -E "$realtime"
+echo "== done in $((SECONDS - start)) s"
