@@ -231,14 +231,15 @@ void OscOutput::run_osc() {
           b.confidence = confidence;
           send_beat(b);
           sent_t = due;
+          next_phase = Clock::now();  // the phase's wrap goes out with the beat, not up to a tick later
         }
       }
       if (Clock::now() >= next_phase) {
         float phase = 0, bar_phase = 0;
         if (running_grid && now >= anchor_t) {
           const double beats = (now - anchor_t) / period;
-          const double whole = std::floor(beats);
-          phase = static_cast<float>(beats - whole);
+          const double whole = std::floor(beats + 1e-9);  // the same rounding as the beat's own
+          phase = static_cast<float>(std::max(0.0, beats - whole));
           const int in_bar = (anchor_bar - 1 + static_cast<int>(whole)) % meter;
           bar_phase = static_cast<float>((in_bar + phase) / meter);
         }

@@ -210,6 +210,7 @@ TEST(Osc, VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt) {
     // 100 Hz, rising between beats, wrapping within a tick of each beat message.
     EXPECT_NEAR(static_cast<double>(phase.size()) / (phase.back().first - phase.front().first), 100.0, 8.0);
     int wraps = 0, unexplained = 0, falls = 0;
+    double worst = 0;
     for (size_t i = 1; i < phase.size(); ++i) {
       const double dv = phase[i].second - phase[i - 1].second;
       if (dv < -0.5) {
@@ -219,12 +220,14 @@ TEST(Osc, VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt) {
         double nearest = 1e9;
         for (double b : beat_at) nearest = std::min(nearest, std::abs(b - phase[i].first));
         unexplained += nearest > 0.010;
+        worst = std::max(worst, nearest);
       } else if (dv < -0.02) {
         ++falls;
       }
     }
     EXPECT_GE(wraps, static_cast<int>(beat_at.size()) - 2);
     EXPECT_EQ(unexplained, 0) << "phase wraps more than one 10 ms tick from a beat message";
+    std::cout << "[ osc ] lead " << lead_ms << " ms: the furthest phase wrap from a beat message " << worst * 1000 << " ms\n";
     EXPECT_LE(falls, 2) << "the phase falls back between beats";
     lead_of[lead_ms] = median(leads);
   }
