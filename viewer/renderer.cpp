@@ -31,16 +31,20 @@ void main() {
   gl_Position = vp * w;
 })";
 
+// Ambient, a sky term, one key light, and a rim term that brightens surfaces seen edge-on (zero in the
+// studio look).
 const char* kLitFs = R"(#version 330 core
 in vec3 n_world; in vec3 p_world; in vec2 uv;
 uniform vec4 color;
+uniform vec3 eye, key_dir, key_col, rim_col;
+uniform float ambient, sky_k;
 out vec4 frag;
 void main() {
   vec3 n = normalize(n_world);
-  vec3 l = normalize(vec3(0.4, 1.0, 0.7));
-  float key = max(dot(n, l), 0.0);
+  float key = max(dot(n, normalize(key_dir)), 0.0);
   float sky = 0.5 + 0.5 * n.y;
-  frag = vec4(color.rgb * (0.25 + 0.2 * sky + 0.65 * key), color.a);
+  float rim = pow(1.0 - max(dot(n, normalize(eye - p_world)), 0.0), 3.0);
+  frag = vec4(color.rgb * (ambient + sky_k * sky + key * key_col) + rim * rim_col, color.a);
 })";
 
 const char* kFloorFs = R"(#version 330 core
@@ -52,6 +56,16 @@ void main() {
   float line = 1.0 - min(min(g.x, g.y), 1.0);
   float fade = clamp(1.0 - length(p_world.xz - center.xz) / (cell * 12.0), 0.0, 1.0);
   frag = vec4(mix(color.rgb, vec3(0.55, 0.58, 0.65), line * fade), 1.0);
+})";
+
+// The stage floor: a pool of light around the dancer that fades into the background colour.
+const char* kPoolFs = R"(#version 330 core
+in vec3 n_world; in vec3 p_world; in vec2 uv;
+uniform vec4 color; uniform vec3 center; uniform float radius; uniform vec3 bg;
+out vec4 frag;
+void main() {
+  float pool = 1.0 - smoothstep(0.0, 1.0, length(p_world.xz - center.xz) / radius);
+  frag = vec4(mix(bg, color.rgb, pool), 1.0);
 })";
 
 const char* kShadowFs = R"(#version 330 core
@@ -154,6 +168,7 @@ Renderer::Renderer(const Skeleton& s) : skeleton_(s) {
     if (lower(s.joints[j].name).find("head") != std::string::npos) head_ = static_cast<int>(j);
   lit_ = program(kLitVs, kLitFs);
   floor_ = program(kLitVs, kFloorFs);
+  pool_ = program(kLitVs, kPoolFs);
   shadow_ = program(kLitVs, kShadowFs);
   flat_ = program(kFlatVs, kFlatFs);
   cylinder_ = upload(cylinder_mesh(18));
@@ -179,7 +194,7 @@ Renderer::~Renderer() {
   for (Mesh* m : {&cylinder_, &sphere_, &quad_}) glDeleteVertexArrays(1, &m->vao), glDeleteBuffers(1, &m->vbo);
   glDeleteVertexArrays(1, &hud_vao_);
   glDeleteBuffers(1, &hud_vbo_);
-  for (unsigned p : {lit_, floor_, shadow_, flat_}) glDeleteProgram(p);
+  for (unsigned p : {lit_, floor_, pool_, shadow_, flat_}) glDeleteProgram(p);
 }
 
 Renderer::Mesh Renderer::upload(const std::vector<float>& v) {
@@ -229,30 +244,9 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   glEnable(GL_DEPTH_TEST);
   const double hgt = height_;
   const Eigen::Matrix4f vp = OrbitCamera::perspective(0.7, static_cast<double>(w) / std::max(1, h), 0.02 * hgt, 60 * hgt) * cam.view(hgt);
-  // Floor: a big quad with a grid of half-body-height cells.
-  if (floor) {
-    glUseProgram(floor_);
-    glUniform1f(glGetUniformLocation(floor_, "cell"), static_cast<float>(0.3 * hgt));
-    const Eigen::Vector3f center = cam.target.cast<float>();
-    glUniform3fv(glGetUniformLocation(floor_, "center"), 1, center.data());
-    Eigen::Affine3f fm = Eigen::Affine3f::Identity();
-    fm.translate(Eigen::Vector3f(center.x(), static_cast<float>(floor_y_), center.z()));
-    fm.scale(static_cast<float>(40 * hgt));
-    draw_mesh(quad_, fm.matrix(), vp, {0.16f, 0.17f, 0.21f, 1.0f});
-  }
-  // Blob shadow under the root.
-  glEnable(GL_BLEND);
-  // Colour blends over what is there; alpha accumulates, so over a transparent background the shadow
-  // stays as partial alpha for the compositor.
-  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-  glDepthMask(GL_FALSE);
-  glUseProgram(shadow_);
-  Eigen::Affine3f sm = Eigen::Affine3f::Identity();
-  sm.translate(Eigen::Vector3f(static_cast<float>(joints_[0].x()), static_cast<float>(floor_y_ + 0.002 * hgt), static_cast<float>(joints_[0].z())));
-  sm.scale(Eigen::Vector3f(static_cast<float>(0.45 * hgt), 1.0f, static_cast<float>(0.45 * hgt)));
-  draw_mesh(quad_, sm.matrix(), vp, {0, 0, 0, 0.55f});
-  glDepthMask(GL_TRUE);
-  glDisable(GL_BLEND);
+  if (floor) draw_floor(vp, cam, bg);
+  draw_shadows(vp);
+  set_lights(cam);
   // Bones as capsules: a cylinder between joints, spheres at the joints.
   glUseProgram(lit_);
   const float r = static_cast<float>(0.012 * hgt);
@@ -294,6 +288,80 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   ball(hc, static_cast<float>(0.055 * hgt), {0.98f, 0.8f, 0.6f, 1.0f});
   glDisable(GL_DEPTH_TEST);
   if (hud) draw_hud(w, h, *hud);
+}
+
+void Renderer::draw_floor(const Eigen::Matrix4f& vp, const OrbitCamera& cam, const std::array<float, 4>& bg) {
+  const double hgt = height_;
+  const Eigen::Vector3f center = cam.target.cast<float>();
+  Eigen::Affine3f fm = Eigen::Affine3f::Identity();
+  fm.translate(Eigen::Vector3f(center.x(), static_cast<float>(floor_y_), center.z()));
+  fm.scale(static_cast<float>(40 * hgt));
+  if (look_ == Look::Stage) {
+    glUseProgram(pool_);
+    const Eigen::Vector3f root = joints_[0].cast<float>();  // a follow spot: the pool stays on the dancer
+    glUniform3fv(glGetUniformLocation(pool_, "center"), 1, root.data());
+    glUniform1f(glGetUniformLocation(pool_, "radius"), static_cast<float>(1.3 * hgt));
+    glUniform3f(glGetUniformLocation(pool_, "bg"), bg[0], bg[1], bg[2]);
+    draw_mesh(quad_, fm.matrix(), vp, {0.24f, 0.22f, 0.21f, 1.0f});
+    return;
+  }
+  // A grid of cells of 0.3 body heights.
+  glUseProgram(floor_);
+  glUniform1f(glGetUniformLocation(floor_, "cell"), static_cast<float>(0.3 * hgt));
+  glUniform3fv(glGetUniformLocation(floor_, "center"), 1, center.data());
+  draw_mesh(quad_, fm.matrix(), vp, {0.16f, 0.17f, 0.21f, 1.0f});
+}
+
+// A soft blob under the root; on the stage also a small, darker one under every joint near the floor,
+// fading as it rises, so that a planted foot reads as standing on the floor.
+void Renderer::draw_shadows(const Eigen::Matrix4f& vp) {
+  const double hgt = height_;
+  glEnable(GL_BLEND);
+  // Colour blends over what is there; alpha accumulates, so over a transparent background the shadow
+  // stays as partial alpha for the compositor.
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDepthMask(GL_FALSE);
+  glUseProgram(shadow_);
+  auto blob = [&](const Eigen::Vector3d& at, double radius, float alpha) {
+    Eigen::Affine3f m = Eigen::Affine3f::Identity();
+    m.translate(Eigen::Vector3f(static_cast<float>(at.x()), static_cast<float>(floor_y_ + 0.002 * hgt), static_cast<float>(at.z())));
+    m.scale(Eigen::Vector3f(static_cast<float>(radius), 1.0f, static_cast<float>(radius)));
+    draw_mesh(quad_, m.matrix(), vp, {0, 0, 0, alpha});
+  };
+  const bool stage = look_ == Look::Stage;
+  blob(joints_[0], 0.45 * hgt, stage ? 0.35f : 0.55f);
+  if (stage) {
+    const double reach = 0.1 * hgt;  // how high above the floor a joint still casts a contact shadow
+    auto contact = [&](const Eigen::Vector3d& p) {
+      const double above = p.y() - floor_y_;
+      if (above < reach) blob(p, 0.16 * hgt, static_cast<float>(0.75 * std::pow(1.0 - std::max(0.0, above) / reach, 2.0)));
+    };
+    for (size_t j = 0; j < joints_.size(); ++j) {
+      contact(joints_[j]);
+      if (skeleton_.joints[j].has_end_site) contact(ends_[j]);
+    }
+  }
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+}
+
+void Renderer::set_lights(const OrbitCamera& cam) {
+  glUseProgram(lit_);
+  const Eigen::Vector3f eye = cam.eye(height_).cast<float>();
+  glUniform3fv(glGetUniformLocation(lit_, "eye"), 1, eye.data());
+  if (look_ == Look::Stage) {
+    glUniform3f(glGetUniformLocation(lit_, "key_dir"), -0.5f, 1.0f, 0.8f);
+    glUniform3f(glGetUniformLocation(lit_, "key_col"), 1.0f, 0.9f, 0.78f);
+    glUniform3f(glGetUniformLocation(lit_, "rim_col"), 0.35f, 0.55f, 1.0f);
+    glUniform1f(glGetUniformLocation(lit_, "ambient"), 0.06f);
+    glUniform1f(glGetUniformLocation(lit_, "sky_k"), 0.08f);
+  } else {
+    glUniform3f(glGetUniformLocation(lit_, "key_dir"), 0.4f, 1.0f, 0.7f);
+    glUniform3f(glGetUniformLocation(lit_, "key_col"), 0.65f, 0.65f, 0.65f);
+    glUniform3f(glGetUniformLocation(lit_, "rim_col"), 0.0f, 0.0f, 0.0f);
+    glUniform1f(glGetUniformLocation(lit_, "ambient"), 0.25f);
+    glUniform1f(glGetUniformLocation(lit_, "sky_k"), 0.2f);
+  }
 }
 
 void Renderer::draw_hud(int w, int h, const HudInfo& hud) {

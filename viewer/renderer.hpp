@@ -1,7 +1,7 @@
 #pragma once
-// Draws one pose of any BVH skeleton with OpenGL 3.3 core: bones as shaded capsules, a head, a floor
-// grid, a soft blob shadow under the dancer, and an optional HUD. Needs a current GL context; renders
-// into whatever framebuffer is bound.
+// Draws one pose of any BVH skeleton with OpenGL 3.3 core: bones as shaded capsules, a head, a floor,
+// soft shadows under the dancer, and an optional HUD. Needs a current GL context; renders into whatever
+// framebuffer is bound.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "camera.hpp"
+#include "look.hpp"
 #include "rt/motion/pose.hpp"
 #include "rt/motion/skeleton.hpp"
 
@@ -42,6 +43,7 @@ class Renderer {
   double floor_y() const { return floor_y_; }
   // Fixes the floor (a clip's lowest point over its whole length) instead of tracking it.
   void set_floor(double y) { floor_y_ = y, have_floor_ = true, floor_fixed_ = true; }
+  void set_look(Look look) { look_ = look; }
   void draw(int width, int height, const OrbitCamera& camera, const HudInfo* hud, const std::array<float, 4>& background, bool floor);
 
  private:
@@ -52,6 +54,9 @@ class Renderer {
   Mesh upload(const std::vector<float>& interleaved);
   void draw_mesh(const Mesh& m, const Eigen::Matrix4f& model, const Eigen::Matrix4f& vp, const Eigen::Vector4f& color);
   void draw_hud(int width, int height, const HudInfo& hud);
+  void draw_floor(const Eigen::Matrix4f& vp, const OrbitCamera& camera, const std::array<float, 4>& background);
+  void draw_shadows(const Eigen::Matrix4f& vp);
+  void set_lights(const OrbitCamera& camera);
 
   Skeleton skeleton_;
   double height_ = 1.0;
@@ -60,7 +65,8 @@ class Renderer {
   std::vector<Eigen::Quaterniond> rotations_;
   double floor_y_ = 0;
   bool have_floor_ = false, floor_fixed_ = false;
-  unsigned lit_ = 0, floor_ = 0, shadow_ = 0, flat_ = 0;
+  Look look_ = Look::Studio;
+  unsigned lit_ = 0, floor_ = 0, pool_ = 0, shadow_ = 0, flat_ = 0;
   Mesh cylinder_, sphere_, quad_;
   unsigned hud_vao_ = 0, hud_vbo_ = 0;
 };

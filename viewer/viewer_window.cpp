@@ -117,6 +117,7 @@ ViewerWindow::ViewerWindow(const Skeleton& s, const WindowOptions& o) : opt_(o),
     throw InputError("the OpenGL driver cannot render offscreen");
   }
   renderer_ = std::make_unique<Renderer>(s);
+  renderer_->set_look(o.look);
 }
 
 ViewerWindow::~ViewerWindow() {

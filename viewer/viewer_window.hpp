@@ -29,6 +29,7 @@ struct WindowOptions {
   // dancer over other video.
   std::array<float, 4> background{0.09f, 0.10f, 0.13f, 1.0f};
   bool floor = true;
+  Look look = Look::Studio;
 };
 
 struct InputState {

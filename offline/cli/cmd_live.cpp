@@ -76,6 +76,9 @@ void add_live(CLI::App& app) {
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen (no HUD until h)");
   static std::string background = "default";
   cmd->add_option("--background", background, "With the view: default, black, white, green, blue or #rrggbb")->capture_default_str();
+  static std::string look = "studio";
+  cmd->add_option("--look", look, "With the view: studio or stage (a pool of light on a dark floor, key and rim light, contact shadows)")
+      ->capture_default_str();
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_flag("-q,--quiet", quiet, "No status lines");
   static bool library_verbose = false;
@@ -121,7 +124,8 @@ void add_live(CLI::App& app) {
       wo.fullscreen = fullscreen;
       wo.monitor = monitor;
       wo.title = "d2m live";
-      wo.background = parse_background(background);
+      wo.look = parse_look(look);
+      wo.background = parse_background(background, wo.look);
       wo.hud = !fullscreen;
       win = std::make_unique<viewer::ViewerWindow>(db.skeleton, wo);  // no display: exit 2 before anything starts
     }

@@ -42,7 +42,10 @@ void add_view(CLI::App& app) {
   static bool no_floor = false;
   cmd->add_option("--background", background, "default, transparent (PNG with alpha for --frames and --screenshot, no floor), black, white, green, blue or #rrggbb")
       ->capture_default_str();
-  cmd->add_flag("--no-floor", no_floor, "Draw no floor grid");
+  cmd->add_flag("--no-floor", no_floor, "Draw no floor");
+  static std::string look = "studio";
+  cmd->add_option("--look", look, "studio (grid floor, one light) or stage (a pool of light on a dark floor, key and rim light, contact shadows)")
+      ->capture_default_str();
   cmd->callback([] {
     MotionClip clip = read_bvh_file(bvh);
     if (motion_fps > 0) clip.frame_time = 1.0 / motion_fps;
@@ -54,7 +57,8 @@ void add_view(CLI::App& app) {
     wo.fullscreen = fullscreen;
     wo.monitor = monitor;
     wo.width = width, wo.height = height;
-    wo.background = parse_background(background);
+    wo.look = parse_look(look);
+    wo.background = parse_background(background, wo.look);
     wo.floor = !no_floor;
     wo.hud = !no_hud && !fullscreen && wo.background[3] >= 1.0f;
     wo.title = std::filesystem::path(bvh).filename().string();

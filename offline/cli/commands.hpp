@@ -7,6 +7,7 @@
 #include <string>
 
 #include "rt/core/error.hpp"
+#include "viewer/look.hpp"
 
 namespace d2m::cli {
 
@@ -28,9 +29,17 @@ inline CLI::Validator finite_range(double lo, double hi) {
       "FLOAT in [" + num(lo) + " - " + num(hi) + "]");
 }
 
-// --background: a colour name, #rrggbb, or transparent (alpha 0).
-inline std::array<float, 4> parse_background(const std::string& s) {
-  if (s == "default") return {0.09f, 0.10f, 0.13f, 1.0f};
+// --look: the viewer's lighting and floor.
+inline viewer::Look parse_look(const std::string& s) {
+  if (s == "studio") return viewer::Look::Studio;
+  if (s == "stage") return viewer::Look::Stage;
+  throw InputError("--look \"" + s + "\" is not a look: use studio or stage");
+}
+
+// --background: a colour name, #rrggbb, or transparent (alpha 0). The default is a dark slate for the
+// studio look and near black for the stage, where the floor's pool of light fades into it.
+inline std::array<float, 4> parse_background(const std::string& s, viewer::Look look = viewer::Look::Studio) {
+  if (s == "default") return look == viewer::Look::Stage ? std::array<float, 4>{0.012f, 0.012f, 0.018f, 1.0f} : std::array<float, 4>{0.09f, 0.10f, 0.13f, 1.0f};
   if (s == "transparent") return {0.0f, 0.0f, 0.0f, 0.0f};
   if (s == "black") return {0, 0, 0, 1};
   if (s == "white") return {1, 1, 1, 1};

@@ -212,6 +212,64 @@ TEST_F(Viewer, TransparentFramesHaveAlphaZeroAwayFromTheDancerAndOpaqueOnIt) {
   EXPECT_NE(bad.output.find("not a colour"), std::string::npos) << bad.output;
 }
 
+// The stage look against the studio look on the same pose: a rim light that puts cool light on the
+// dancer's edges, darker contact shadows where the feet meet the floor, and a floor that is a pool of
+// light under the dancer fading to a near-black background.
+TEST_F(Viewer, StageLookHasARimLightContactShadowsAndAPoolOfLight) {
+  test::write_text(dir_ / "t.bvh", t_pose_bvh(0));
+  struct Counts {
+    long figure = 0, cool = 0;
+    int darkest_shadow = 0;
+  };
+  auto transparent = [&](const std::string& look) {
+    const fs::path png = dir_ / (look + ".png");
+    const auto r = test::run_d2m("view " + (dir_ / "t.bvh").string() + " --screenshot " + png.string() + " --width 640 --height 360 --background transparent --look " + look);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    int w = 0, h = 0, n = 0;
+    unsigned char* d = stbi_load(png.string().c_str(), &w, &h, &n, 4);
+    Counts c;
+    if (!d) return ADD_FAILURE() << "no " << png, c;
+    for (long i = 0; i < static_cast<long>(w) * h; ++i) {
+      const unsigned char* p = d + i * 4;
+      if (p[3] == 255) ++c.figure, c.cool += p[2] > p[0];
+      else c.darkest_shadow = std::max<int>(c.darkest_shadow, p[3]);
+    }
+    stbi_image_free(d);
+    return c;
+  };
+  const Counts studio = transparent("studio"), stage = transparent("stage");
+  std::cout << "[ look ] dancer pixels bluer than red: studio " << studio.cool << " of " << studio.figure << ", stage " << stage.cool
+            << " of " << stage.figure << "; darkest shadow alpha: studio " << studio.darkest_shadow << ", stage " << stage.darkest_shadow << "\n";
+  ASSERT_GT(studio.figure, 500);
+  ASSERT_GT(stage.figure, 500);
+  EXPECT_LT(studio.cool, studio.figure / 100) << "the studio's warm figure has no cool light";
+  EXPECT_GT(stage.cool, stage.figure / 20) << "the stage's rim light puts cool light on the figure's edges";
+  EXPECT_GT(stage.darkest_shadow, studio.darkest_shadow + 20) << "contact shadows under the feet";
+  // Opaque: a pool of light on the floor at the dancer's feet, near black far from it.
+  const fs::path png = dir_ / "stage-floor.png";
+  const auto r = test::run_d2m("view " + (dir_ / "t.bvh").string() + " --screenshot " + png.string() + " --width 640 --height 360 --no-hud --look stage");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int w = 0, h = 0, n = 0;
+  unsigned char* d = stbi_load(png.string().c_str(), &w, &h, &n, 3);
+  ASSERT_NE(d, nullptr);
+  auto mean = [&](int x0, int y0, int x1, int y1) {
+    double sum = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        for (int k = 0; k < 3; ++k) sum += d[(static_cast<size_t>(y) * w + x) * 3 + k];
+    return sum / (3.0 * (x1 - x0) * (y1 - y0));
+  };
+  const double corners = (mean(0, 0, w / 10, h / 10) + mean(w - w / 10, 0, w, h / 10)) / 2;
+  const double pool = std::max(mean(w / 5, 8 * h / 10, 2 * w / 5, 9 * h / 10), mean(3 * w / 5, 8 * h / 10, 4 * w / 5, 9 * h / 10));
+  stbi_image_free(d);
+  std::cout << "[ look ] stage brightness: top corners " << corners << ", floor beside the feet " << pool << "\n";
+  EXPECT_LT(corners, 10.0) << "a near-black background";
+  EXPECT_GT(pool, corners + 15.0) << "the floor around the dancer is lit";
+  const auto bad = test::run_d2m("view " + (dir_ / "t.bvh").string() + " --screenshot " + (dir_ / "b.png").string() + " --look disco");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("not a look"), std::string::npos) << bad.output;
+}
+
 TEST_F(Viewer, LiveViewDrawsWithoutHoldingUpTheEngine) {
   ASSERT_EQ(test::run_d2m("demo-song -o " + (dir_ / "s.wav").string()).exit_code, 0);
   const auto r = test::run_d2m("live --motions builtin --file " + (dir_ / "s.wav").string() + " --view --duration 3 --record " + (dir_ / "r.bvh").string());
