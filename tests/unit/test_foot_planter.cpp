@@ -5,17 +5,14 @@
 
 #include <cstdio>
 
-#include "offline/motion_library.hpp"
+#include "builtin_db.hpp"
 #include "rt/motion/foot_planter.hpp"
 #include "rt/live/motion_sequencer.hpp"
 
 namespace d2m {
 namespace {
 
-const MotionDatabase& builtin_db() {
-  static const MotionDatabase db = builtin_motion_db();
-  return db;
-}
+using test::builtin_db;
 
 // Pieces of the built-in library, each entered through a transition to another clip where there is one
 // (so that every join is a seam whose fading offset moves the body), played at natural speed.

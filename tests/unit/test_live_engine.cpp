@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "offline/motion_library.hpp"
+#include "builtin_db.hpp"
 #include "rt/live/live_engine.hpp"
 #include "rt/live/pose_bus.hpp"
 #include "synth_audio.hpp"
@@ -19,10 +19,7 @@ namespace {
 
 using nlohmann::json;
 
-const MotionDatabase& builtin_db() {
-  static const MotionDatabase db = builtin_motion_db();
-  return db;
-}
+using test::builtin_db;
 
 struct EngineRun {
   std::vector<json> events;
