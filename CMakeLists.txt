@@ -14,6 +14,7 @@ endif()
 
 option(D2M_WERROR "Treat warnings as errors" OFF)
 option(D2M_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(D2M_TSAN "Build with ThreadSanitizer" OFF)
 option(D2M_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(D2M_BENCH "Build benchmarks" ON)
 option(D2M_TESTS "Build the tests" ON)
@@ -30,6 +31,16 @@ endif()
 if(D2M_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(D2M_TSAN)
+  if(D2M_SANITIZE)
+    message(FATAL_ERROR "D2M_TSAN and D2M_SANITIZE cannot be combined: ThreadSanitizer runs alone")
+  endif()
+  # -Wno-tsan: the sequence locks order their stores with fences, which ThreadSanitizer does not model.
+  # Every value they guard is itself an atomic, so it still sees every access; it only cannot check
+  # the ordering the fences give.
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-tsan)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(PkgConfig REQUIRED)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: install, build with -Werror, run every test; a bounded libFuzzer run of the
-# BVH reader; then every test again under ASan+UBSan (last, so ctest's summary closes the output). Tests that need ../shared/data fail instead of skipping
+# The whole test suite: install, build with -Werror, run every test; bounded libFuzzer runs of the
+# readers; the concurrency tests under ThreadSanitizer; then the tests again under ASan+UBSan (last, so ctest's summary closes the output). Tests that need ../shared/data fail instead of skipping
 # when D2M_REQUIRE_DATA=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,10 +13,10 @@ stage "release build and tests"
 scripts/build.sh build/test -DCMAKE_BUILD_TYPE=Release -DD2M_WERROR=ON
 ctest --test-dir build/test --output-on-failure -j "$jobs"
 
-stage "libFuzzer: BVH reader, motion database loader, manifest"
+stage "libFuzzer: BVH reader, motion database loader, manifest, audio reader"
 CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DD2M_FUZZ=ON -DD2M_BENCH=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" >/dev/null
-cmake --build build/fuzz --target fuzz_bvh_reader fuzz_motion_db fuzz_manifest -j "$jobs"
+cmake --build build/fuzz --target fuzz_bvh_reader fuzz_motion_db fuzz_manifest fuzz_audio_reader -j "$jobs"
 corpus=build/fuzz/corpus
 mkdir -p "$corpus"
 build/test/d2m builtin-library -o build/fuzz/seed >/dev/null
@@ -34,9 +34,24 @@ mkdir -p "$mcorpus"
 cp data/motions/cmu-salsa/d2m-manifest.json "$mcorpus/"
 build/fuzz/tests/fuzz_manifest -runs=20000 -max_len=4096 -rss_limit_mb=1024 "$mcorpus" 2>&1 | tail -1
 build/fuzz/tests/fuzz_motion_db -runs=20000 -max_len=$(($(stat -c %s "$dbcorpus/tiny") + 1024)) -rss_limit_mb=1024 "$dbcorpus" 2>&1 | tail -3
+# The audio reader's seeds: a quarter second of the demo song in each format people bring.
+acorpus=build/fuzz/corpus-audio
+mkdir -p "$acorpus"
+build/test/d2m demo-song -o build/fuzz/song.wav >/dev/null
+for ext in wav flac ogg mp3 m4a; do ffmpeg -loglevel error -y -t 0.25 -i build/fuzz/song.wav -ar 8000 "$acorpus/seed.$ext"; done
+LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_audio_reader -runs=3000 -max_len=16384 -rss_limit_mb=1024 "$acorpus" 2>&1 | tail -1
+
+stage "ThreadSanitizer: the engine's threads, the pose bus, the disk writer, the outputs, JACK's reconnect"
+# -O1 without debug information keeps this build short; ThreadSanitizer's reports still name the functions.
+cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DD2M_WERROR=ON -DD2M_TSAN=ON -DD2M_BENCH=OFF >/dev/null
+cmake --build build/tsan --target d2m d2m_unit_tests d2m_service_tests -j "$jobs"
+# A report makes the process exit 66 at once, so a race in a d2m that a service test starts fails that test.
+concurrency='^(LiveEngine\..*|PoseBus\..*|DiskWriter\..*|Jack\.BeatEventsArriveWithTheRightJackFrames|Jack\.ServerStopsMidRunAndComesBack|Osc\.BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates)$'
+TSAN_OPTIONS="halt_on_error=1 exitcode=66" ctest --test-dir build/tsan --output-on-failure -j "$jobs" -R "$concurrency"
 
 stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
-scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
+# -O1, as AddressSanitizer's documentation advises for speed; a Debug build, so the assertions stay on.
+scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
 # Left out here, run above in the release build: the tests that judge real-time timing over a minute
 # or more of music (their code paths are also in shorter tests below) and the browser test (the server
 # it drives is in the Serve tests below). Under the sanitizers they took about four of CI's 30 minutes.
