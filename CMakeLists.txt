@@ -29,7 +29,9 @@ if(D2M_WERROR)
   add_compile_options(-Werror)
 endif()
 if(D2M_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -Wno-maybe-uninitialized: with the sanitizers at -O1, GCC 12 warns inside libstdc++'s <regex>
+  # (std::function members of its automaton), a false positive in a system header.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(D2M_TSAN)

@@ -39,7 +39,7 @@ acorpus=build/fuzz/corpus-audio
 mkdir -p "$acorpus"
 build/test/d2m demo-song -o build/fuzz/song.wav >/dev/null
 for ext in wav flac ogg mp3 m4a; do ffmpeg -loglevel error -y -t 0.25 -i build/fuzz/song.wav -ar 8000 "$acorpus/seed.$ext"; done
-LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_audio_reader -runs=3000 -max_len=16384 -rss_limit_mb=1024 "$acorpus" 2>&1 | tail -1
+LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_audio_reader -runs=3000 -max_len=16384 -rss_limit_mb=1024 "$acorpus" 2>&1 | tail -3
 
 stage "ThreadSanitizer: the engine's threads, the pose bus, the disk writer, the outputs, JACK's reconnect"
 # -O1 without debug information keeps this build short; ThreadSanitizer's reports still name the functions.

@@ -53,7 +53,7 @@ void OscOutput::stop() {
 }
 
 void OscOutput::notify(const MusicEvent& e) {
-  if (protocol_ == Protocol::Osc) events_.push(e);
+  if (protocol_ == Protocol::Osc && !events_.push(e)) dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void OscOutput::send_f(const char* address, float v) {

@@ -50,6 +50,7 @@ class OscOutput {
   void notify(const MusicEvent& e);
   std::uint64_t messages_sent() const { return sent_.load(); }
   std::uint64_t send_errors() const { return errors_.load(); }
+  std::uint64_t events_dropped() const { return dropped_.load(); }  // notify() found the queue full
 
  private:
   void run();
@@ -72,7 +73,7 @@ class OscOutput {
   boost::lockfree::spsc_queue<MusicEvent, boost::lockfree::capacity<1024>> events_;
   std::thread thread_;
   std::atomic<bool> running_{false};
-  std::atomic<std::uint64_t> sent_{0}, errors_{0};
+  std::atomic<std::uint64_t> sent_{0}, errors_{0}, dropped_{0};
   // The Osc thread's own state.
   int beat_index_ = 0, segment_index_ = 0;
   std::vector<std::pair<double, float>> intensity_window_;  // (time, dB) of the last 30 s
