@@ -96,7 +96,7 @@ queue_dropped = num(r"(\d+) events dropped, ")
 disk_dropped = max(0, num(r"(\d+) event-log lines and recorded frames were dropped"))
 print(f"  events: {events} lines written; engine queue dropped {queue_dropped}; disk writer dropped {disk_dropped}")
 for kind, unit in (("OSC", "messages"), ("VMC", "bundles")):
-    m = re.search(kind + r": (\d+) messages sent, (\d+) send errors, (\d+) events dropped", log)
+    m = re.search(kind + r": (\d+) (?:messages|bundles) sent, (\d+) send errors, (\d+) events dropped", log)
     got = sum(1 for _ in open(f"{out}/{kind.lower()}.txt"))  # oscdump prints a line per message, bundles unpacked
     print(f"  {kind}: d2m sent {m.group(1) if m else '?'} {unit} (send errors {m.group(2) if m else '?'}, events dropped "
           f"{m.group(3) if m else '?'}); oscdump printed {got} messages")

@@ -251,8 +251,9 @@ void add_live(CLI::App& app) {
     if (vmc_out) vmc_out->stop();
     for (const auto* o : {osc_out.get(), vmc_out.get()})
       if (o && !quiet)
-        std::fprintf(stderr, "d2m live: %s: %llu messages sent, %llu send errors, %llu events dropped\n", o == osc_out.get() ? "OSC" : "VMC",
-                     static_cast<unsigned long long>(o->messages_sent()), static_cast<unsigned long long>(o->send_errors()),
+        std::fprintf(stderr, "d2m live: %s: %llu %s sent, %llu send errors, %llu events dropped\n", o == osc_out.get() ? "OSC" : "VMC",
+                     static_cast<unsigned long long>(o->messages_sent()), o == osc_out.get() ? "messages" : "bundles",
+                     static_cast<unsigned long long>(o->send_errors()),
                      static_cast<unsigned long long>(o->events_dropped()));
     if (link_out) {
       if (!quiet)

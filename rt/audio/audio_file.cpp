@@ -61,11 +61,11 @@ AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : 
     if (file_) sf_close(file_), file_ = nullptr;
     ffmpeg_.reset();
   };
-  if (source_rate_ < 8000 || source_rate_ > 192000) {
+  if (source_rate_ < kMinAudioRate || source_rate_ > kMaxAudioRate) {
     close_source();
     throw InputError(path + ": sample rate " + std::to_string(info.samplerate) + " Hz is outside 8 kHz to 192 kHz");
   }
-  if (channels_ < 1 || channels_ > 64) {
+  if (channels_ < 1 || channels_ > kMaxAudioChannels) {
     close_source();
     throw InputError(path + ": implausible channel count " + std::to_string(channels_));
   }

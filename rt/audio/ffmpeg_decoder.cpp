@@ -3,6 +3,7 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
+#include <libavutil/mem.h>
 #include <libavutil/opt.h>
 #include <libswresample/swresample.h>
 }
@@ -24,6 +25,10 @@ std::string av_error(int e) {
 
 FfmpegDecoder::FfmpegDecoder(const std::string& path) : path_(path) {
   av_log_set_level(AV_LOG_QUIET);  // its messages would repeat ours
+  // FFmpeg zeroes what a header's chunk sizes ask for before reading them: a 90-byte WAV whose LIST chunk
+  // claims 4 GB took 1.9 GB and 5 s inside avformat_open_input. Decoding audio never needs a single
+  // block near 64 MB (a second of 64-channel float audio at 192 kHz is 49 MB), so larger requests fail.
+  av_max_alloc(64u << 20);
   int e = avformat_open_input(&fmt_, path.c_str(), nullptr, nullptr);
   if (e < 0) throw NotAudioError(path + ": not a readable audio file (" + av_error(e) + ")");
   auto fail = [&](const std::string& why, bool not_audio) {

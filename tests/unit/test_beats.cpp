@@ -1,6 +1,9 @@
 // The onset curve of the figures on generated clicks, and bad audio files.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -61,6 +64,25 @@ TEST(AudioFile, BadFilesAreClearErrors) {
   const auto r = test::run_d2m("beats " + (dir / "text.wav").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("text.wav"), std::string::npos) << r.output;
+}
+
+// Found by the audio reader's fuzzer: 82 bytes of WAV whose LIST chunk claims 4 GB. libsndfile refuses it
+// and FFmpeg, asked next, zeroed 1.9 GB for the chunk over 5 s before giving up.
+TEST(AudioFile, AChunkClaimingGigabytesIsRefusedQuicklyInLittleMemory) {
+  const auto dir = test::temp_dir("audio-claim");
+  const unsigned char bytes[] = {
+      'R', 'I', 'F', 'F', 0xe6, 0x0f, 0, 0, 'W', 'A', 'V', 'E', 'f', 'm', 't', ' ', 0x10, 0, 0, 0, 1, 0, 1, 0, 0x40, 0x1f, 0x49, 0x46,
+      0x80, 0x3e, 0, 0, 2, 0, 0x10, 0, 'L', 'I', 'S', 'T', 0x1a, 0, 0, 0xff, 'I', 'N', 'F', 'O', 'I', 'S', 'F', 'T', 0x0e, 0, 0, 0,
+      'L', 'a', 'v', 'f', '5', '9', '.', '2', '7', '.', '1', '0', '0', 0, 'd', 'a', 't', 'a', 's', 's', 's', 's', 'D', '4', 4, 0};
+  test::write_text(dir / "claim.wav", std::string(reinterpret_cast<const char*>(bytes), sizeof bytes));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(AudioFileReader((dir / "claim.wav").string(), 22050), InputError);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  EXPECT_LT(took, 1.0);
+  EXPECT_LT(ru.ru_maxrss, 500 * 1024) << "peak RSS in KB (each test runs in its own process under ctest)";
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
