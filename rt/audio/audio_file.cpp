@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "ffmpeg_decoder.hpp"
 #include "rt/core/atomic_file.hpp"
@@ -34,12 +35,43 @@ std::string truncation(SNDFILE* f) {
   }
   return {};
 }
+
+// A RIFF WAVE file's chunks before its audio must fit in the file: libsndfile walks a chunk that claims
+// more bytes than follow, and for a 205-byte file whose LIST chunk claims 4 GB it did not return for
+// minutes (found by the audio fuzzer). The data chunk itself may be cut short; truncation() judges that.
+std::string oversized_chunk(const std::string& path, std::uintmax_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[12];
+  if (!in.read(reinterpret_cast<char*>(head), 12) || std::memcmp(head, "RIFF", 4) != 0 || std::memcmp(head + 8, "WAVE", 4) != 0) return {};
+  const auto id_at = [&](std::uintmax_t pos, unsigned char* c) {
+    if (pos + 8 > file_size || !in.seekg(static_cast<std::streamoff>(pos)) || !in.read(reinterpret_cast<char*>(c), 8)) return false;
+    for (int i = 0; i < 4; ++i)
+      if (c[i] < 32 || c[i] > 126) return false;  // not a chunk id: the structure is lost, libsndfile judges
+    return true;
+  };
+  std::uintmax_t at = 12;
+  unsigned char chunk[8];
+  while (id_at(at, chunk)) {
+    const std::uintmax_t size = chunk[4] | (chunk[5] << 8) | (chunk[6] << 16) | (static_cast<std::uintmax_t>(chunk[7]) << 24);
+    const std::string id(reinterpret_cast<const char*>(chunk), 4);
+    if (id == "data") return {};
+    if (at + 8 + size > file_size)
+      return "its '" + id + "' chunk claims " + std::to_string(size) + " bytes, the file has " + std::to_string(file_size - at - 8) + " after it";
+    // An odd-sized chunk is padded to even, but some writers leave the pad out: follow whichever is a chunk.
+    unsigned char next[8];
+    at += 8 + size + ((size & 1) && !(!id_at(at + 8 + size + 1, next) && id_at(at + 8 + size, next)) ? 1 : 0);
+    in.clear();
+  }
+  return {};
+}
 }  // namespace
 
 AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : path_(path), target_rate_(target_rate) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such audio file");
   if (std::filesystem::file_size(path, ec) == 0) throw NotAudioError(path + ": empty file, not audio");
+  if (const std::string why = oversized_chunk(path, std::filesystem::file_size(path, ec)); !why.empty())
+    throw InputError(path + ": damaged WAV: " + why);
   SF_INFO info{};
   file_ = sf_open(path.c_str(), SFM_READ, &info);
   if (!file_) {

@@ -85,5 +85,22 @@ TEST(AudioFile, AChunkClaimingGigabytesIsRefusedQuicklyInLittleMemory) {
   std::filesystem::remove_all(dir);
 }
 
+// Also found by the audio fuzzer: 205 bytes of WAV with a LIST chunk claiming 4 GB on which libsndfile's
+// sf_open did not return for minutes. Chunks before the audio must fit in the file.
+TEST(AudioFile, AChunkLongerThanTheFileIsRefusedBeforeLibsndfileWalksIt) {
+  const auto dir = test::temp_dir("audio-walk");
+  const unsigned char bytes[] = {82, 73, 70, 70, 230, 15, 0, 0, 87, 65, 86, 69, 102, 109, 116, 32, 16, 0, 0, 0, 1, 0, 129, 0, 64, 31, 0, 0, 128, 62, 0, 0, 2, 0, 61, 0, 76, 73, 83, 84, 26, 0, 0, 255, 255, 255, 251, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 191, 255, 255, 255, 255, 255, 255, 255, 255, 255, 223, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 255, 0, 73, 78, 70, 79, 73, 83, 70, 84, 14, 0, 0, 0, 76, 97, 118, 102, 50, 57, 48, 46, 55, 46, 48, 49, 50, 0, 100, 97, 116, 97, 160, 0, 0, 0, 0};
+  test::write_text(dir / "walk.wav", std::string(reinterpret_cast<const char*>(bytes), sizeof bytes));
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    AudioFileReader((dir / "walk.wav").string(), 22050);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'LIST' chunk claims 4278190106 bytes"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace d2m
