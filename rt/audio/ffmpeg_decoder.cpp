@@ -55,6 +55,7 @@ FfmpegDecoder::FfmpegDecoder(const std::string& path) : path_(path) {
   if (swr_alloc_set_opts2(&swr_, &codec_->ch_layout, AV_SAMPLE_FMT_FLT, rate_, &codec_->ch_layout, codec_->sample_fmt, rate_, 0, nullptr) < 0 ||
       swr_init(swr_) < 0)
     fail("cannot convert its samples", false);
+  in_format_ = codec_->sample_fmt;
   packet_ = av_packet_alloc();
   frame_ = av_frame_alloc();
 }
@@ -74,6 +75,12 @@ bool FfmpegDecoder::decode_more() {
   for (;;) {
     const int r = avcodec_receive_frame(codec_, frame_);
     if (r == 0) {
+      // The converter was set up for the stream's first format; a damaged stream can change it mid-way,
+      // and converting such a frame read planes that were not there (a crash found by the audio fuzzer).
+      if (frame_->format != in_format_ || frame_->ch_layout.nb_channels != channels_ || frame_->sample_rate != rate_) {
+        av_frame_unref(frame_);
+        throw InputError(path_ + ": damaged audio (its format changes mid-stream)");
+      }
       const int out_cap = swr_get_out_samples(swr_, frame_->nb_samples);
       const size_t need = static_cast<size_t>(std::max(out_cap, 0)) * static_cast<size_t>(channels_);
       if (need > pending_cap_) {

@@ -42,6 +42,7 @@ class FfmpegDecoder {
   AVFrame* frame_ = nullptr;
   SwrContext* swr_ = nullptr;
   int stream_ = -1, rate_ = 0, channels_ = 0;
+  int in_format_ = -1;  // the sample format the converter was set up for
   long long frames_ = 0;
   bool flushing_ = false, done_ = false;
   float* pending_ = nullptr;       // converted samples not handed out yet
