@@ -229,8 +229,9 @@ TEST(Jack, ServerStopsMidRunAndComesBack) {
   std::this_thread::sleep_for(std::chrono::seconds(3));
   EXPECT_TRUE(live.running()) << "the engine survives the server's death\n" << test::read_text(dir / "live.log");
   ASSERT_TRUE(server.start()) << server.log();
-  // The engine reconnects by itself.
-  ASSERT_TRUE(wait_for_port("d2m-live:in", 10)) << test::read_text(dir / "live.log");
+  // The engine reconnects by itself (given time: under ThreadSanitizer on a busy machine it once took
+  // more than 10 s).
+  ASSERT_TRUE(wait_for_port("d2m-live:in", 30)) << test::read_text(dir / "live.log");
   test::Process player2(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play2.log").string());
   std::this_thread::sleep_for(std::chrono::seconds(7));
   live.signal(SIGINT);
