@@ -58,8 +58,10 @@ std::string oversized_chunk(const std::string& path, std::uintmax_t file_size) {
     if (at + 8 + size > file_size)
       return "its '" + id + "' chunk claims " + std::to_string(size) + " bytes, the file has " + std::to_string(file_size - at - 8) + " after it";
     // An odd-sized chunk is padded to even, but some writers leave the pad out: follow whichever is a chunk.
+    const std::uintmax_t end = at + 8 + size;
     unsigned char next[8];
-    at += 8 + size + ((size & 1) && !(!id_at(at + 8 + size + 1, next) && id_at(at + 8 + size, next)) ? 1 : 0);
+    const bool padded = (size & 1) && (id_at(end + 1, next) || !id_at(end, next));
+    at = end + (padded ? 1 : 0);
     in.clear();
   }
   return {};

@@ -16,6 +16,9 @@ namespace d2m {
 
 class FfmpegDecoder;
 
+// The sample rates and channel counts the reader accepts.
+constexpr int kMinAudioRate = 8000, kMaxAudioRate = 192000, kMaxAudioChannels = 64;
+
 class AudioFileReader {
  public:
   // Throws InputError for a missing, empty, non-audio or truncated-header file.

@@ -25,7 +25,7 @@ std::string av_error(int e) {
 
 FfmpegDecoder::FfmpegDecoder(const std::string& path) : path_(path) {
   av_log_set_level(AV_LOG_QUIET);  // its messages would repeat ours
-  // FFmpeg zeroes what a header's chunk sizes ask for before reading them: a 90-byte WAV whose LIST chunk
+  // FFmpeg zeroes what a header's chunk sizes ask for before reading them: an 82-byte WAV whose LIST chunk
   // claims 4 GB took 1.9 GB and 5 s inside avformat_open_input. Decoding audio never needs a single
   // block near 64 MB (a second of 64-channel float audio at 192 kHz is 49 MB), so larger requests fail.
   av_max_alloc(64u << 20);

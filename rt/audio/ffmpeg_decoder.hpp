@@ -13,9 +13,6 @@ struct SwrContext;
 
 namespace d2m {
 
-// What the audio reader accepts.
-constexpr int kMinAudioRate = 8000, kMaxAudioRate = 192000, kMaxAudioChannels = 64;
-
 class FfmpegDecoder {
  public:
   // Throws NotAudioError when FFmpeg cannot open the file or it has no audio stream.
