@@ -229,9 +229,38 @@ class Parser {
 
 }  // namespace
 
+namespace {
+
+// d2m reads position channels as the joint's whole local position (they replace its OFFSET; the CMU
+// and Bandai files repeat the offset in them). Some exporters (Character Creator's) write them as a
+// displacement added to the OFFSET instead, and read the other way their dancer sinks by the offset.
+// Which one a file means shows in its numbers: channels that sit nearer zero than the offset are
+// displacements, and are turned into positions here.
+void normalise_position_channels(MotionClip& clip) {
+  const Skeleton& s = clip.skeleton;
+  if (clip.frames <= 0) return;
+  for (const Joint& j : s.joints) {
+    if (j.offset.isZero()) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero(), offset = Eigen::Vector3d::Zero();
+    std::vector<std::pair<int, int>> pos;  // (channel index in frame, axis)
+    for (size_t c = 0; c < j.channels.size(); ++c)
+      if (!is_rotation(j.channels[c])) pos.emplace_back(j.first_channel + static_cast<int>(c), channel_axis(j.channels[c]));
+    if (pos.empty()) continue;
+    for (int f = 0; f < clip.frames; ++f)
+      for (auto [c, axis] : pos) mean[axis] += clip.frame(f)[c] / clip.frames;
+    for (auto [c, axis] : pos) offset[axis] = j.offset[axis];
+    if ((mean - offset).norm() <= mean.norm()) continue;
+    for (int f = 0; f < clip.frames; ++f)
+      for (auto [c, axis] : pos) clip.frame(f)[c] += j.offset[axis];
+  }
+}
+
+}  // namespace
+
 MotionClip read_bvh(std::string_view text, const std::string& source_name, const BvhLimits& limits) {
   MotionClip clip = Parser(text, source_name, limits).parse();
   clip.name = bvh_clip_name(source_name);
+  normalise_position_channels(clip);
   return clip;
 }
 

@@ -26,7 +26,10 @@ add_library(d2m_rt STATIC
   audio/ffmpeg_decoder.cpp
   audio/file_source.cpp
   motion/foot_planter.cpp
+  motion/humanoid.cpp
   motion/humanoid_map.cpp
+  motion/humanoid_retarget.cpp
+  motion/humanoid_clip.cpp
   motion/leg_ik.cpp
   output/osc_output.cpp
   audio/jack_client.cpp

@@ -27,6 +27,7 @@ d2m_test(d2m_unit_tests
   unit/test_stage_outputs.cpp
   unit/test_foot_lock.cpp
   unit/test_foot_planter.cpp
+  unit/test_humanoid.cpp
   unit/test_onset_functions.cpp
 )
 d2m_test(d2m_audio_thread_tests
@@ -66,6 +67,7 @@ set_tests_properties(WebApp.PageUploadsPlaysSeeksAndDownloads PROPERTIES LABELS 
 unset(D2M_TEST_PROPERTIES)
 d2m_test(d2m_data_tests
   data/test_bvh_importers.cpp
+  data/test_humanoid_data.cpp
   data/test_mocap_data.cpp
 )
 

@@ -10,6 +10,7 @@
 #include "offline/motion_library.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/motion/bvh_export.hpp"
+#include "rt/motion/humanoid_clip.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/core/error.hpp"
 
@@ -30,6 +31,9 @@ void add_dance(CLI::App& app) {
   cmd->add_option("--beats", beats_file, "Dance to these beat times (seconds, first column of each line) instead of the tracked ones")
       ->check(CLI::ExistingFile);
   cmd->add_option("--units", units, "Units of the BVH: m, cm, or source (the library's)")->check(CLI::IsMember({"m", "cm", "source"}))->capture_default_str();
+  static std::string rig = "humanoid";
+  cmd->add_option("--rig", rig, "Skeleton of the BVH: humanoid (the VRM / Unity bones in a T-pose rest, in metres) or source (the library's own rig)")
+      ->check(CLI::IsMember({"humanoid", "source"}))->capture_default_str();
   cmd->add_option("--out-fps", out_fps, "Frame rate of the BVH (default: the library's), resampled")->check(finite_range(1.0, 1000.0));
   cmd->add_option("--report", report, "Write a JSON report of the chosen pieces");
   cmd->add_option("--seed", opt.seed, "Seed: near-equal choices are drawn with it")->capture_default_str();
@@ -74,7 +78,7 @@ void add_dance(CLI::App& app) {
       const Dance dance = synthesize_dance(db, music, o);
       std::filesystem::path path = out;
       if (variations > 1) path.replace_filename(path.stem().string() + "_" + std::to_string(v + 1) + path.extension().string());
-      write_bvh_file(path.string(), export_clip(dance.motion, {parse_units(units), out_fps}));
+      write_bvh_file(path.string(), export_clip(rig == "humanoid" ? humanoid_clip(dance.motion) : dance.motion, {parse_units(units), out_fps}));
       if (!report.empty()) {
         std::filesystem::path rp = report;
         if (variations > 1) rp.replace_filename(rp.stem().string() + "_" + std::to_string(v + 1) + rp.extension().string());

@@ -71,7 +71,11 @@ void add_live(CLI::App& app) {
   cmd->add_option("--osc-prefix", osc_opt.prefix, "Address prefix of the OSC stream")->capture_default_str();
   static bool link = false;
   cmd->add_flag("--link", link, "Join the Ableton Link session and lead it: the tempo and beat phase heard, the bar as quantum");
-  cmd->add_option("--vmc", vmc, "Send the pose stream to HOST:PORT with the VMC protocol (Unity humanoid bones, 100 Hz)");
+  cmd->add_option("--vmc", vmc, "Send the dance to a VMC receiver (VSeeFace, Warudo, VMC4B ...) at HOST[:PORT] (port 39539 by default): "
+                                "the avatar's humanoid bones at 100 Hz");
+  static double vmc_hip_height = 0.93;
+  cmd->add_option("--vmc-hip-height", vmc_hip_height, "The avatar's hip height in metres (positions are scaled to it)")
+      ->check(finite_range(0.2, 5.0))->capture_default_str();
   cmd->add_flag("--view", view, "Show the dancer (the default unless --headless)");
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen (no HUD until h)");
   static std::string background = "default";
@@ -133,7 +137,12 @@ void add_live(CLI::App& app) {
     osc_opt.lead_s = osc_lead_ms / 1000.0;
     osc_opt.output_latency_s = cfg.output_latency_s;
     if (!osc.empty()) osc_out = std::make_unique<OscOutput>(osc, OscOutput::Protocol::Osc, engine->poses(), db.skeleton, osc_opt);
-    if (!vmc.empty()) vmc_out = std::make_unique<OscOutput>(vmc, OscOutput::Protocol::Vmc, engine->poses(), db.skeleton);
+    if (!vmc.empty()) {
+      OscOptions vmc_opt;
+      vmc_opt.vmc_hip_height = vmc_hip_height;
+      const std::string target = vmc.find(':') == std::string::npos ? vmc + ":" + std::to_string(kVmcDefaultPort) : vmc;
+      vmc_out = std::make_unique<OscOutput>(target, OscOutput::Protocol::Vmc, engine->poses(), db.skeleton, vmc_opt);
+    }
     std::unique_ptr<LinkOutput> link_out;
     if (link) link_out = std::make_unique<LinkOutput>(*engine, cfg.input_rate);
     if (osc_out || link_out) {

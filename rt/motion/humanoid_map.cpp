@@ -44,10 +44,6 @@ std::vector<std::string> unity_humanoid_names(const Skeleton& s) {
   for (size_t i = 0; i < s.joints.size(); ++i) {
     const Parsed p = parse(s.joints[i].name);
     const std::string& c = p.core;
-    if (i == 0) {
-      out[i] = "Hips";
-      continue;
-    }
     static const char* helpers[] = {"twist", "share", "thumb", "index", "mid", "ring", "pinky", "eye", "jaw", "teeth",
                                     "tongue", "breast", "ribs", "facial", "nub", "end", "hipjoint", "buttock"};
     if (std::any_of(std::begin(helpers), std::end(helpers), [&](const char* h) { return has(c, h); })) continue;
@@ -81,6 +77,32 @@ std::vector<std::string> unity_humanoid_names(const Skeleton& s) {
       out[i] = "Head", have_head = true;
     }
   }
+  // The hips by structure: the joint the legs and the spine part from (Bandai's floor-level root and
+  // Character Creator's pelvis helper are not it); the first joint when there are no legs to go by.
+  auto find = [&](const char* name) {
+    const auto it = std::find(out.begin(), out.end(), name);
+    return it == out.end() ? -1 : static_cast<int>(it - out.begin());
+  };
+  auto ancestors = [&](int j) {
+    std::vector<int> a;
+    for (; j >= 0; j = s.joints[static_cast<size_t>(j)].parent) a.push_back(j);
+    return a;
+  };
+  int hips = 0;
+  const int l = find("LeftUpperLeg"), r = find("RightUpperLeg");
+  int top = find("Spine");
+  if (top < 0) top = find("Neck");
+  if (top < 0) top = find("Head");
+  if (l >= 0 && r >= 0) {
+    std::vector<int> common = ancestors(l);
+    for (int other : {r, top}) {
+      if (other < 0) continue;
+      const auto a = ancestors(other);
+      std::erase_if(common, [&](int j) { return std::find(a.begin(), a.end(), j) == a.end(); });
+    }
+    if (!common.empty()) hips = common.front();  // the lowest common ancestor
+  }
+  if (!s.joints.empty()) out[static_cast<size_t>(hips)] = "Hips";
   return out;
 }
 

@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "rt/core/error.hpp"
-#include "rt/motion/humanoid_map.hpp"
 #include "rt/motion/pose.hpp"
 
 namespace d2m {
@@ -27,14 +26,12 @@ OscOutput::OscOutput(const std::string& target, Protocol protocol, const PoseBus
   if (port.find_first_not_of("0123456789") != std::string::npos) throw InputError("OSC target \"" + target + "\": the port is not a number (want HOST:PORT)");
   addr_ = lo_address_new(host.c_str(), port.c_str());
   if (!addr_) throw InputError("OSC target \"" + target + "\" cannot be resolved");
-  bone_names_ = unity_humanoid_names(s);
-  mapped_parent_.assign(s.joints.size(), -1);
-  for (size_t j = 0; j < s.joints.size(); ++j) {
-    int p = s.joints[j].parent;
-    while (p >= 0 && bone_names_[static_cast<size_t>(p)].empty()) p = s.joints[static_cast<size_t>(p)].parent;
-    mapped_parent_[j] = p;
+  if (protocol_ == Protocol::Vmc) {
+    if (!std::isfinite(opt_.vmc_hip_height) || opt_.vmc_hip_height < 0.2 || opt_.vmc_hip_height > 5.0)
+      throw InputError("VMC hip height must be between 0.2 and 5 metres");
+    retarget_ = std::make_unique<HumanoidRetarget>(s, opt_.vmc_hip_height);
+    pose_.resize(s.joints.size());
   }
-  unit_ = s.rest_height() > 5.0 ? 0.01 : 1.0;
 }
 
 OscOutput::~OscOutput() {
@@ -100,61 +97,53 @@ void OscOutput::send_event(const MusicEvent& e) {
   }
 }
 
+// One pose goes out as bundles of at most kVmcBundleBytes (one UDP datagram each, under the Ethernet
+// MTU, as the reference senders keep them): the first opens with OK, T and the root, then the bones.
 void OscOutput::send_pose(const PoseFrame& f) {
   const size_t nj = skeleton_.joints.size();
-  Pose pose;
-  pose.resize(nj);
   for (size_t j = 0; j < nj; ++j) {
     const float* p = f.joints.data() + j * 7;
-    pose.translation[j] = {p[0], p[1], p[2]};
-    pose.rotation[j] = Eigen::Quaterniond(p[3], p[4], p[5], p[6]);
+    pose_.translation[j] = {p[0], p[1], p[2]};
+    pose_.rotation[j] = Eigen::Quaterniond(p[3], p[4], p[5], p[6]);
   }
-  std::vector<Eigen::Vector3d> pos;
-  std::vector<Eigen::Quaterniond> rot;
-  forward_kinematics(skeleton_, pose, pos, rot);
+  forward_kinematics(skeleton_, pose_, fk_pos_, fk_rot_);
+  retarget_->retarget(fk_pos_, fk_rot_, humanoid_);
+  // Right-handed (a dancer facing +z has its left at +x) to Unity's left-handed axes: mirror x; a
+  // rotation (w, x, y, z) becomes (w, x, -y, -z).
+  auto put7 = [](lo_message m, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+    for (double v : {-p.x(), p.y(), p.z(), q.x(), -q.y(), -q.z(), q.w()}) lo_message_add_float(m, static_cast<float>(v));
+  };
   lo_bundle b = lo_bundle_new(LO_TT_IMMEDIATE);
-  auto add = [&](const char* path, lo_message m) { lo_bundle_add_message(b, path, m); };
+  auto send = [&] {
+    const int r = lo_send_bundle(static_cast<lo_address>(addr_), b);
+    lo_bundle_free_recursive(b);
+    (r < 0 ? errors_ : sent_)++;
+  };
+  auto add = [&](const char* path, lo_message m) {
+    if (lo_bundle_length(b) + 4 + lo_message_length(m, path) > kVmcBundleBytes) send(), b = lo_bundle_new(LO_TT_IMMEDIATE);
+    lo_bundle_add_message(b, path, m);
+  };
   lo_message ok = lo_message_new();
-  lo_message_add_int32(ok, 1);
+  for (int v : {1, 3, 0, 1}) lo_message_add_int32(ok, v);  // loaded, calibrated, normal calibration mode, tracking
   add("/VMC/Ext/OK", ok);
   lo_message tm = lo_message_new();
   lo_message_add_float(tm, static_cast<float>(f.t));
   add("/VMC/Ext/T", tm);
-  // Right-handed BVH to left-handed Unity: mirror x; a rotation (w, x, y, z) becomes (w, x, -y, -z).
-  auto put7 = [&](lo_message m, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-    lo_message_add_float(m, static_cast<float>(-p.x() * unit_));
-    lo_message_add_float(m, static_cast<float>(p.y() * unit_));
-    lo_message_add_float(m, static_cast<float>(p.z() * unit_));
-    lo_message_add_float(m, static_cast<float>(q.x()));
-    lo_message_add_float(m, static_cast<float>(-q.y()));
-    lo_message_add_float(m, static_cast<float>(-q.z()));
-    lo_message_add_float(m, static_cast<float>(q.w()));
-  };
   lo_message root = lo_message_new();
   lo_message_add_string(root, "root");
-  put7(root, Eigen::Vector3d(pos[0].x(), 0.0, pos[0].z()), Eigen::Quaterniond::Identity());
+  put7(root, Eigen::Vector3d(humanoid_.hips.x(), 0.0, humanoid_.hips.z()), Eigen::Quaterniond::Identity());
   add("/VMC/Ext/Root/Pos", root);
-  for (size_t j = 0; j < nj; ++j) {
-    if (bone_names_[j].empty()) continue;
-    const int a = mapped_parent_[j];
-    Eigen::Vector3d lp;
-    Eigen::Quaterniond lq;
-    if (a < 0) {
-      lp = Eigen::Vector3d(0.0, pos[j].y(), 0.0);  // the hips: height above the root on the floor
-      lq = rot[j];
-    } else {
-      const auto au = static_cast<size_t>(a);
-      lq = rot[au].conjugate() * rot[j];
-      lp = rot[au].conjugate() * (pos[j] - pos[au]);
-    }
+  for (int bone = 0; bone < kHumanBones; ++bone) {
+    if (!retarget_->has(bone)) continue;
+    // The hips' position is its height over the root (which carries the floor position); the other
+    // bones keep the avatar's own lengths, so their positions are not read and are sent as zero.
+    const bool hips = bone == index_of(HumanBone::Hips);
     lo_message m = lo_message_new();
-    lo_message_add_string(m, bone_names_[j].c_str());
-    put7(m, lp, lq.normalized());
+    lo_message_add_string(m, human_bone_name(static_cast<HumanBone>(bone)));
+    put7(m, hips ? Eigen::Vector3d(0.0, humanoid_.hips.y(), 0.0) : Eigen::Vector3d::Zero(), humanoid_.local[static_cast<size_t>(bone)]);
     add("/VMC/Ext/Bone/Pos", m);
   }
-  const int r = lo_send_bundle(static_cast<lo_address>(addr_), b);
-  lo_bundle_free_recursive(b);
-  (r < 0 ? errors_ : sent_)++;
+  send();
 }
 
 void OscOutput::run() {

@@ -10,12 +10,15 @@
 //    PREFIX/segment/label (s). With a lead, everything is sent that much before its time on the
 //    engine's clock: beats and phases come from a beat grid the tracker's beats anchor, so a lead of
 //    any length works.
-//  - Vmc: the VMC protocol at the pose stream's rate (100 Hz): a bundle per pose with /VMC/Ext/OK (i 1),
-//    /VMC/Ext/T (f time), /VMC/Ext/Root/Pos (s "root", 7 f) and /VMC/Ext/Bone/Pos (s bone, 7 f) for every
-//    joint with a Unity humanoid name. Positions in metres (a skeleton taller than 5 units is taken to be
-//    in cm), converted to Unity's left-handed axes (x mirrored); each bone's rotation is relative to its
-//    nearest mapped ancestor, so helper joints between them are folded in.
+//  - Vmc: the VMC protocol (v2.7) at the pose stream's rate (100 Hz), for avatars: the pose retargeted
+//    onto the canonical humanoid (rt/motion/humanoid_retarget), so each /VMC/Ext/Bone/Pos carries the
+//    normalised local rotation a VRM avatar takes as it is, whatever the source rig. Per pose:
+//    /VMC/Ext/OK (i loaded, i calibration state, i calibration mode, i tracking), /VMC/Ext/T (f time),
+//    /VMC/Ext/Root/Pos (s "root", the floor position) and a Bone/Pos per present humanoid bone, the
+//    Hips carrying its height; positions scaled to an avatar whose hips are vmc_hip_height above the
+//    floor; Unity's left-handed axes (x mirrored); split into bundles of at most 1,200 bytes.
 #include <atomic>
+#include <memory>
 #include <boost/lockfree/spsc_queue.hpp>
 #include <string>
 #include <thread>
@@ -23,6 +26,7 @@
 
 #include "rt/live/event_queue.hpp"
 #include "rt/live/pose_bus.hpp"
+#include "rt/motion/humanoid_retarget.hpp"
 #include "rt/motion/skeleton.hpp"
 
 typedef void* lo_address;
@@ -33,7 +37,11 @@ struct OscOptions {
   std::string prefix = "/d2m";
   double lead_s = 0;              // send this much early
   double output_latency_s = 0;    // the engine's: poses on the bus are this far ahead of its clock
+  double vmc_hip_height = 0.93;   // metres: a typical adult avatar's
 };
+
+inline constexpr int kVmcDefaultPort = 39539;  // the VMC protocol's receiver port
+inline constexpr int kVmcBundleBytes = 1200;
 
 class OscOutput {
  public:
@@ -67,9 +75,12 @@ class OscOutput {
   const PoseBus& bus_;
   Skeleton skeleton_;
   lo_address addr_ = nullptr;
-  std::vector<std::string> bone_names_;
-  std::vector<int> mapped_parent_;  // nearest ancestor with a name, -1 for none
-  double unit_ = 1.0;
+  // The Vmc thread's own state, allocated here.
+  std::unique_ptr<HumanoidRetarget> retarget_;
+  Pose pose_;
+  std::vector<Eigen::Vector3d> fk_pos_;
+  std::vector<Eigen::Quaterniond> fk_rot_;
+  HumanoidPose humanoid_;
   boost::lockfree::spsc_queue<MusicEvent, boost::lockfree::capacity<1024>> events_;
   std::thread thread_;
   std::atomic<bool> running_{false};

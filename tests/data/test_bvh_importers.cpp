@@ -1,4 +1,4 @@
-// BVH that importers read alike: each rig's clip, exported by d2m, is loaded by a real importer — three.js's
+// BVH that importers read alike: each rig's clip, exported by d2m on its own rig and on the canonical humanoid, is loaded by a real importer — three.js's
 // BVHLoader from Debian's libjs-three under nodejs — and every joint's world position it computes must be
 // the one d2m's forward kinematics gives the source clip, within 1 mm. The built-in rig needs no data;
 // the CMU salsa, CMU modern-dance (Character Creator) and Bandai rigs come from ../shared/data.
@@ -12,6 +12,7 @@
 #include "rt/core/error.hpp"
 #include "rt/motion/bvh_export.hpp"
 #include "rt/motion/bvh_writer.hpp"
+#include "rt/motion/humanoid_clip.hpp"
 #include "test_support.hpp"
 
 namespace d2m {
@@ -60,6 +61,9 @@ TEST(BvhImporters, ThreeJsPlacesEveryJointOfTheBuiltinRigWhereD2mDoes) {
   clip.name = "builtin";
   std::string why;
   EXPECT_LE(worst_mm(clip, {}, dir, &why), 1.0) << why;
+  MotionClip humanoid = humanoid_clip(clip);
+  humanoid.name = "humanoid";
+  EXPECT_LE(worst_mm(humanoid, {}, dir, &why), 1.0) << "on the humanoid: " << why;
   // In centimetres and resampled to 30 fps, the frames that fall on source frames still match.
   BvhExportOptions cm{BvhExportOptions::Units::centimetres, 30};
   const MotionClip out = export_clip(clip, cm);
@@ -86,6 +90,10 @@ TEST(BvhImporters, ThreeJsPlacesEveryJointOfEachCaptureRigWhereD2mDoes) {
       std::string why;
       EXPECT_LE(worst_mm(clip, {units, 0}, dir, &why), 1.0) << f << ": " << why;
     }
+    MotionClip humanoid = humanoid_clip(clip);  // what d2m dance writes by default
+    humanoid.name = "humanoid";
+    std::string why;
+    EXPECT_LE(worst_mm(humanoid, {}, dir, &why), 1.0) << f << " on the humanoid: " << why;
   }
   fs::remove_all(dir);
 }

@@ -11,7 +11,18 @@
 #include <mutex>
 #include <set>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstring>
+#include <thread>
+
 #include "process.hpp"
+#include "rt/motion/humanoid.hpp"
+#include "rt/motion/pose.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
@@ -68,13 +79,153 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
   EXPECT_EQ(rx.types["/d2m/intensity"], std::set<std::string>{"f"});
   EXPECT_EQ(rx.types["/VMC/Ext/Root/Pos"], std::set<std::string>{"sfffffff"});
   EXPECT_EQ(rx.types["/VMC/Ext/Bone/Pos"], std::set<std::string>{"sfffffff"});
-  EXPECT_EQ(rx.types["/VMC/Ext/OK"], std::set<std::string>{"i"});
+  EXPECT_EQ(rx.types["/VMC/Ext/OK"], std::set<std::string>{"iiii"});  // v2.7: loaded, calibration state and mode, tracking
   EXPECT_GE(rx.count["/d2m/beat"], 6) << "120 bpm for 6 s, after lock-in";
   EXPECT_NEAR(rx.count["/d2m/intensity"], 60, 8) << "10 per second";
   // The VMC stream at 100 Hz: about 600 poses in 6 s of real time.
   EXPECT_NEAR(rx.count["/VMC/Ext/Root/Pos"], 600, 40);
   for (const char* bone : {"Hips", "Spine", "Chest", "Head", "LeftUpperArm", "RightLowerArm", "LeftUpperLeg", "RightFoot"})
     EXPECT_TRUE(rx.bones.count(bone)) << bone;
+  std::filesystem::remove_all(dir);
+}
+
+// OSC's wire format, enough to read d2m's VMC bundles: big-endian 32-bit words, strings padded to 4.
+struct OscReader {
+  const unsigned char* p;
+  size_t n, at = 0;
+  bool ok = true;
+  std::int32_t i32() {
+    if (at + 4 > n) return ok = false, 0;
+    const std::uint32_t v = (std::uint32_t{p[at]} << 24) | (std::uint32_t{p[at + 1]} << 16) | (std::uint32_t{p[at + 2]} << 8) | p[at + 3];
+    at += 4;
+    return static_cast<std::int32_t>(v);
+  }
+  float f32() {
+    const std::int32_t v = i32();
+    float f;
+    std::memcpy(&f, &v, 4);
+    return f;
+  }
+  std::string str() {
+    size_t e = at;
+    while (e < n && p[e]) ++e;
+    if (e >= n) return ok = false, std::string();
+    std::string out(reinterpret_cast<const char*>(p + at), e - at);
+    at = (e + 4) & ~size_t{3};
+    return out;
+  }
+};
+
+struct VmcMessage {
+  std::string address;
+  std::string bone;
+  std::vector<float> f;
+};
+
+// A bundle's messages; false when it is not a well-formed bundle of messages.
+bool parse_bundle(const std::vector<unsigned char>& d, std::vector<VmcMessage>& out) {
+  OscReader r{d.data(), d.size()};
+  if (r.str() != "#bundle") return false;
+  r.i32(), r.i32();  // time tag
+  while (r.ok && r.at < d.size()) {
+    const auto size = static_cast<size_t>(r.i32());
+    if (!r.ok || r.at + size > d.size()) return false;
+    OscReader m{d.data() + r.at, size};
+    r.at += size;
+    VmcMessage msg;
+    msg.address = m.str();
+    const std::string types = m.str();
+    for (size_t k = 1; k < types.size(); ++k) {
+      if (types[k] == 's') msg.bone = m.str();
+      else if (types[k] == 'f') msg.f.push_back(m.f32());
+      else m.i32();
+    }
+    if (!m.ok) return false;
+    out.push_back(std::move(msg));
+  }
+  return r.ok;
+}
+
+// A VMC avatar's view: datagrams on the protocol's default port, each at most 1,200 bytes, and the
+// rotations, put back into d2m's right-handed axes and applied to a reference T-pose humanoid, stand a
+// dancer up: head over hips over feet, the hips at the asked height.
+TEST(Osc, VmcGoesToPort39539InBundlesOfAtMost1200BytesAndStandsAnAvatarUp) {
+  const auto dir = test::temp_dir("vmc");
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 4, 0.5, 48000), 48000);
+  const int sock = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(sock, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(39539);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0) << "port 39539 is taken";
+  timeval tv{0, 200000};
+  ::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::vector<std::vector<unsigned char>> datagrams;
+  std::atomic<bool> done{false};
+  std::thread rx([&] {
+    std::vector<unsigned char> buf(65536);
+    while (!done) {
+      const ssize_t n = ::recv(sock, buf.data(), buf.size(), 0);
+      if (n > 0) datagrams.emplace_back(buf.begin(), buf.begin() + n);
+    }
+  });
+  // The shipped salsa capture (no --motions), an avatar with 1.0 m hips.
+  const auto r = test::run_d2m("live --file " + (dir / "clicks.wav").string() + " --headless --duration 3 --vmc 127.0.0.1 --vmc-hip-height 1.0");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  done = true;
+  rx.join();
+  ::close(sock);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_GT(datagrams.size(), 200u);
+  const Skeleton avatar = reference_humanoid(1.0);
+  std::map<std::string, Eigen::Quaterniond> bones;
+  Eigen::Vector3d root = Eigen::Vector3d::Zero(), hips = Eigen::Vector3d::Zero();
+  size_t largest = 0;
+  int poses = 0, standing = 0;
+  double hip_sum = 0;
+  auto stand = [&] {  // the pose gathered since the last OK
+    if (bones.size() < 15) return;
+    Pose p;
+    p.resize(avatar.joints.size());
+    for (size_t j = 0; j < avatar.joints.size(); ++j) {
+      p.translation[j] = avatar.joints[j].offset;
+      if (auto it = bones.find(avatar.joints[j].name); it != bones.end()) p.rotation[j] = it->second;
+    }
+    p.translation[0] = root + hips;
+    std::vector<Eigen::Vector3d> pos;
+    std::vector<Eigen::Quaterniond> rot;
+    forward_kinematics(avatar, p, pos, rot);
+    const double head = pos[static_cast<size_t>(index_of(HumanBone::Head))].y(), hip = pos[0].y();
+    const double foot = std::min(pos[static_cast<size_t>(index_of(HumanBone::LeftFoot))].y(), pos[static_cast<size_t>(index_of(HumanBone::RightFoot))].y());
+    ++poses;
+    standing += head > hip + 0.3 && hip > foot + 0.5;
+    hip_sum += hip;
+  };
+  for (const auto& d : datagrams) {
+    largest = std::max(largest, d.size());
+    std::vector<VmcMessage> msgs;
+    ASSERT_TRUE(parse_bundle(d, msgs)) << "a datagram that is not an OSC bundle";
+    for (const auto& m : msgs) {
+      if (m.address == "/VMC/Ext/OK") stand(), bones.clear();
+      if (m.f.size() != 7) continue;
+      // Unity (left-handed) back to right-handed: x mirrored, a rotation's y and z negated.
+      const Eigen::Vector3d pos(-m.f[0], m.f[1], m.f[2]);
+      const Eigen::Quaterniond q(m.f[6], m.f[3], -m.f[4], -m.f[5]);
+      if (m.address == "/VMC/Ext/Root/Pos") root = pos;
+      if (m.address == "/VMC/Ext/Bone/Pos") {
+        bones[m.bone] = q.normalized();
+        if (m.bone == "Hips") hips = pos;
+      }
+    }
+  }
+  stand();
+  std::printf("VMC: %zu datagrams, the largest %zu bytes; %d poses, %d standing, mean hip height %.3f m\n", datagrams.size(), largest, poses,
+              standing, poses ? hip_sum / poses : 0.0);
+  EXPECT_LE(largest, 1200u);
+  EXPECT_GT(poses, 200);
+  EXPECT_GE(standing, poses * 95 / 100) << "a salsa dancer stands";
+  EXPECT_NEAR(hip_sum / std::max(1, poses), 0.95, 0.1) << "hips about the avatar's height (1.0 m), a little lower in dance";
   std::filesystem::remove_all(dir);
 }
 

@@ -60,6 +60,21 @@ TEST(BvhReader, ReadsHierarchyChannelsAndMotion) {
   EXPECT_DOUBLE_EQ(c.frame(1)[8], 0.03);
 }
 
+// Root position channels: a whole position (CMU, Bandai: they repeat the OFFSET) or a displacement
+// added to the OFFSET (Character Creator). Either way the dancer stands where the file means.
+TEST(BvhReader, RootPositionChannelsThatAreDisplacementsFromTheOffsetAreTurnedIntoPositions) {
+  auto file = [](const char* a, const char* b) {
+    return std::string("HIERARCHY\nROOT Hip\n{\n OFFSET 0 100 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+                       " End Site\n {\n  OFFSET 0 10 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n") + a + "\n" + b + "\n";
+  };
+  const MotionClip cc = read_bvh(file("1 -2 3 0 0 0", "2 -3 4 0 0 0"), "cc.bvh");
+  EXPECT_DOUBLE_EQ(cc.pose(0).translation[0].y(), 98.0);
+  EXPECT_DOUBLE_EQ(cc.pose(1).translation[0].x(), 2.0);
+  const MotionClip whole = read_bvh(file("1 98 3 0 0 0", "2 97 4 0 0 0"), "whole.bvh");
+  EXPECT_DOUBLE_EQ(whole.pose(0).translation[0].y(), 98.0);
+  EXPECT_DOUBLE_EQ(whole.pose(1).translation[0].y(), 97.0);
+}
+
 TEST(BvhReader, AcceptsCrlfAndSpaces) {
   std::string crlf;
   for (char ch : std::string(kSmall)) {

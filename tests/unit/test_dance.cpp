@@ -177,8 +177,19 @@ TEST(Dance, CommandWritesBvhAndReportAndFailsCleanly) {
   // Without --motions the dance is made of the shipped CMU salsa capture, not the procedural fixture.
   const auto lib = default_library_dir();
   ASSERT_TRUE(lib) << "data/motions/cmu-salsa is missing";
-  EXPECT_EQ(a.skeleton.signature(), read_bvh_file(*lib + "/60_01_scaled.bvh.gz").skeleton.signature());
-  EXPECT_NE(a.skeleton.signature(), fx.db.skeleton.signature());
+  // By default it is written on the canonical humanoid; --rig source keeps the salsa rig. Same seed,
+  // same dance: the hips move alike in both.
+  const auto src = test::run_d2m("dance " + fx.wav + " -o " + (dir / "s.bvh").string() + " --rig source");
+  ASSERT_EQ(src.exit_code, 0) << src.output;
+  const MotionClip s = read_bvh_file((dir / "s.bvh").string());
+  EXPECT_EQ(s.skeleton.signature(), read_bvh_file(*lib + "/60_01_scaled.bvh.gz").skeleton.signature());
+  for (const char* bone : {"Hips", "Spine", "Head", "LeftUpperArm", "RightHand", "LeftUpperLeg", "RightFoot"})
+    EXPECT_GE(a.skeleton.find(bone), 0) << bone;
+  EXPECT_EQ(a.skeleton.find("hip"), -1);
+  ASSERT_EQ(a.frames, s.frames);
+  double worst = 0;
+  for (int f = 0; f < a.frames; f += 10) worst = std::max(worst, (a.pose(f).translation[0] - s.pose(f).translation[0]).norm());
+  EXPECT_LT(worst, 1e-5) << "metres between the humanoid's hips and the source's";
   EXPECT_NE(a.values, b.values);
   const auto j = nlohmann::json::parse(test::read_text(dir / "r_1.json"));
   ASSERT_FALSE(j["segments"].empty());
