@@ -65,6 +65,8 @@ there.bvh"
 "$d2m" demo-song -o song.wav > /dev/null
 # 82 bytes of WAV whose LIST chunk claims 4 GB (found by the audio reader's fuzzer).
 printf 'RIFF\xe6\x0f\0\0WAVEfmt \x10\0\0\0\x01\0\x01\0\x40\x1f\x49\x46\x80\x3e\0\0\x02\0\x10\0LIST\x1a\0\0\xffINFOISFT\x0e\0\0\0Lavf59.27.100\0datassssD4\x04\0' > claims_4gb_chunk.wav
+# 83 bytes of WAV whose 26-byte LIST chunk holds an INFO entry claiming 4 GB (the fuzzer: sf_open hung on it).
+printf 'RIFF\xe6\x0f\x00\x00WAVEfmt \x10\x00\x00\x00\x01\x00\x01\x00data : \x02\x00\x00\x10\x00LIST\x1a\x00\x00\x00INFOIjFT\xf8\xff\xff\xff\x0e\x00\x00\x00Lavf20.27.100\x00data\x00\x00\x10\x00\x8e' > list_entry_4gb.wav
 
 run() {  # name, then the command
   local name=$1; shift
@@ -88,6 +90,7 @@ run ".d2mdb header claiming 2 GB" "$d2m" motion-db info claims_2gb.d2mdb
 run ".d2mdb with trailing bytes, valid CRC" "$d2m" motion-db info structurally_bad.d2mdb
 run "manifest: exclude all, then fps for a*" "$d2m" motion-db build conflict -o x.d2mdb
 run "WAV, 82 bytes, LIST chunk claiming 4 GB" "$d2m" beats claims_4gb_chunk.wav
+run "WAV, 83 bytes, LIST entry claiming 4 GB" "$d2m" beats list_entry_4gb.wav
 run "clip named with a quote and a newline" "$d2m" live --file song.wav --freewheel --headless -q --motions names --events ev.jsonl
 /usr/bin/python3 -c "import json; [json.loads(l) for l in open('ev.jsonl')]; print('events log: every line parses as JSON')"
 ls x.d2mdb 2>/dev/null && echo "note: x.d2mdb was written by one of the cases above" || true

@@ -2,6 +2,7 @@
 # The libFuzzer targets for a long run each (default 10 minutes), with the production limits: the BVH reader,
 # the .d2mdb loader, the manifest and the audio reader (libsndfile, then FFmpeg). CI runs them briefly (scripts/test.sh); this is the long run.
 # Usage: bench/fuzz_long.sh [SECONDS] [BUILD_DIR]   (needs clang; builds build/fuzz; seeds from BUILD_DIR/d2m)
+# A run longer than 30 s on one input is reported as a hang: libsndfile has hung on crafted WAV headers twice.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-600}
@@ -24,5 +25,5 @@ done
 for t in bvh_reader:bvh:8192 motion_db:d2mdb:65536 manifest:manifest:4096 audio_reader:audio:16384; do
   IFS=: read -r target corpus len <<< "$t"
   echo "== $target, $seconds s"
-  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_$target -max_total_time="$seconds" -max_len="$len" -rss_limit_mb=2048 "build/fuzz/long/$corpus" 2>&1 | tail -2
+  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_$target -max_total_time="$seconds" -max_len="$len" -rss_limit_mb=2048 -timeout=30 "build/fuzz/long/$corpus" 2>&1 | tail -2
 done

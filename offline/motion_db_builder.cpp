@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "joint_weights.hpp"
+#include "rt/motion/humanoid_clip.hpp"
+#include "rt/motion/humanoid_retarget.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
@@ -42,6 +44,23 @@ std::vector<float> clip_features(const MotionClip& clip, double fps, const std::
   return out;
 }
 
+// Clips on different rigs are written onto one canonical humanoid, at the first clip's size, so that
+// they make one library; that needs every rig to have the humanoid's required bones.
+std::vector<ClipInput> on_one_rig(const std::vector<ClipInput>& inputs) {
+  const std::string sig = inputs[0].clip.skeleton.signature();
+  bool mixed = false;
+  for (const auto& in : inputs) mixed |= in.clip.skeleton.signature() != sig;
+  if (!mixed) return {};
+  for (const auto& in : inputs)
+    if (const std::string missing = HumanoidRetarget(in.clip.skeleton).missing_required(); !missing.empty())
+      throw InputError("clips " + inputs[0].clip.name + " and " + in.clip.name + " are on different skeletons, which d2m retargets onto one humanoid, but " +
+                       in.clip.name + " has no " + missing + " (by their names); build a separate library for each rig");
+  const Skeleton rig = reference_humanoid(HumanoidRetarget(inputs[0].clip.skeleton, 0.0).hip_height());
+  std::vector<ClipInput> out;
+  for (const auto& in : inputs) out.push_back({humanoid_clip(in.clip, rig), in.style});
+  return out;
+}
+
 }  // namespace
 
 SeamCost seam_cost(const float* a, const float* b, size_t nf) {
@@ -58,15 +77,12 @@ SeamCost seam_cost(const float* a, const float* b, size_t nf) {
   return {static_cast<float>(std::sqrt(dp / n)), static_cast<float>(std::sqrt(dv / n))};
 }
 
-MotionDatabase build_motion_db(const std::vector<ClipInput>& inputs, const BuildOptions& opt) {
-  if (inputs.empty()) throw InputError("no clips to build a motion database from");
+MotionDatabase build_motion_db(const std::vector<ClipInput>& given, const BuildOptions& opt) {
+  if (given.empty()) throw InputError("no clips to build a motion database from");
+  const std::vector<ClipInput> retargeted = on_one_rig(given);
+  const std::vector<ClipInput>& inputs = retargeted.empty() ? given : retargeted;
   MotionDatabase db;
   db.skeleton = inputs[0].clip.skeleton;
-  const std::string sig = db.skeleton.signature();
-  for (const auto& in : inputs)
-    if (in.clip.skeleton.signature() != sig)
-      throw InputError("clip " + in.clip.name + " has a different skeleton from " + inputs[0].clip.name +
-                       ": one motion database holds one skeleton; build a separate library for each");
   const size_t nj = db.skeleton.joints.size();
   db.height = std::max(1e-6, db.skeleton.rest_height());
   db.thresholds = opt.thresholds;

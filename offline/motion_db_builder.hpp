@@ -21,8 +21,9 @@ struct BuildOptions {
   ConnectabilityThresholds thresholds;
 };
 
-// Throws InputError if the clips do not share one skeleton (naming the first that differs) or if there
-// are none.
+// Clips on different skeletons are retargeted onto one canonical humanoid (rt/motion/humanoid_clip) at
+// the first clip's size. Throws InputError if there are none, or if they differ and one has no
+// humanoid's required bones (naming it and them).
 MotionDatabase build_motion_db(const std::vector<ClipInput>& clips, const BuildOptions& options = {});
 
 // Pose and velocity distance between two frames' features (see DbClip::features).

@@ -57,6 +57,22 @@ std::string oversized_chunk(const std::string& path, std::uintmax_t file_size) {
     if (id == "data") return {};
     if (at + 8 + size > file_size)
       return "its '" + id + "' chunk claims " + std::to_string(size) + " bytes, the file has " + std::to_string(file_size - at - 8) + " after it";
+    // libsndfile walks a LIST chunk's entries too: an 83-byte file whose INFO entry claimed 4 GB inside a
+    // 26-byte LIST held sf_open for over ten minutes (the audio fuzzer again). Each entry must fit in its LIST.
+    if (id == "LIST" && size >= 4) {
+      const std::uintmax_t list_end = at + 8 + size;
+      unsigned char entry[8];
+      for (std::uintmax_t e = at + 12; e + 8 <= list_end && id_at(e, entry);) {
+        const std::uintmax_t entry_size = entry[4] | (entry[5] << 8) | (entry[6] << 16) | (static_cast<std::uintmax_t>(entry[7]) << 24);
+        if (e + 8 + entry_size > list_end)
+          return "its LIST chunk's '" + std::string(reinterpret_cast<const char*>(entry), 4) + "' entry claims " + std::to_string(entry_size) +
+                 " bytes, the LIST has " + std::to_string(list_end - e - 8) + " after it";
+        const std::uintmax_t end = e + 8 + entry_size;
+        unsigned char next[8];
+        e = end + ((entry_size & 1) && (id_at(end + 1, next) || !id_at(end, next)) ? 1 : 0);
+      }
+      in.clear();
+    }
     // An odd-sized chunk is padded to even, but some writers leave the pad out: follow whichever is a chunk.
     const std::uintmax_t end = at + 8 + size;
     unsigned char next[8];

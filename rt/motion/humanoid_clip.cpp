@@ -49,4 +49,29 @@ MotionClip humanoid_clip(const MotionClip& source) {
   return out;
 }
 
+MotionClip humanoid_clip(const MotionClip& source, const Skeleton& rig) {
+  const HumanoidRetarget r(source.skeleton, rig.joints.at(0).offset.y());
+  MotionClip out;
+  out.name = source.name;
+  out.frame_time = source.frame_time;
+  out.frames = source.frames;
+  out.skeleton = rig;
+  out.values.resize(static_cast<size_t>(out.frames) * static_cast<size_t>(out.skeleton.channel_count));
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<Eigen::Quaterniond> rot;
+  HumanoidPose h;
+  Pose src, p;
+  p.resize(rig.joints.size());
+  for (size_t j = 0; j < rig.joints.size(); ++j) p.translation[j] = rig.joints[j].offset;
+  for (int f = 0; f < source.frames; ++f) {
+    channels_to_pose(source.skeleton, source.frame(f), src);
+    forward_kinematics(source.skeleton, src, pos, rot);
+    r.retarget(pos, rot, h);
+    p.translation[0] = h.hips;
+    for (int b = 0; b < kHumanBones; ++b) p.rotation[static_cast<size_t>(b)] = h.local[static_cast<size_t>(b)];
+    pose_to_channels(out.skeleton, p, f ? out.frame(f - 1) : nullptr, out.frame(f));
+  }
+  return out;
+}
+
 }  // namespace d2m

@@ -8,4 +8,9 @@ namespace d2m {
 
 MotionClip humanoid_clip(const MotionClip& source);
 
+// Onto a given humanoid rig whose joint i is HumanBone i (reference_humanoid): all 22 bones, those the
+// source lacks at rest, the hips scaled to the rig's hip height. Clips of different rigs written onto
+// one rig share a skeleton, and can make one library.
+MotionClip humanoid_clip(const MotionClip& source, const Skeleton& rig);
+
 }  // namespace d2m

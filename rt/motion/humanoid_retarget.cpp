@@ -116,6 +116,13 @@ HumanoidRetarget::HumanoidRetarget(const Skeleton& s, double hip_height) : hip_h
   if (hip_height <= 0) hip_height_ = pos[static_cast<size_t>(source_joint(kHips))].y() * unit;
 }
 
+std::string HumanoidRetarget::missing_required() const {
+  std::string out;
+  for (int b = 0; b < kHumanBones; ++b)
+    if (human_bone_required(b) && !has(b)) out += (out.empty() ? "" : ", ") + std::string(human_bone_name(static_cast<HumanBone>(b)));
+  return out;
+}
+
 Skeleton HumanoidRetarget::humanoid_rig() const {
   Skeleton rig = reference_humanoid(hip_height_);
   for (int b = 0; b < kHumanBones; ++b) {

@@ -13,6 +13,7 @@
 // against the nearest present canonical parent. A T-pose frame gives identity everywhere.
 #include <Eigen/Geometry>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "humanoid.hpp"
@@ -38,6 +39,9 @@ class HumanoidRetarget {
   // The source rig in the canonical T-pose (local rotations; translations as at rest).
   const Pose& source_tpose() const { return tpose_; }
   double scale() const { return scale_; }  // source units to the target's metres
+  double hip_height() const { return hip_height_; }  // metres (the source's own with hip_height 0)
+  // The VRM-required bones the source lacks, by name ("" when it has them all).
+  std::string missing_required() const;
   // The canonical humanoid (joint i is HumanBone i, as reference_humanoid) with the source's own
   // proportions at the target's size: each present bone as long as the source's, a missing one of
   // length zero. What the retargeted rotations rebuild exactly, feet on the floor included.

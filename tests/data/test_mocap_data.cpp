@@ -8,6 +8,7 @@
 #include "offline/motion_analysis.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/motion/bvh_writer.hpp"
+#include "rt/motion/pose.hpp"
 #include "test_support.hpp"
 
 namespace d2m {
@@ -67,13 +68,40 @@ TEST(MocapData, EverySkeletonBuildsADatabase) {
   }
 }
 
-TEST(MocapData, MixedSkeletonsAreRefused) {
+TEST(MocapData, ClipsOnDifferentRigsMakeOneLibraryOnTheHumanoid) {
   D2M_REQUIRE_SHARED_DATA("mocap");
-  const auto r = test::run_d2m("motion-db build " + (test::shared_data() / "mocap" / "bandai-nc").string() + " " +
-                               (test::shared_data() / "mocap" / "cmu-salsa" / "60_01_scaled.bvh").string() + " -o " +
-                               (test::temp_dir("mix") / "x.d2mdb").string());
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("different skeleton"), std::string::npos) << r.output;
+  const auto dir = test::temp_dir("mix");
+  const fs::path mocap = test::shared_data() / "mocap";
+  const auto r = test::run_d2m("motion-db build " + (mocap / "bandai-nc").string() + " " + (mocap / "cmu-salsa" / "60_01_scaled.bvh").string() + " " +
+                               (mocap / "cmu-modern" / "005_02.bvh").string() + " -o " + (dir / "x.d2mdb").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto db = open_motion_library((dir / "x.d2mdb").string());
+  EXPECT_EQ(db.clips.size(), 3u);
+  EXPECT_EQ(db.skeleton.joints.size(), 22u);
+  EXPECT_EQ(db.skeleton.find("LeftUpperLeg"), 14);
+  EXPECT_GT(db.transitions.size(), 0u);
+  // All three dancers stand on the one rig: the head well above the hips, the hips above the feet.
+  Pose p;
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<Eigen::Quaterniond> rot;
+  for (size_t c = 0; c < db.clips.size(); ++c) {
+    db.pose(static_cast<int>(c), db.clips[c].frames / 2, p);
+    forward_kinematics(db.skeleton, p, pos, rot);
+    EXPECT_GT(pos[5].y(), pos[0].y() + 0.3) << db.clips[c].name;
+    EXPECT_GT(pos[0].y(), pos[16].y() + 0.4) << db.clips[c].name;
+  }
+  // A rig without a humanoid's bones cannot join them.
+  test::write_text(dir / "stick.bvh",
+                   "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT b\n {\n  OFFSET 0 1 0\n"
+                   "  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\nMOTION\nFrames: 3\nFrame Time: 0.01\n"
+                   "0 0 0 0 0 0 0 0 0\n0 0 0 1 0 0 0 0 0\n0 0 0 2 0 0 0 0 0\n");
+  const auto bad = test::run_d2m("motion-db build " + (mocap / "cmu-salsa" / "60_01_scaled.bvh").string() + " " + (dir / "stick.bvh").string() +
+                                 " -o " + (dir / "y.d2mdb").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("different skeletons"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("LeftUpperLeg"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "y.d2mdb"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

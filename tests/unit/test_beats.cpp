@@ -102,6 +102,29 @@ TEST(AudioFile, AChunkLongerThanTheFileIsRefusedBeforeLibsndfileWalksIt) {
   std::filesystem::remove_all(dir);
 }
 
+// The audio fuzzer's fourth find: 83 bytes of WAV whose LIST chunk (26 bytes, so it fits the file) holds
+// an INFO entry claiming 4 GB; libsndfile's sf_open did not return for over ten minutes.
+TEST(AudioFile, AListEntryLongerThanItsListIsRefusedBeforeLibsndfileWalksIt) {
+  const auto dir = test::temp_dir("audio-list");
+  const unsigned char bytes[] = {82, 73, 70, 70, 230, 15, 0, 0, 87, 65, 86, 69, 102, 109, 116, 32, 16, 0, 0, 0, 1, 0, 1, 0, 100, 97, 116, 97,
+                                 32, 58, 32, 2, 0, 0, 16, 0, 76, 73, 83, 84, 26, 0, 0, 0, 73, 78, 70, 79, 73, 106, 70, 84, 248, 255, 255, 255,
+                                 14, 0, 0, 0, 76, 97, 118, 102, 50, 48, 46, 50, 55, 46, 49, 48, 48, 0, 100, 97, 116, 97, 0, 0, 16, 0, 142};
+  test::write_text(dir / "list.wav", std::string(reinterpret_cast<const char*>(bytes), sizeof bytes));
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    AudioFileReader((dir / "list.wav").string(), 22050);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'IjFT' entry claims 4294967288 bytes"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  // A well-formed LIST (what FFmpeg writes: an INFO software entry) still reads.
+  const std::string wav = (dir / "tagged.wav").string();
+  ASSERT_EQ(test::run_shell("ffmpeg -loglevel error -y -f lavfi -i sine=frequency=440:duration=0.5 -metadata title=odd " + wav).exit_code, 0);
+  EXPECT_GT(read_audio_mono(wav, 22050).size(), 10000u);
+  std::filesystem::remove_all(dir);
+}
+
 // Found by the audio fuzzer too: a stream whose sample format changes mid-way crashed FFmpeg's converter,
 // which was set up for the first one.
 TEST(AudioFile, AStreamWhoseFormatChangesMidWayIsAClearError) {
