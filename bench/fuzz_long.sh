@@ -25,5 +25,5 @@ done
 for t in bvh_reader:bvh:8192 motion_db:d2mdb:65536 manifest:manifest:4096 audio_reader:audio:16384; do
   IFS=: read -r target corpus len <<< "$t"
   echo "== $target, $seconds s"
-  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_$target -max_total_time="$seconds" -max_len="$len" -rss_limit_mb=2048 -timeout=30 "build/fuzz/long/$corpus" 2>&1 | tail -2
+  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_$target -max_total_time="$seconds" -max_len="$len" -rss_limit_mb=2048 -timeout=30 "build/fuzz/long/$corpus" 2>&1 | grep -E "^Done|ERROR|SUMMARY|Test unit written|Slowest unit" || true
 done

@@ -44,6 +44,8 @@ add_library(d2m_rt STATIC
   live/motion_sequencer.cpp
   dsp/onset.cpp
   live/planner.cpp
+  audio/portaudio_devices.cpp
+  audio/portaudio_duplex.cpp
   audio/portaudio_source.cpp
   motion/pose.cpp
   motion/rotation.cpp

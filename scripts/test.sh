@@ -55,6 +55,6 @@ scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g
 # Left out here, run above in the release build: the tests that judge real-time timing over a minute
 # or more of music (their code paths are also in shorter tests below) and the browser test (the server
 # it drives is in the Serve tests below). Under the sanitizers they took about four of CI's 30 minutes.
-realtime='^(Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*)$'
+realtime='^(Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LatencyThroughAPortAudioDevice|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*)$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j "$jobs" -E "$realtime"
 echo "== done in $((SECONDS - start)) s"

@@ -1,6 +1,7 @@
-// d2m latency: measures a rig and the engine on it. Plays a click track out of JACK, listens to it
-// coming back (a loopback cable, or JACK's own connection with --software-loop), and runs the live
-// engine on what comes back: the rig's round trip, and d2m's detection, prediction and engine figures.
+// d2m latency: measures a rig and the engine on it. Plays a click track out of JACK or a PortAudio
+// device, listens to it coming back (a loopback cable, or JACK's own connection with --software-loop),
+// and runs the live engine on what comes back: the rig's round trip, and d2m's detection, prediction and
+// engine figures.
 #include <time.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <ostream>
 #include <thread>
 
@@ -17,6 +19,7 @@
 #include "offline/latency/latency_report.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/audio/jack_duplex.hpp"
+#include "rt/audio/portaudio_duplex.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/live/live_engine.hpp"
 
@@ -31,8 +34,66 @@ std::int64_t now_ns() {
 
 struct Options {
   bool jack = false, software_loop = false;
-  std::string out, in, report, plot, motions, clicks, client = "d2m-latency";
-  double duration = 30, display_ms = 0, max_round_trip_ms = 500;
+  std::string out, in, device, report, plot, motions, clicks, client = "d2m-latency";
+  double duration = 30, display_ms = 0, max_round_trip_ms = 500, rate = 0;
+  int period = 256;
+};
+
+// What is measured: a JACK client or a PortAudio device, each playing and hearing in one callback.
+class Rig {
+ public:
+  virtual ~Rig() = default;
+  virtual double rate() const = 0;
+  virtual int period() const = 0;
+  virtual void start(DuplexCallback cb) = 0;
+  virtual void stop() = 0;
+  virtual bool alive() const = 0;
+  virtual std::string lost_input() const { return {}; }  // why the input no longer hears the loop, or ""
+  virtual int capture_latency() const = 0;
+  virtual int playback_latency() const = 0;
+  virtual std::uint64_t xruns() const = 0;
+  virtual std::string input_name() const = 0;
+  virtual std::string lost_what() const = 0;  // "the JACK server", "the audio device ..."
+};
+
+class JackRig : public Rig {
+ public:
+  explicit JackRig(const Options& o) : o_(o), jack_(o.client) { jack_.check_ports(o.out, o.in); }
+  double rate() const override { return jack_.sample_rate(); }
+  int period() const override { return jack_.period_frames(); }
+  void start(DuplexCallback cb) override { jack_.start(std::move(cb), o_.out, o_.in, o_.software_loop); }
+  void stop() override { jack_.stop(); }
+  bool alive() const override { return jack_.alive(); }
+  std::string lost_input() const override {
+    return !o_.software_loop && !jack_.input_connected() ? "the input " + o_.in + " is no longer connected (its port vanished?)" : "";
+  }
+  int capture_latency() const override { return jack_.capture_latency_frames(); }
+  int playback_latency() const override { return jack_.playback_latency_frames(); }
+  std::uint64_t xruns() const override { return jack_.xruns(); }
+  std::string input_name() const override { return o_.software_loop ? "the software loop" : o_.in; }
+  std::string lost_what() const override { return "the JACK server"; }
+
+ private:
+  const Options& o_;
+  JackDuplex jack_;
+};
+
+class PortAudioRig : public Rig {
+ public:
+  explicit PortAudioRig(const Options& o) : pa_(o.device, o.rate, o.period) {}
+  double rate() const override { return pa_.sample_rate(); }
+  int period() const override { return pa_.period_frames(); }
+  void start(DuplexCallback cb) override { pa_.start(std::move(cb)); }
+  void stop() override { pa_.stop(); }
+  bool alive() const override { return pa_.alive(); }
+  int capture_latency() const override { return pa_.capture_latency_frames(); }
+  int playback_latency() const override { return pa_.playback_latency_frames(); }
+  std::uint64_t xruns() const override { return pa_.xruns(); }
+  std::string input_name() const override { return "the input of " + pa_.name(); }
+  std::string lost_what() const override { return "the audio device " + pa_.name(); }
+
+ private:
+  PortAudioDuplex pa_;
 };
 
 // Written by the audio callback into storage sized before it starts, read by the others.
@@ -44,13 +105,15 @@ struct Capture {
 };
 
 void run_latency(const Options& o) {
-  if (!o.jack) throw InputError("d2m latency needs --jack (a JACK server; PortAudio devices are not measured yet)");
-  if (!o.software_loop && o.in.empty())
+  if (o.jack == !o.device.empty()) throw InputError("d2m latency needs one of --jack (a JACK server) or --device NAME (a PortAudio device; see d2m devices)");
+  if (o.jack && !o.software_loop && o.in.empty())
     throw InputError("nothing to listen to: give --in PORT (the capture port your loopback cable comes back on) or --software-loop");
-  JackDuplex jack(o.client);
-  jack.check_ports(o.out, o.in);  // a missing port is said before the motion library is loaded
+  if (!o.jack && (o.software_loop || !o.in.empty() || !o.out.empty()))
+    throw InputError("--in, --out and --software-loop are JACK's; with --device the loopback cable goes from the device's first output to its first input");
+  // A missing port or device is said before the motion library is loaded.
+  const std::unique_ptr<Rig> rig = o.jack ? std::unique_ptr<Rig>(std::make_unique<JackRig>(o)) : std::make_unique<PortAudioRig>(o);
   const MotionDatabase db = open_motion_library(o.motions.empty() ? "builtin" : o.motions);
-  const double rate = jack.sample_rate();
+  const double rate = rig->rate();
   const ClickTrack track = make_click_track(rate, o.duration);
   if (!o.clicks.empty()) write_click_track(track, o.clicks);
   const double tail_s = o.max_round_trip_ms / 1000.0 + 0.5;  // the last clicks still coming back
@@ -65,7 +128,7 @@ void run_latency(const Options& o) {
 
   LiveEngineConfig cfg;
   cfg.input_rate = rate;
-  cfg.max_period = std::max(4096, jack.period_frames());
+  cfg.max_period = std::max(4096, rig->period());
   cfg.verbose = false;
   LiveEngine engine(db, cfg);
   std::vector<BeatRecord> beats;
@@ -82,7 +145,7 @@ void run_latency(const Options& o) {
   engine.start();
 
   size_t played = 0;  // audio thread only
-  jack.start(
+  rig->start(
       [&](const float* in, float* out, int frames) {
         const std::int64_t t0 = now_ns();
         const auto n = static_cast<size_t>(frames);
@@ -100,18 +163,17 @@ void run_latency(const Options& o) {
           cap.periods.store(p + 1, std::memory_order_release);
         }
         cap.frames.store(std::min(total, at + n), std::memory_order_release);
-      },
-      o.out, o.in, o.software_loop);
+      });
   // Whatever ends this function (an error thrown below included), the JACK callback and the engine
   // thread stop before the buffers, the engine and the beat list they write to are destroyed.
   struct StopFirst {
-    JackDuplex& jack;
+    Rig& rig;
     LiveEngine& engine;
     ~StopFirst() {
-      jack.stop();
+      rig.stop();
       engine.stop();
     }
-  } stop_first{jack, engine};
+  } stop_first{*rig, engine};
 
   // Watch: the server, the input's connection, and whether the clicks come back at all.
   const auto started = std::chrono::steady_clock::now();
@@ -121,15 +183,15 @@ void run_latency(const Options& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const size_t f = cap.frames.load(std::memory_order_acquire);
     if (f >= total) break;
-    if (!jack.alive()) throw InputError("the JACK server went away after " + num(f / rate) + " s of the measurement; nothing was written");
-    if (!o.software_loop && !jack.input_connected())
-      throw InputError("the input " + o.in + " is no longer connected (its port vanished?) after " + num(f / rate) + " s; nothing was written");
+    if (!rig->alive()) throw InputError(rig->lost_what() + " went away after " + num(f / rate) + " s of the measurement; nothing was written");
+    if (const std::string lost = rig->lost_input(); !lost.empty())
+      throw InputError(lost + " after " + num(f / rate) + " s; nothing was written");
     if (!heard_something) {
       float peak = 0;
       for (size_t i = 0; i < f; ++i) peak = std::max(peak, std::abs(cap.heard[i]));
       heard_something = peak > 1e-3f;  // -60 dBFS
       if (!heard_something && f / rate > std::min(silence_check_s, o.duration))
-        throw InputError("nothing came back on " + (o.software_loop ? std::string("the software loop") : o.in) + " within " +
+        throw InputError("nothing came back on " + rig->input_name() + " within " +
                          num(f / rate) + " s (silence below -60 dBFS): is the loopback connected? nothing was written");
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -137,10 +199,10 @@ void run_latency(const Options& o) {
       throw InputError("JACK ran far slower than real time (" + num(f / rate) + " s of audio in " + num(wall) + " s); nothing was written");
   }
   engine.stop();
-  const std::uint64_t xruns = jack.xruns();
-  const int capture = jack.capture_latency_frames(), playback = jack.playback_latency_frames();
-  const int period = jack.period_frames();
-  jack.stop();
+  const std::uint64_t xruns = rig->xruns();
+  const int capture = rig->capture_latency(), playback = rig->playback_latency();
+  const int period = rig->period();
+  rig->stop();
 
   LatencyResult r;
   r.sample_rate = rate;
@@ -160,6 +222,8 @@ void run_latency(const Options& o) {
   r.stages = {{"resampler", "beats", an.resampler_delay_s() * 1000.0},
               {"onsets", "beats", an.onset_latency_s() * 1000.0},
               {"tracker", "beats", -an.tracker_mean_lead_s() * 1000.0},
+              // Events leave with the period they were found in: on average half a period after their hop.
+              {"callback", "beats", 0.5 * period / rate * 1000.0},
               {"constant-Q", "intensity", an.intensity_latency_s() * 1000.0}};
   std::fputs(latency_table(r).c_str(), stdout);
   if (!o.report.empty()) {
@@ -175,6 +239,9 @@ void add_latency(CLI::App& app) {
   auto* cmd = app.add_subcommand("latency", "Measure your rig and d2m on it: round trip, beat detection and prediction, callback load");
   static Options o;
   cmd->add_flag("--jack", o.jack, "Measure through JACK (the server must be running)");
+  cmd->add_option("--device", o.device, "Or measure a PortAudio device (index or name, see d2m devices): a loopback cable from its first output to its first input");
+  cmd->add_option("--rate", o.rate, "With --device: sample rate (default: the device's)")->check(finite_range(8000, 384000));
+  cmd->add_option("--period", o.period, "With --device: frames per callback")->check(CLI::Range(16, 8192))->capture_default_str();
   cmd->add_option("--out", o.out, "Play the clicks to this port (\"system\": the first playback port)");
   cmd->add_option("--in", o.in, "Listen on this port (\"system\": the first capture port), where the loopback comes back");
   cmd->add_flag("--software-loop", o.software_loop, "Connect the clicks straight back in, inside JACK (no hardware)");

@@ -95,6 +95,7 @@ BeatFigures match_beats(const ClickTrack& t, double rt_frames, const std::vector
     ++f.matched;
     f.detection_ms.push_back((static_cast<double>(b.emitted_frame) / t.rate - heard[best]) * 1000.0);
     f.prediction_ms.push_back((b.predicted_s - heard[best]) * 1000.0);
+    f.pipeline_ms.push_back((static_cast<double>(b.emitted_frame) / t.rate - b.predicted_s) * 1000.0);
     f.engine_ms.push_back(b.engine_ms);
   }
   return f;

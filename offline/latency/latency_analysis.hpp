@@ -37,6 +37,7 @@ struct BeatRecord {
 struct BeatFigures {
   std::vector<double> detection_ms;   // emitted - click heard (negative: announced before it sounds)
   std::vector<double> prediction_ms;  // predicted - click heard
+  std::vector<double> pipeline_ms;    // emitted - predicted: detection less the tracker's error, what the stages declare
   std::vector<double> engine_ms;
   int clicks = 0, matched = 0, unmatched_beats = 0;
 };

@@ -57,7 +57,13 @@ nlohmann::json latency_json(const LatencyResult& r) {
       {"prediction_error_ms", summary_json(summarize(r.beats.prediction_ms))},
       {"engine_ms", summary_json(summarize(r.beats.engine_ms))},
       {"beats", {{"clicks", r.beats.clicks}, {"matched", r.beats.matched}, {"unmatched", r.beats.unmatched_beats}}},
-      {"declared_latency", {{"stages", stages}, {"beats_total_ms", declared_total_ms(r)}, {"measured_detection_mean_ms", det.mean}}},
+      // Detection is the tracker's prediction error plus the pipeline (event emitted - beat it predicts);
+      // the stages declare the pipeline.
+      {"declared_latency",
+       {{"stages", stages},
+        {"beats_total_ms", declared_total_ms(r)},
+        {"measured_pipeline_ms", summary_json(summarize(r.beats.pipeline_ms))},
+        {"measured_detection_mean_ms", det.mean}}},
       {"xruns", r.xruns},
       {"callback_cpu_pct", summary_json(summarize(r.callback_pct), true)},
       {"display_ms", r.display_ms},
@@ -96,7 +102,8 @@ std::string latency_table(const LatencyResult& r) {
       std::snprintf(b, sizeof b, " %s %+.2f", s.name.c_str(), s.ms);
       out += b;
     }
-  std::snprintf(b, sizeof b, " = %+.2f ms (measured detection mean %+.2f ms)\n", declared_total_ms(r), summarize(r.beats.detection_ms).mean);
+  std::snprintf(b, sizeof b, " = %+.2f ms; measured (event - the beat it predicts) mean %+.2f ms; detection = that + prediction error\n",
+                declared_total_ms(r), summarize(r.beats.pipeline_ms).mean);
   out += b;
   std::snprintf(b, sizeof b, "  use: d2m live --output-latency %.0f   (display %.0f ms + capture %.2f ms)\n", recommended_output_ms(r), r.display_ms,
                 r.capture_latency_frames / r.sample_rate * 1000.0);

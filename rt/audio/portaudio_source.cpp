@@ -2,67 +2,17 @@
 
 #include <portaudio.h>
 
-#include <cstdlib>
-
 #include "library_messages.hpp"
 #include "rt/core/error.hpp"
 
 namespace d2m {
-namespace {
-
-// PortAudio keeps a global reference count: one Pa_Initialize per user, one Pa_Terminate each.
-struct PaSession {
-  PaSession() {
-    route_audio_library_messages();
-    const PaError e = Pa_Initialize();
-    if (e != paNoError) throw InputError(std::string("PortAudio cannot start: ") + Pa_GetErrorText(e));
-  }
-  ~PaSession() { Pa_Terminate(); }
-};
-
-AudioDeviceInfo info_of(int i) {
-  const PaDeviceInfo* d = Pa_GetDeviceInfo(i);
-  AudioDeviceInfo a;
-  a.index = i;
-  a.name = d->name;
-  const PaHostApiInfo* h = Pa_GetHostApiInfo(d->hostApi);
-  a.host_api = h ? h->name : "?";
-  a.max_input_channels = d->maxInputChannels;
-  a.max_output_channels = d->maxOutputChannels;
-  a.default_rate = d->defaultSampleRate;
-  a.default_input = i == Pa_GetDefaultInputDevice();
-  a.default_output = i == Pa_GetDefaultOutputDevice();
-  return a;
-}
-
-}  // namespace
-
-std::vector<AudioDeviceInfo> list_audio_devices() {
-  PaSession pa;
-  std::vector<AudioDeviceInfo> out;
-  const int n = Pa_GetDeviceCount();
-  for (int i = 0; i < n; ++i) out.push_back(info_of(i));
-  return out;
-}
 
 PortAudioSource::PortAudioSource(const std::string& device, double rate, int period) : rate_(rate), period_(period) {
   route_audio_library_messages();
   const PaError e = Pa_Initialize();
   if (e != paNoError) throw InputError(std::string("PortAudio cannot start: ") + Pa_GetErrorText(e));
   try {
-    const int n = Pa_GetDeviceCount();
-    int idx = -1;
-    char* end = nullptr;
-    const long as_number = std::strtol(device.c_str(), &end, 10);
-    if (device == "default") {
-      idx = Pa_GetDefaultInputDevice();
-    } else if (!device.empty() && end && *end == '\0') {
-      if (as_number >= 0 && as_number < n) idx = static_cast<int>(as_number);
-    } else {
-      for (int i = 0; i < n && idx < 0; ++i)
-        if (std::string(Pa_GetDeviceInfo(i)->name).find(device) != std::string::npos && Pa_GetDeviceInfo(i)->maxInputChannels > 0) idx = i;
-    }
-    if (idx < 0 || idx >= n) throw InputError("no audio input device matches \"" + device + "\" (see d2m devices)");
+    const int idx = find_audio_device(device, true, false);
     const PaDeviceInfo* d = Pa_GetDeviceInfo(idx);
     if (d->maxInputChannels < 1) throw InputError(std::string("audio device \"") + d->name + "\" has no inputs");
     name_ = d->name;

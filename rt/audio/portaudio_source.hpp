@@ -4,23 +4,11 @@
 // holds over.
 #include <atomic>
 #include <string>
-#include <vector>
 
 #include "audio_source.hpp"
+#include "portaudio_devices.hpp"
 
 namespace d2m {
-
-struct AudioDeviceInfo {
-  int index = 0;
-  std::string name, host_api;
-  int max_input_channels = 0, max_output_channels = 0;
-  double default_rate = 0;
-  bool default_input = false, default_output = false;
-};
-
-// Every device PortAudio sees (initialising PortAudio for the call). Throws InputError if PortAudio
-// cannot initialise.
-std::vector<AudioDeviceInfo> list_audio_devices();
 
 class PortAudioSource : public AudioSource {
  public:

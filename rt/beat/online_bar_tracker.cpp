@@ -193,6 +193,8 @@ bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* l
   if (in_bar == 0) ++bar_;
   last_beat_s_ = t;
   next_beat_s_ = t + period_s;
+  lead_sum_s_ += t - now;
+  ++committed_;
   if (beat) {
     *beat = MusicEvent{};
     beat->kind = MusicEvent::Kind::Beat;

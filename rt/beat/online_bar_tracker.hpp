@@ -54,6 +54,10 @@ class OnlineBarTracker {
   // The constant-Q magnitudes' latency, in input samples (the transform runs at half the rate).
   int intensity_latency_samples() const { return 2 * cq_.latency_samples(); }
   double bpm() const { return bpm_; }
+  // How far ahead of the present its committed beats have been, on average (0 to one hop: a beat is
+  // committed when it is due within the next hop, and never for a time already past). Data-dependent,
+  // so the tracker measures and reports it rather than declaring a constant.
+  double mean_lead_s() const { return committed_ ? lead_sum_s_ / static_cast<double>(committed_) : 0.0; }
   int meter() const { return meter_; }
   // Changes of tempo octave (a period outside the current hypothesis took over), and of meter.
   int level_changes() const { return level_changes_; }
@@ -93,6 +97,8 @@ class OnlineBarTracker {
   int level_changes_ = 0, meter_changes_ = 0;
   double bpm_ = 0;
   double last_beat_s_ = -1e9, next_beat_s_ = -1, disagree_s_ = 0;
+  double lead_sum_s_ = 0;  // over the whole run (reset() keeps it)
+  std::int64_t committed_ = 0;
   std::int32_t bar_ = 0;
 };
 

@@ -43,11 +43,12 @@ class LiveAnalyzer {
   // delay plus the tracker's. (A beat is *predicted*, so beat events come before the beat itself.)
   int latency_samples() const;
   // The same, stage by stage, in seconds. The tracker predicts over its onsets' latency and commits a
-  // beat up to one hop before it happens: its share is minus the onsets' latency and minus half a hop
-  // on average, so a beat event is emitted about resampler_delay_s() - hop / 2 after its beat.
+  // beat up to one hop before it happens: its share is minus the onsets' latency and minus its lead
+  // (which it measures: mean_lead_s), so a beat event is emitted about resampler_delay_s() - that lead
+  // after its beat, plus the wait for the end of the period it was found in.
   double resampler_delay_s() const { return resampler_delay_s_; }
   double onset_latency_s() const { return tracker_.latency_samples() / cfg_.tracker.sample_rate; }
-  double tracker_mean_lead_s() const { return onset_latency_s() + 0.5 * cfg_.tracker.hop / cfg_.tracker.sample_rate; }
+  double tracker_mean_lead_s() const { return onset_latency_s() + tracker_.mean_lead_s(); }
   // Intensity events: the constant-Q transform's window, half of it in the past.
   double intensity_latency_s() const { return tracker_.intensity_latency_samples() / cfg_.tracker.sample_rate + resampler_delay_s_; }
   std::int64_t frames_seen() const { return frames_; }

@@ -318,6 +318,16 @@ TEST(Jack, LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks) {
   EXPECT_TRUE(rep.contains("xruns"));
   EXPECT_GT(rep["beats"]["matched"].get<int>(), rep["beats"]["clicks"].get<int>() / 2) << rep["beats"].dump();
   EXPECT_GT(fs::file_size(dir / "r.png"), 1000u);
+  // The stages' declared latencies add up to what was measured, beat by beat, between an event's emission
+  // and the beat it predicts (detection is that plus the tracker's prediction error).
+  const json& declared = rep["declared_latency"];
+  std::vector<std::string> stages;
+  for (const auto& st : declared["stages"])
+    if (st["path"] == "beats") stages.push_back(st["stage"].get<std::string>());
+  EXPECT_EQ(stages, (std::vector<std::string>{"resampler", "onsets", "tracker", "callback"}));
+  EXPECT_NEAR(declared["measured_pipeline_ms"]["mean"].get<double>(), declared["beats_total_ms"].get<double>(), 2.0) << declared.dump(1);
+  EXPECT_NEAR(rep["detection_ms"]["mean"].get<double>(),
+              declared["measured_pipeline_ms"]["mean"].get<double>() + rep["prediction_error_ms"]["mean"].get<double>(), 1e-6);
 
   // The same clicks through `d2m live --file`, as they came back (delayed by the round trip: the tracker's
   // hops fall elsewhere on a shifted signal, which moves its predictions by a few ms): the prediction
@@ -365,6 +375,41 @@ TEST(Jack, LatencyWithNothingToHearSaysSoAndWritesNothing) {
   r = test::run_d2m("latency --jack --software-loop --report " + report);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("cannot reach a JACK server"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+// The same measurement through a PortAudio device: PortAudio's JACK host API stands in for a sound card
+// (its device "system"), with a loopback made by connecting the device's output port to its input port,
+// as a cable would. The round trip is the software loop's single period, and the beats are found.
+TEST(Jack, LatencyThroughAPortAudioDevice) {
+  const auto dir = test::temp_dir("jack-latency-pa");
+  JackServer jack(dir, 7, 256);
+  ASSERT_TRUE(jack.start()) << jack.log();
+  const std::string report = (dir / "r.json").string();
+  test::Process d2m(d2m_bin + " latency --device system --period 256 --duration 20 --report " + report, (dir / "d2m.log").string());
+  ASSERT_TRUE(wait_for_port("PortAudio:out_0", kStartTimeout)) << test::read_text(dir / "d2m.log");
+  jack_status_t st{};
+  jack_client_t* c = jack_client_open("loop", JackNoStartServer, &st);
+  ASSERT_TRUE(c);
+  jack_disconnect(c, "system:capture_1", "PortAudio:in_0");  // the dummy's silence, as if unplugged
+  ASSERT_EQ(jack_connect(c, "PortAudio:out_0", "PortAudio:in_0"), 0);
+  jack_client_close(c);
+  ASSERT_EQ(d2m.wait(20 + kStartTimeout), 0) << test::read_text(dir / "d2m.log");
+  const json rep = json::parse(test::read_text(report));
+  EXPECT_EQ(rep["period_frames"], 256);
+  EXPECT_GE(rep["round_trip_ms"]["frames"].get<double>(), 256.0 - 1) << rep["round_trip_ms"].dump();
+  EXPECT_LE(rep["round_trip_ms"]["frames"].get<double>(), 3 * 256.0) << rep["round_trip_ms"].dump();
+  std::printf("[ latency ] PortAudio on JACK: round trip %.0f frames, %d of %d clicks matched, prediction error p50 %.1f ms\n",
+              rep["round_trip_ms"]["frames"].get<double>(), rep["beats"]["matched"].get<int>(), rep["beats"]["clicks"].get<int>(),
+              rep["prediction_error_ms"]["p50"].get<double>());
+  EXPECT_GT(rep["beats"]["matched"].get<int>(), rep["beats"]["clicks"].get<int>() / 2) << rep["beats"].dump();
+  // A device that cannot be found, or a wrong mix of options, is a clear error.
+  auto r = test::run_d2m("latency --device nosuchcard --report " + report + "x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("nosuchcard"), std::string::npos) << r.output;
+  r = test::run_d2m("latency --device system --software-loop");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(fs::exists(report + "x"));
   fs::remove_all(dir);
 }
 

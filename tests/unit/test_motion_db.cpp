@@ -188,17 +188,26 @@ TEST(MotionDb, AHeaderClaimingGigabytesIsRefusedBeforeAnythingIsRead) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(MotionDb, RefusesToMixSkeletons) {
+TEST(MotionDb, MixedSkeletonsGoOntoTheHumanoidAndOneWithoutItsBonesIsRefused) {
   auto in = small_library();
+  const size_t before = in.size();
   ClipInput other = in[0];
   other.clip.name = "other_rig";
-  other.clip.skeleton.joints[3].name = "Neck2";
+  other.clip.skeleton.joints[3].name = "Neck2";  // another rig, still a humanoid by its names
   in.push_back(other);
+  const MotionDatabase db = build_motion_db(in);
+  EXPECT_EQ(db.clips.size(), before + 1);
+  EXPECT_EQ(db.skeleton.joints.size(), 22u);
+  EXPECT_EQ(db.skeleton.joints[0].name, "Hips");
+  ClipInput stick = in[0];
+  stick.clip.name = "stick_rig";
+  for (auto& j : stick.clip.skeleton.joints) j.name = "bone" + std::to_string(&j - stick.clip.skeleton.joints.data());
+  in.push_back(stick);
   try {
     build_motion_db(in);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("other_rig has a different skeleton"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stick_rig has no"), std::string::npos) << e.what();
   }
 }
 
