@@ -10,6 +10,7 @@
 #include "offline/music_plot.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/motion/bvh_export.hpp"
+#include "rt/motion/humanoid_clip.hpp"
 #include "rt/motion/bvh_writer.hpp"
 
 namespace d2m::serve {
@@ -30,7 +31,8 @@ void run_dance_job(const DanceJobInput& in, const std::function<void(double, con
     Dance dance = synthesize_dance(*in.db, music, opt);
     const std::string k = std::to_string(v + 1);
     progress(0.5 + per_dance * (v + 0.8), "writing");
-    write_bvh_file((in.dir / ("dance-" + k + ".bvh")).string(), export_clip(dance.motion));
+    // Downloads are on the canonical humanoid, as d2m dance writes by default: they import alike whatever the rig.
+    write_bvh_file((in.dir / ("dance-" + k + ".bvh")).string(), export_clip(humanoid_clip(dance.motion)));
     const std::string report = dance_report_json(*in.db, music, dance);
     write_file_atomically((in.dir / ("report-" + k + ".json")).string(), [&](std::ostream& o) { o << report << '\n'; });
     if (v == 0) first = std::move(dance.motion);
