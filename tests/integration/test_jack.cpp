@@ -24,8 +24,8 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// A private JACK server per test. Each test has its own fixed name, so tests running side by side do not
-// meet, and a server that died without unregistering leaves a registry entry the next one of that name
+// A private JACK server per test. Each test has its own fixed name (0 to 8, each used by one test only),
+// so tests running side by side do not meet, and a server that died without unregistering leaves a registry entry the next one of that name
 // reclaims (JACK keeps at most 8 entries, and a name per process would use them up run after run).
 class JackServer {
  public:
@@ -41,7 +41,10 @@ class JackServer {
       jack_status_t st{};
       if (jack_client_t* c = jack_client_open("probe", JackNoStartServer, &st)) {
         jack_client_close(c);
-        return true;
+        // A server of this name that is not ours (another test's, running side by side) answers too,
+        // while ours exits: that would put two tests on one server's clock.
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        return proc_->running();
       }
       if (!proc_->running()) return false;
     }
@@ -147,10 +150,9 @@ TEST(Jack, LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks) {
   struct Case {
     int period, resize_to;
   };
-  int server = 4;
   for (const Case c : {Case{4096, 0}, Case{8192, 0}, Case{256, 8192}}) {
     const auto dir = test::temp_dir("jack-period");
-    const OnClicks r = beats_on_clicks(dir, server++, c.period, c.resize_to);
+    const OnClicks r = beats_on_clicks(dir, 8, c.period, c.resize_to);  // one server name, one case after another
     const std::string what = "period " + std::to_string(c.period) + (c.resize_to ? ", then " + std::to_string(c.resize_to) : "");
     // 19 clicks in 4-13.5 s; at least 80 % of them get a beat event within 30 ms.
     EXPECT_GE(r.on, 16) << what << ": " << r.on << " of " << r.beats << " beat events on a click\n" << r.log;
