@@ -73,7 +73,7 @@ speed() {
   for row in "d2m analyze (beats, bars, structure):$d" "Queen Mary beats only:$q" "aubio beats only:$a"; do
     printf "%-34s %8.2f %10.0f\n" "${row%%:*}" "${row##*:}" "$(echo "240 / ${row##*:}" | bc -l)"
   done
-  echo "d2m's whole analysis against the fastest peer's beats: $(echo "if ($q < $a) $q / $d else $a / $d" | bc -l | cut -c1-5)x its speed"
+  printf "d2m's whole analysis runs at %.2fx the speed of the fastest peer's beats alone\n" "$(echo "if ($q < $a) $q / $d else $a / $d" | bc -l)"
 }
 
 latency() {
