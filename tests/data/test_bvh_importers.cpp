@@ -29,8 +29,9 @@ double worst_mm(const MotionClip& source, const BvhExportOptions& opt, const fs:
   write_bvh_file(file.string(), out);
   std::vector<int> frames;
   for (int k = 0; k < 5; ++k) frames.push_back(k * (source.frames - 1) / 4);
-  std::string cmd = "node " + std::string(D2M_SOURCE_DIR) + "/tests/support/three_bvh_positions.js " + file.string() + " " + kThree;
-  for (int f : frames) cmd += " " + std::to_string(f);
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string&& here.
+  std::string cmd = std::string("node ") + D2M_SOURCE_DIR + "/tests/support/three_bvh_positions.js " + file.string() + " " + kThree;
+  for (int f : frames) cmd.append(" ").append(std::to_string(f));
   const auto r = test::run_shell(cmd + " 2>&1");
   if (r.exit_code != 0) return *why = r.output, 1e9;
   const auto j = nlohmann::json::parse(r.output);
