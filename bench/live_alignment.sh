@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The live engine's headline figure on every clip of ../shared/data/audio: d2m live in freewheel with the
-# built-in library (or MOTIONS), its beat-locked keyframes against the true beats (bench/score_alignment.py),
+# built-in library (or MOTIONS; the default is builtin, not the shipped salsa), its beat-locked keyframes against the true beats (bench/score_alignment.py),
 # and aubio's causal tracker's F in the same run for comparison.
 # Usage: bench/live_alignment.sh [BUILD_DIR] [MOTIONS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/test}
-motions=${2:-}
+motions=${2:-builtin}  # d2m live alone would take the shipped salsa library, which fits fewer beats
 data=../shared/data/audio
 [ -d "$data" ] || { echo "live_alignment: $data is absent" >&2; exit 2; }
 tmp=$(mktemp -d)
