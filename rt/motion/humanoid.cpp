@@ -51,6 +51,11 @@ int human_bone_from_name(const char* name) {
 }
 
 int human_bone_parent(int b) { return kBones[b].parent; }
+
+int human_bone_chain_next(int b) {
+  static constexpr int kNext[kHumanBones] = {1, 2, 3, 4, 5, -1, 7, 8, 9, -1, 11, 12, 13, -1, 15, 16, 17, -1, 19, 20, 21, -1};
+  return kNext[b];
+}
 bool human_bone_required(int b) { return kBones[b].required; }
 
 Eigen::Vector3d human_bone_rest_direction(int b) {

@@ -27,6 +27,9 @@ const char* human_bone_name(HumanBone b);  // Unity HumanBodyBones: "Hips", "Lef
 int human_bone_from_name(const char* name);
 // The canonical parent (Hips has none): the spine chain, the shoulders on UpperChest, the legs on Hips.
 int human_bone_parent(int b);
+// The next bone down the bone's chain (Hips -> Spine -> ... -> Head, shoulders to hands, legs to toes);
+// -1 where a chain ends (Head, the hands, the toes).
+int human_bone_chain_next(int b);
 // VRM 1.0's required bones (hips, spine, head, and the arms and legs to the hands and feet); the
 // others may be missing, and a receiver then keeps its own bone at rest.
 bool human_bone_required(int b);

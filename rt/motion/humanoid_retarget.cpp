@@ -9,8 +9,6 @@ namespace d2m {
 namespace {
 
 constexpr int kHips = index_of(HumanBone::Hips);
-// The next bone down each bone's chain (-1 where a chain ends).
-constexpr std::array<int, kHumanBones> kChainNext = {1, 2, 3, 4, 5, -1, 7, 8, 9, -1, 11, 12, 13, -1, 15, 16, 17, -1, 19, 20, 21, -1};
 
 // The world rotation turning the frame (left, up) onto (+X, +Y); identity when they are degenerate.
 Eigen::Quaterniond align_frame(const Eigen::Vector3d& left, const Eigen::Vector3d& up) {
@@ -32,7 +30,7 @@ Eigen::Quaterniond swing(const Eigen::Vector3d& from, const Eigen::Vector3d& to)
 }  // namespace
 
 int HumanoidRetarget::chain_target(int bone) const {
-  for (int b = kChainNext[static_cast<size_t>(bone)]; b >= 0; b = kChainNext[static_cast<size_t>(b)])
+  for (int b = human_bone_chain_next(bone); b >= 0; b = human_bone_chain_next(b))
     if (has(b)) return joint_[static_cast<size_t>(b)];
   return -1;
 }

@@ -21,8 +21,7 @@ struct HumanoidCheck {
 inline Eigen::Vector3d source_direction(const Skeleton& s, const HumanoidRetarget& r, int bone, const std::vector<Eigen::Vector3d>& pos,
                                         const std::vector<Eigen::Quaterniond>& rot) {
   const auto j = static_cast<size_t>(r.source_joint(bone));
-  static constexpr int next[kHumanBones] = {1, 2, 3, 4, 5, -1, 7, 8, 9, -1, 11, 12, 13, -1, 15, 16, 17, -1, 19, 20, 21, -1};
-  for (int b = next[bone]; b >= 0; b = next[b])
+  for (int b = human_bone_chain_next(bone); b >= 0; b = human_bone_chain_next(b))
     if (r.has(b)) return pos[static_cast<size_t>(r.source_joint(b))] - pos[j];
   Eigen::Vector3d local = s.joints[j].has_end_site ? s.joints[j].end_site : Eigen::Vector3d::Zero();
   for (size_t c = j + 1; c < s.joints.size() && !s.joints[j].has_end_site; ++c)
@@ -60,8 +59,7 @@ inline HumanoidCheck check_humanoid(const Skeleton& s, const std::vector<Pose>& 
       if (want.norm() < 1e-9) continue;
       // The rebuilt bone's direction: towards the same next present bone, or along its rest direction.
       Eigen::Vector3d got = ref_rot[static_cast<size_t>(b)] * human_bone_rest_direction(b);
-      static constexpr int next[kHumanBones] = {1, 2, 3, 4, 5, -1, 7, 8, 9, -1, 11, 12, 13, -1, 15, 16, 17, -1, 19, 20, 21, -1};
-      for (int c = next[b]; c >= 0; c = next[c])
+      for (int c = human_bone_chain_next(b); c >= 0; c = human_bone_chain_next(c))
         if (r.has(c)) {
           got = ref_pos[static_cast<size_t>(c)] - ref_pos[static_cast<size_t>(b)];
           break;
