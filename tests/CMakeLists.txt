@@ -29,6 +29,7 @@ d2m_test(d2m_unit_tests
   unit/test_foot_planter.cpp
   unit/test_humanoid.cpp
   unit/test_onset_functions.cpp
+  unit/test_jack_cycles.cpp
 )
 d2m_test(d2m_audio_thread_tests
   unit/test_audio_thread_alloc.cpp

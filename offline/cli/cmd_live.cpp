@@ -179,7 +179,6 @@ void add_live(CLI::App& app) {
     std::signal(SIGTERM, on_signal);
     engine->start();
     src->start(cb);
-    bool origin_set = false;
     std::int64_t frames_at_connect = 0;
     auto last_try = std::chrono::steady_clock::now();
     bool was_alive = true;
@@ -212,10 +211,7 @@ void add_live(CLI::App& app) {
       } else {
         sleep_ms(jack ? 20 : 50);
       }
-      if (!origin_set && src && src->frame_origin() != 0) {
-        engine->set_frame_origin(src->frame_origin() - frames_at_connect);
-        origin_set = true;
-      }
+      if (src && src->frame_origin() != 0) engine->set_frame_origin(src->frame_origin() - frames_at_connect);
       if (duration > 0 && engine->audio_time() >= duration) break;
       if (src && src->alive()) continue;
       if (!file.empty() && play_jack) {
@@ -245,7 +241,6 @@ void add_live(CLI::App& app) {
           continue;
         }
         frames_at_connect = static_cast<std::int64_t>(engine->audio_time() * cfg.input_rate);
-        origin_set = false;
         again->start(cb);
         src = std::move(again);
         was_alive = true;
@@ -273,12 +268,12 @@ void add_live(CLI::App& app) {
     const LiveStats s = engine->stats();
     if (!quiet)
       std::fprintf(stderr,
-                   "d2m live: %.1f s of audio, %llu beats, %llu keyframes (%llu on a beat), %llu poses, %llu events dropped, %llu xruns, "
-                   "look-ahead at least %.2f s, %llu replans, %llu holdovers\n",
+                   "d2m live: %.1f s of audio, %llu beats, %llu keyframes (%llu on a beat), %llu poses, %llu events dropped, %llu xruns "
+                   "(%.1f ms of input missed, heard as silence), look-ahead at least %.2f s, %llu replans, %llu holdovers\n",
                    engine->audio_time(), static_cast<unsigned long long>(s.beats), static_cast<unsigned long long>(s.keyframes),
                    static_cast<unsigned long long>(s.locked_keyframes), static_cast<unsigned long long>(s.poses),
                    static_cast<unsigned long long>(s.dropped_events), static_cast<unsigned long long>(src ? src->xruns() : 0),
-                   s.min_planned_ahead_s, static_cast<unsigned long long>(s.replans), static_cast<unsigned long long>(s.holdovers));
+                   src ? static_cast<double>(src->missed_frames()) * 1000.0 / cfg.input_rate : 0.0, s.min_planned_ahead_s, static_cast<unsigned long long>(s.replans), static_cast<unsigned long long>(s.holdovers));
     if (s.dropped_writes > 0)
       std::fprintf(stderr, "d2m live: the disk fell behind: %llu event-log lines and recorded frames were dropped\n",
                    static_cast<unsigned long long>(s.dropped_writes));

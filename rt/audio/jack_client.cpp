@@ -2,8 +2,11 @@
 
 #include <jack/jack.h>
 
+#include <algorithm>
+
 #include "library_messages.hpp"
 #include "rt/core/error.hpp"
+#include "rt/core/raw_clock.hpp"
 
 namespace d2m {
 
@@ -29,6 +32,32 @@ std::string resolve_jack_port(jack_client_t* c, const std::string& want, unsigne
   std::string p = ports[0];
   jack_free(ports);
   return p;
+}
+
+std::int64_t jack_time_on_raw_clock(std::uint64_t jack_time_us) {
+  const std::int64_t raw_now = raw_clock_us();
+  const auto age = static_cast<std::int64_t>(jack_get_time()) - static_cast<std::int64_t>(jack_time_us);
+  return raw_now - age;
+}
+
+std::uint32_t JackCycles::missed(std::uint32_t frame, std::uint32_t nframes) {
+  const std::uint32_t gap = frame - next_;  // JACK's frames wrap at 2^32, and so does this
+  const bool first = !started_;
+  started_ = true;
+  next_ = frame + nframes;
+  return first || gap >= 0x80000000u ? 0 : gap;
+}
+
+std::uint32_t JackCycles::hear_silence(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const {
+  const std::uint32_t heard = std::min(frames, static_cast<std::uint32_t>(rate_));
+  if (!callback) return heard;
+  const float* zeros = silence_.data();
+  for (std::uint32_t left = heard; left > 0;) {
+    const auto n = std::min(left, static_cast<std::uint32_t>(silence_.size()));
+    callback(&zeros, 1, static_cast<int>(n), capture_us);
+    left -= n;
+  }
+  return heard;
 }
 
 }  // namespace d2m

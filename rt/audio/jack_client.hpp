@@ -1,7 +1,11 @@
 #pragma once
 // What every d2m JACK client shares: opening one (never starting a server), and naming a port to connect
 // to ("system": the first physical port of the right direction).
+#include <cstdint>
 #include <string>
+#include <vector>
+
+#include "audio_source.hpp"
 
 typedef struct _jack_client jack_client_t;
 
@@ -12,5 +16,33 @@ jack_client_t* open_jack_client(const std::string& name);
 // `flags`: JackPortIsInput or JackPortIsOutput, the direction of the port wanted. Throws InputError for a
 // port that does not exist.
 std::string resolve_jack_port(jack_client_t* client, const std::string& want, unsigned long flags);
+// A JACK time (jack_frames_to_time, on the server's clock: CLOCK_MONOTONIC_RAW in current JACK2,
+// CLOCK_MONOTONIC in older releases, a cycle counter or HPET with jackd -c) on the engine's clock
+// (rt/core/raw_clock.hpp), carried over as its age against JACK's now, so that it holds whichever clock
+// the server keeps. Safe in a process callback.
+std::int64_t jack_time_on_raw_clock(std::uint64_t jack_time_us);
+
+// A client's cycles against JACK's frame clock. When the client is not scheduled in time, the server
+// runs its cycles without it, and their audio is gone for it. Time-keeping clients (the input, the
+// player) then act as a band would: the song goes on, and the engine hears the missed cycles as silence,
+// so that its audio clock stays JACK's frame clock. Otherwise every beat after a miss is reported, and
+// published to Link, early by the frames missed. Used from the process callback only.
+class JackCycles {
+ public:
+  explicit JackCycles(double rate) : rate_(rate), silence_(4096, 0.0f) {}
+  // Frames JACK went on without this client before the cycle that starts at `frame` (0 on the first).
+  std::uint32_t missed(std::uint32_t frame, std::uint32_t nframes);
+  // Hands `frames` of silence to `callback`, at most a second of it (beyond that the process was stopped
+  // or the server stalled: the rest is not heard); returns how many it handed. `capture_us`: when the
+  // last of them was captured; the earlier pieces get it too, late, which the engine's clock mapping
+  // (the least offset) takes as late, never as early.
+  std::uint32_t hear_silence(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const;
+
+ private:
+  double rate_;
+  bool started_ = false;
+  std::uint32_t next_ = 0;  // the frame the next cycle starts at, when none is missed
+  std::vector<float> silence_;
+};
 
 }  // namespace d2m

@@ -13,6 +13,7 @@ namespace d2m {
 JackSource::JackSource(const std::string& name, const std::string& connect) : name_(name), connect_(connect) {
   client_ = open_jack_client(name);
   rate_ = jack_get_sample_rate(client_);
+  cycles_ = JackCycles(rate_);
   period_ = static_cast<int>(jack_get_buffer_size(client_));
   jack_set_process_callback(client_, &JackSource::on_process, this);
   jack_set_xrun_callback(client_, &JackSource::on_xrun, this);
@@ -58,8 +59,14 @@ int JackSource::on_process(unsigned nframes, void* arg) {
   if (!port) return 0;  // active, the port not registered yet
   const jack_nframes_t now = jack_last_frame_time(self->client_);
   if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(now);
+  if (const std::uint32_t missed = self->cycles_.missed(now, nframes)) {
+    const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(self->client_, now - nframes));
+    const std::uint32_t heard = self->cycles_.hear_silence(self->callback_, missed, ends);
+    self->missed_frames_.fetch_add(missed, std::memory_order_relaxed);
+    self->origin_.fetch_add(missed - heard, std::memory_order_relaxed);
+  }
   const float* buf = static_cast<const float*>(jack_port_get_buffer(port, nframes));
-  const auto capture = static_cast<std::int64_t>(jack_frames_to_time(self->client_, now));
+  const std::int64_t capture = jack_time_on_raw_clock(jack_frames_to_time(self->client_, now));
   if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes), capture);
   return 0;
 }
@@ -86,6 +93,7 @@ JackPlayer::JackPlayer(const std::string& name, const std::string& path, const s
   }
   client_ = open_jack_client(name);
   rate_ = jack_get_sample_rate(client_);
+  cycles_ = JackCycles(rate_);
   samples_ = read_audio_mono(path, rate_);
   port_ = jack_port_register(client_, "out", JACK_DEFAULT_AUDIO_TYPE, JackPortIsOutput, 0);
   if (!port_) throw InputError("cannot register a JACK output port");
@@ -120,14 +128,20 @@ int JackPlayer::on_process(unsigned nframes, void* arg) {
     return 0;
   }
   size_t pos = self->pos_.load(std::memory_order_relaxed);
-  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(jack_last_frame_time(self->client_));
+  const jack_nframes_t now = jack_last_frame_time(self->client_);
+  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(now);
+  if (const std::uint32_t missed = self->cycles_.missed(now, nframes)) {
+    pos += missed;  // the song stays on JACK's clock
+    const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(self->client_, now));
+    const std::uint32_t heard = self->cycles_.hear_silence(self->tap_, missed, ends);
+    self->origin_.fetch_add(missed - heard, std::memory_order_relaxed);
+  }
   const size_t n = self->samples_.size();
   for (unsigned i = 0; i < nframes; ++i) out[i] = pos < n ? self->samples_[pos++] : 0.0f;
   self->pos_.store(pos, std::memory_order_relaxed);
   if (self->tap_) {
     const float* ch = out;
-    self->tap_(&ch, 1, static_cast<int>(nframes),
-               static_cast<std::int64_t>(jack_frames_to_time(self->client_, jack_last_frame_time(self->client_))));
+    self->tap_(&ch, 1, static_cast<int>(nframes), jack_time_on_raw_clock(jack_frames_to_time(self->client_, now)));
   }
   return 0;
 }

@@ -3,10 +3,12 @@
 // physical capture port when asked for "system". The server's death is noticed (alive() turns false) so
 // that the caller can hold over and reconnect; xruns are counted, not fatal.
 #include <atomic>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "audio_source.hpp"
+#include "jack_client.hpp"
 
 typedef struct _jack_client jack_client_t;
 typedef struct _jack_port jack_port_t;
@@ -27,6 +29,7 @@ class JackSource : public AudioSource {
   bool alive() const override { return alive_.load(); }
   std::string describe() const override;
   std::uint64_t xruns() const override { return xruns_.load(); }
+  std::uint64_t missed_frames() const override { return missed_frames_.load(); }
   std::int64_t frame_origin() const override { return origin_.load(); }
 
  private:
@@ -41,8 +44,9 @@ class JackSource : public AudioSource {
   std::atomic<int> period_{0}, period_changes_{0};
   AudioCallback callback_;
   std::atomic<bool> alive_{false}, first_{true};
-  std::atomic<std::uint64_t> xruns_{0};
+  std::atomic<std::uint64_t> xruns_{0}, missed_frames_{0};
   std::atomic<std::int64_t> origin_{0};
+  JackCycles cycles_{48000};  // at the server's rate once the client is open
 };
 
 // `d2m play --jack`: plays a file into JACK output ports in real time, connected to the given port.
@@ -71,6 +75,7 @@ class JackPlayer {
   std::atomic<size_t> pos_{0};
   std::atomic<bool> alive_{true}, first_{true}, playing_{false};
   std::atomic<std::int64_t> origin_{0};
+  JackCycles cycles_{48000};  // at the server's rate once the client is open
   AudioCallback tap_;
   friend class JackPlaySource;
 };

@@ -1,11 +1,11 @@
 #include "live_engine.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+
+#include "rt/core/raw_clock.hpp"
 
 namespace d2m {
 namespace {
@@ -48,11 +48,7 @@ LiveEngine::~LiveEngine() {
 void LiveEngine::audio(const float* const* ch, int nch, int frames, std::int64_t capture_us) {
   analyzer_.process(ch, nch, frames);
   frames_.store(analyzer_.frames_seen(), std::memory_order_release);
-  if (capture_us == 0) {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC_RAW, &ts);  // the vDSO: no system call
-    capture_us = static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-  }
+  if (capture_us == 0) capture_us = raw_clock_us();
   const std::uint32_t s = cb_seq_.load(std::memory_order_relaxed);
   cb_seq_.store(s + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);

@@ -85,7 +85,7 @@ class LiveEngine {
   LiveStats stats() const;
   int latency_samples() const { return analyzer_.latency_samples(); }
   const LiveAnalyzer& analyzer() const { return analyzer_; }  // its declared latencies
-  // The audio clock against CLOCK_MONOTONIC_RAW as of the last callback: input frames seen by then, and
+  // The audio clock against the engine's clock (rt/core/raw_clock.hpp) as of the last callback: input frames seen by then, and
   // when the newest of them was captured (the source's time, or the callback's) in microseconds. False
   // before the first callback. For outputs that map beats to another clock (Link).
   bool last_callback(std::int64_t& frames, std::int64_t& raw_us) const;

@@ -1,12 +1,11 @@
 #include "link_output.hpp"
 
-#include <time.h>
-
 #include <ableton/Link.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "rt/core/raw_clock.hpp"
 #include "rt/live/live_engine.hpp"
 
 namespace d2m {
@@ -14,14 +13,6 @@ namespace d2m {
 struct LinkOutput::Impl {
   ableton::Link link{120.0};
 };
-
-namespace {
-std::int64_t raw_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC_RAW, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-}  // namespace
 
 LinkOutput::LinkOutput(const LiveEngine& engine, double input_rate)
     : impl_(std::make_unique<Impl>()), engine_(engine), rate_(input_rate), recent_(1024, {-1e300, 1e300}) {}
@@ -56,8 +47,8 @@ void LinkOutput::run() {
   std::int64_t last_frames = -1;
   MusicEvent e;
   while (running_.load(std::memory_order_relaxed)) {
-    // The callbacks' times are CLOCK_MONOTONIC_RAW, which Link's clock is on Linux: any difference, now.
-    const std::int64_t m0 = raw_us(), l = link.clock().micros().count(), m1 = raw_us();
+    // The callbacks' times are on the engine's clock, which Link's is on Linux: any difference, now.
+    const std::int64_t m0 = raw_clock_us(), l = link.clock().micros().count(), m1 = raw_clock_us();
     mono_to_link_us_ = l - (m0 + m1) / 2;
     std::int64_t frames = 0, us = 0;
     if (engine_.last_callback(frames, us) && frames != last_frames) {

@@ -14,6 +14,8 @@
 
 #include "process.hpp"
 #include "rt/audio/audio_file.hpp"
+#include "rt/audio/jack_client.hpp"
+#include "rt/core/raw_clock.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 #include "xvfb.hpp"
@@ -415,23 +417,72 @@ TEST(Jack, LatencyThroughAPortAudioDevice) {
   fs::remove_all(dir);
 }
 
+// JACK's clock is whatever its server keeps (CLOCK_MONOTONIC_RAW in Debian 12's JACK2, CLOCK_MONOTONIC in
+// older ones, a cycle counter or HPET with -c), Link's is CLOCK_MONOTONIC_RAW; the monotonic clocks part
+// by what NTP has slewed since boot. A cycle's start, carried onto the engine's clock, is a period or so
+// before the engine's now, whichever clock the server keeps.
+TEST(Jack, CycleTimesComeOnTheEnginesClock) {
+  const auto dir = test::temp_dir("jack-clock");
+  JackServer jack(dir, 9, 256);
+  ASSERT_TRUE(jack.start()) << jack.log();
+  jack_status_t st{};
+  jack_client_t* c = jack_client_open("clock", JackNoStartServer, &st);
+  ASSERT_TRUE(c);
+  ASSERT_EQ(jack_activate(c), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  timespec mono{};
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  const double gap_ms = (static_cast<double>(mono.tv_sec) * 1e6 + mono.tv_nsec / 1e3 - static_cast<double>(raw_clock_us())) / 1e3;
+  std::vector<double> ahead_ms;
+  for (int i = 0; i < 50; ++i) {
+    const std::int64_t start = jack_time_on_raw_clock(jack_frames_to_time(c, jack_last_frame_time(c)));
+    ahead_ms.push_back((raw_clock_us() - start) / 1e3);
+    std::this_thread::sleep_for(std::chrono::milliseconds(7));
+  }
+  jack_client_close(c);
+  std::sort(ahead_ms.begin(), ahead_ms.end());
+  std::printf("[ clock ] CLOCK_MONOTONIC - CLOCK_MONOTONIC_RAW here: %.1f ms; now - cycle start on the engine's clock: median %.2f ms, max %.2f ms\n",
+              gap_ms, ahead_ms[ahead_ms.size() / 2], ahead_ms.back());
+  // The judge is the median: a 5.3 ms period, the dummy driver's late wake-ups, this thread's own.
+  EXPECT_GE(ahead_ms[ahead_ms.size() / 2], -1.0);
+  EXPECT_LE(ahead_ms[ahead_ms.size() / 2], 2 * 256 / 48.0);
+  fs::remove_all(dir);
+}
+
 // d2m live --link against a second, real Link peer: the session's tempo is d2m's, and the session's
 // beats fall on d2m's beat events. Both read through JACK's frame clock: the peer logs the session beside
 // JACK's frame time, d2m logs its beats in JACK frames.
+// Halfway, d2m is stopped for 40 ms, as a loaded machine deschedules it: JACK runs its cycles without it,
+// and its input of those cycles is gone. Its beats must stay on JACK's clock, on the clicks and in the
+// session. (Unheard, the missed cycles put every later beat early by the frames missed: that was this
+// test's failure on loaded machines, a steady 20 to 40 ms.)
 TEST(Jack, LinkPeersFollowTheTempoAndBeatsD2mHears) {
   const auto dir = test::temp_dir("jack-link");
   JackServer jack(dir, 6, 256);
   ASSERT_TRUE(jack.start()) << jack.log();
-  write_wav_mono((dir / "clicks.wav").string(), test::click_track(123, 14, 0.5, 48000), 48000);
+  std::vector<double> clicks;
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(123, 14, 0.5, 48000, &clicks), 48000);
   test::Process peer(std::string(D2M_LINK_PEER) + " " + (dir / "peer.txt").string() + " 20", (dir / "peer.log").string());
   test::Process live(d2m_bin + " live --motions builtin --jack --link --headless --duration 16 --events " + (dir / "ev.jsonl").string(),
                      (dir / "live.log").string());
   ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
   test::Process play(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play.log").string());
+  std::this_thread::sleep_for(std::chrono::seconds(7));
+  ::kill(-live.pid(), SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  ::kill(-live.pid(), SIGCONT);
   ASSERT_EQ(play.wait(40), 0) << test::read_text(dir / "play.log");
   ASSERT_EQ(live.wait(40), 0) << test::read_text(dir / "live.log");
   ASSERT_EQ(peer.wait(30), 0) << test::read_text(dir / "peer.log");
-  EXPECT_NE(test::read_text(dir / "live.log").find("Link:"), std::string::npos) << test::read_text(dir / "live.log");
+  const std::string live_log = test::read_text(dir / "live.log");
+  EXPECT_NE(live_log.find("Link:"), std::string::npos) << live_log;
+  std::smatch missed;
+  ASSERT_TRUE(std::regex_search(live_log, missed, std::regex(R"(([0-9.]+) ms of input missed)"))) << live_log;
+  EXPECT_GT(std::stod(missed[1]), 0.0) << "the pause did not make d2m miss a cycle: " << live_log;
+  const std::string played = test::read_text(dir / "play.log");
+  ASSERT_NE(played.find("first_frame"), std::string::npos) << played;
+  long long first = -1;
+  std::istringstream(played.substr(played.find("first_frame"))).ignore(12) >> first;
 
   struct Sample {
     double frame, us, beat, tempo;
@@ -455,8 +506,17 @@ TEST(Jack, LinkPeersFollowTheTempoAndBeatsD2mHears) {
   };
 
   std::vector<double> phase_ms, tempo_diff;
+  int after_pause = 0, on_clicks = 0;
   for (const auto& e : read_events(dir / "ev.jsonl")) {
     if (e["type"] != "beat" || e["t"].get<double>() < 5.0) continue;
+    // On the clicks, in JACK frames, after the pause too.
+    const double in_song = (e["frame"].get<long long>() - first) / 48000.0;
+    if (in_song > 8.0 && in_song < 13.5) {
+      double best = 1e9;
+      for (double c : clicks) best = std::min(best, std::abs(c - in_song));
+      ++after_pause;
+      on_clicks += best < 0.03;
+    }
     // The beat's JACK frame as a time: a cycle delivers what was captured in the period before it, so
     // the sound at frame F was heard one period before JACK's clock reached F.
     const double frame = static_cast<double>(e["frame"].get<long long>() - 256);
@@ -475,14 +535,17 @@ TEST(Jack, LinkPeersFollowTheTempoAndBeatsD2mHears) {
   ASSERT_GT(phase_ms.size(), 10u);
   std::sort(phase_ms.begin(), phase_ms.end());
   std::sort(tempo_diff.begin(), tempo_diff.end());
-  // The median, not every beat: the dummy driver's xruns move JACK's frame clock against the music a
-  // period at a time (5.3 ms here), which this judge, reading the session through JACK's clock, cannot
-  // tell from an error of d2m's; the figures printed below say how far each beat was.
+  // The median, not every beat: around the pause and the dummy driver's own xruns, JACK's frame clock
+  // moves against the wall clock a period at a time (5.3 ms here), which this judge, reading the session
+  // through JACK's clock, cannot tell from an error of d2m's; the figures printed below say how far.
   EXPECT_LE(phase_ms[phase_ms.size() / 2], 10.0) << "median " << phase_ms[phase_ms.size() / 2] << " ms";
+  EXPECT_GE(after_pause, 9);
+  EXPECT_GE(on_clicks, after_pause * 8 / 10) << on_clicks << " of " << after_pause << " beats after the pause within 30 ms of a click";
   EXPECT_LE(tempo_diff[tempo_diff.size() * 9 / 10], 0.5) << "p90 tempo difference " << tempo_diff[tempo_diff.size() * 9 / 10];
-  std::printf("Link: %zu beats, session beat vs d2m beat median %.2f ms, p90 %.2f ms, max %.2f ms; tempo difference p90 %.3f bpm\n",
+  std::printf("Link: %zu beats, session beat vs d2m beat median %.2f ms, p90 %.2f ms, max %.2f ms; tempo difference p90 %.3f bpm; "
+              "%s ms of input missed in the pause, then %d of %d beats on the clicks\n",
               phase_ms.size(), phase_ms[phase_ms.size() / 2], phase_ms[phase_ms.size() * 9 / 10], phase_ms.back(),
-              tempo_diff[tempo_diff.size() * 9 / 10]);
+              tempo_diff[tempo_diff.size() * 9 / 10], missed[1].str().c_str(), on_clicks, after_pause);
   fs::remove_all(dir);
 }
 
