@@ -3,6 +3,8 @@
 #include <jack/jack.h>
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 
 #include "library_messages.hpp"
 #include "rt/core/error.hpp"
@@ -49,7 +51,7 @@ std::uint32_t JackCycles::missed(std::uint32_t frame, std::uint32_t nframes) {
 }
 
 std::uint32_t JackCycles::hear_silence(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const {
-  const std::uint32_t heard = std::min(frames, static_cast<std::uint32_t>(rate_));
+  const std::uint32_t heard = std::min(frames, static_cast<std::uint32_t>(rate_ / 4));
   if (!callback) return heard;
   const float* zeros = silence_.data();
   for (std::uint32_t left = heard; left > 0;) {
@@ -58,6 +60,11 @@ std::uint32_t JackCycles::hear_silence(const AudioCallback& callback, std::uint3
     left -= n;
   }
   return heard;
+}
+
+void ProcessGate::close() {
+  closed_.store(true);
+  for (int i = 0; i < 2000 && busy_.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 }  // namespace d2m

@@ -1,6 +1,7 @@
 #pragma once
 // What every d2m JACK client shares: opening one (never starting a server), and naming a port to connect
 // to ("system": the first physical port of the right direction).
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -22,6 +23,30 @@ std::string resolve_jack_port(jack_client_t* client, const std::string& want, un
 // the server keeps. Safe in a process callback.
 std::int64_t jack_time_on_raw_clock(std::uint64_t jack_time_us);
 
+// JACK2 stops a client's process thread with an asynchronous pthread_cancel when the client is
+// deactivated or closed. Cancelled in the middle of C++ code, the thread's unwinding ends in
+// std::terminate (seen under ThreadSanitizer, where a callback is slow enough to be caught in it). So a
+// client closes this gate first, which waits for the callback in flight to leave our code, and only
+// then deactivates: JACK then cancels its thread in JACK's own wait.
+class ProcessGate {
+ public:
+  // In the process callback, before any of our work: false once closed (do nothing, return); else
+  // call leave() when done.
+  bool enter() {
+    busy_.store(true);
+    if (!closed_.load()) return true;
+    busy_.store(false);
+    return false;
+  }
+  void leave() { busy_.store(false); }
+  // From the thread that will deactivate the client: no callback runs our code once this returns
+  // (it waits at most two seconds for one in flight).
+  void close();
+
+ private:
+  std::atomic<bool> busy_{false}, closed_{false};  // sequentially consistent: each sees the other's store
+};
+
 // A client's cycles against JACK's frame clock. When the client is not scheduled in time, the server
 // runs its cycles without it, and their audio is gone for it. Time-keeping clients (the input, the
 // player) then act as a band would: the song goes on, and the engine hears the missed cycles as silence,
@@ -32,8 +57,9 @@ class JackCycles {
   explicit JackCycles(double rate) : rate_(rate), silence_(4096, 0.0f) {}
   // Frames JACK went on without this client before the cycle that starts at `frame` (0 on the first).
   std::uint32_t missed(std::uint32_t frame, std::uint32_t nframes);
-  // Hands `frames` of silence to `callback`, at most a second of it (beyond that the process was stopped
-  // or the server stalled: the rest is not heard); returns how many it handed. `capture_us`: when the
+  // Hands `frames` of silence to `callback`, at most a quarter of a second of it (beyond that the process
+  // was stopped or the server stalled, and hearing it all would make this cycle late too: the rest is
+  // not heard); returns how many it handed. `capture_us`: when the
   // last of them was captured; the earlier pieces get it too, late, which the engine's clock mapping
   // (the least offset) takes as late, never as early.
   std::uint32_t hear_silence(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const;

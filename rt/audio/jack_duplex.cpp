@@ -47,6 +47,7 @@ void JackDuplex::start(DuplexCallback cb, const std::string& play_to, const std:
 void JackDuplex::stop() {
   if (!client_) return;
   ready_ = false;
+  gate_.close();
   if (alive_) jack_deactivate(client_);
   jack_client_close(client_);
   client_ = nullptr;
@@ -76,14 +77,20 @@ int JackDuplex::playback_latency_frames() const {
 
 int JackDuplex::on_process(unsigned nframes, void* arg) {
   auto* self = static_cast<JackDuplex*>(arg);
-  auto* out = static_cast<float*>(jack_port_get_buffer(self->out_, nframes));
-  const auto* in = static_cast<const float*>(jack_port_get_buffer(self->in_, nframes));
-  if (!self->ready_.load(std::memory_order_acquire)) {
-    std::memset(out, 0, nframes * sizeof(float));
-    return 0;
-  }
-  self->callback_(in, out, static_cast<int>(nframes));
+  if (!self->gate_.enter()) return 0;
+  self->process(nframes);
+  self->gate_.leave();
   return 0;
+}
+
+void JackDuplex::process(unsigned nframes) {
+  auto* out = static_cast<float*>(jack_port_get_buffer(out_, nframes));
+  const auto* in = static_cast<const float*>(jack_port_get_buffer(in_, nframes));
+  if (!ready_.load(std::memory_order_acquire)) {
+    std::memset(out, 0, nframes * sizeof(float));
+    return;
+  }
+  callback_(in, out, static_cast<int>(nframes));
 }
 
 }  // namespace d2m

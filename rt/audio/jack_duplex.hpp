@@ -8,6 +8,8 @@
 #include <functional>
 #include <string>
 
+#include "jack_client.hpp"
+
 typedef struct _jack_client jack_client_t;
 typedef struct _jack_port jack_port_t;
 
@@ -44,6 +46,7 @@ class JackDuplex {
 
  private:
   static int on_process(unsigned nframes, void* self);
+  void process(unsigned nframes);
 
   std::string name_;
   jack_client_t* client_ = nullptr;
@@ -54,6 +57,7 @@ class JackDuplex {
   DuplexCallback callback_;
   std::atomic<bool> alive_{false}, ready_{false};
   std::atomic<std::uint64_t> xruns_{0};
+  ProcessGate gate_;
 };
 
 }  // namespace d2m

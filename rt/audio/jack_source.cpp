@@ -43,6 +43,7 @@ void JackSource::start(AudioCallback cb) {
 void JackSource::stop() {
   if (!client_) return;
   // After the server died the client must still be closed, from a normal thread.
+  gate_.close();
   if (alive_) jack_deactivate(client_);
   jack_client_close(client_);
   client_ = nullptr;
@@ -55,20 +56,26 @@ std::string JackSource::describe() const {
 
 int JackSource::on_process(unsigned nframes, void* arg) {
   auto* self = static_cast<JackSource*>(arg);
-  jack_port_t* port = self->port_.load(std::memory_order_acquire);
-  if (!port) return 0;  // active, the port not registered yet
-  const jack_nframes_t now = jack_last_frame_time(self->client_);
-  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(now);
-  if (const std::uint32_t missed = self->cycles_.missed(now, nframes)) {
-    const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(self->client_, now - nframes));
-    const std::uint32_t heard = self->cycles_.hear_silence(self->callback_, missed, ends);
-    self->missed_frames_.fetch_add(missed, std::memory_order_relaxed);
-    self->origin_.fetch_add(missed - heard, std::memory_order_relaxed);
+  if (!self->gate_.enter()) return 0;
+  self->process(nframes);
+  self->gate_.leave();
+  return 0;
+}
+
+void JackSource::process(unsigned nframes) {
+  jack_port_t* port = port_.load(std::memory_order_acquire);
+  if (!port) return;  // active, the port not registered yet
+  const jack_nframes_t now = jack_last_frame_time(client_);
+  if (first_.exchange(false)) origin_ = static_cast<std::int64_t>(now);
+  if (const std::uint32_t missed = cycles_.missed(now, nframes)) {
+    const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(client_, now - nframes));
+    const std::uint32_t heard = cycles_.hear_silence(callback_, missed, ends);
+    missed_frames_.fetch_add(missed, std::memory_order_relaxed);
+    origin_.fetch_add(missed - heard, std::memory_order_relaxed);
   }
   const float* buf = static_cast<const float*>(jack_port_get_buffer(port, nframes));
-  const std::int64_t capture = jack_time_on_raw_clock(jack_frames_to_time(self->client_, now));
-  if (self->callback_) self->callback_(&buf, 1, static_cast<int>(nframes), capture);
-  return 0;
+  const std::int64_t capture = jack_time_on_raw_clock(jack_frames_to_time(client_, now));
+  if (callback_) callback_(&buf, 1, static_cast<int>(nframes), capture);
 }
 
 int JackSource::on_buffer_size(unsigned nframes, void* arg) {
@@ -105,6 +112,7 @@ JackPlayer::~JackPlayer() { stop(); }
 
 void JackPlayer::stop() {
   if (!client_) return;
+  gate_.close();
   if (alive_) jack_deactivate(client_);
   jack_client_close(client_);
   client_ = nullptr;
@@ -122,28 +130,34 @@ void JackPlayer::start() {
 
 int JackPlayer::on_process(unsigned nframes, void* arg) {
   auto* self = static_cast<JackPlayer*>(arg);
-  auto* out = static_cast<float*>(jack_port_get_buffer(self->port_, nframes));
-  if (!self->playing_.load(std::memory_order_acquire)) {
-    std::memset(out, 0, nframes * sizeof(float));
-    return 0;
-  }
-  size_t pos = self->pos_.load(std::memory_order_relaxed);
-  const jack_nframes_t now = jack_last_frame_time(self->client_);
-  if (self->first_.exchange(false)) self->origin_ = static_cast<std::int64_t>(now);
-  if (const std::uint32_t missed = self->cycles_.missed(now, nframes)) {
-    pos += missed;  // the song stays on JACK's clock
-    const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(self->client_, now));
-    const std::uint32_t heard = self->cycles_.hear_silence(self->tap_, missed, ends);
-    self->origin_.fetch_add(missed - heard, std::memory_order_relaxed);
-  }
-  const size_t n = self->samples_.size();
-  for (unsigned i = 0; i < nframes; ++i) out[i] = pos < n ? self->samples_[pos++] : 0.0f;
-  self->pos_.store(pos, std::memory_order_relaxed);
-  if (self->tap_) {
-    const float* ch = out;
-    self->tap_(&ch, 1, static_cast<int>(nframes), jack_time_on_raw_clock(jack_frames_to_time(self->client_, now)));
-  }
+  if (!self->gate_.enter()) return 0;
+  self->process(nframes);
+  self->gate_.leave();
   return 0;
+}
+
+void JackPlayer::process(unsigned nframes) {
+  auto* out = static_cast<float*>(jack_port_get_buffer(port_, nframes));
+  if (!playing_.load(std::memory_order_acquire)) {
+    std::memset(out, 0, nframes * sizeof(float));
+    return;
+  }
+  size_t pos = pos_.load(std::memory_order_relaxed);
+  const jack_nframes_t now = jack_last_frame_time(client_);
+  if (first_.exchange(false)) origin_ = static_cast<std::int64_t>(now);
+  if (const std::uint32_t missed = cycles_.missed(now, nframes)) {
+    pos += missed;  // the song stays on JACK's clock
+    const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(client_, now));
+    const std::uint32_t heard = cycles_.hear_silence(tap_, missed, ends);
+    origin_.fetch_add(missed - heard, std::memory_order_relaxed);
+  }
+  const size_t n = samples_.size();
+  for (unsigned i = 0; i < nframes; ++i) out[i] = pos < n ? samples_[pos++] : 0.0f;
+  pos_.store(pos, std::memory_order_relaxed);
+  if (tap_) {
+    const float* ch = out;
+    tap_(&ch, 1, static_cast<int>(nframes), jack_time_on_raw_clock(jack_frames_to_time(client_, now)));
+  }
 }
 
 

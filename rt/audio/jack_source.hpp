@@ -34,6 +34,7 @@ class JackSource : public AudioSource {
 
  private:
   static int on_process(unsigned nframes, void* self);
+  void process(unsigned nframes);
   static int on_xrun(void* self);
   static int on_buffer_size(unsigned nframes, void* self);
 
@@ -47,6 +48,7 @@ class JackSource : public AudioSource {
   std::atomic<std::uint64_t> xruns_{0}, missed_frames_{0};
   std::atomic<std::int64_t> origin_{0};
   JackCycles cycles_{48000};  // at the server's rate once the client is open
+  ProcessGate gate_;
 };
 
 // `d2m play --jack`: plays a file into JACK output ports in real time, connected to the given port.
@@ -67,6 +69,7 @@ class JackPlayer {
 
  private:
   static int on_process(unsigned nframes, void* self);
+  void process(unsigned nframes);
   std::string connect_;
   jack_client_t* client_ = nullptr;
   jack_port_t* port_ = nullptr;
@@ -76,6 +79,7 @@ class JackPlayer {
   std::atomic<bool> alive_{true}, first_{true}, playing_{false};
   std::atomic<std::int64_t> origin_{0};
   JackCycles cycles_{48000};  // at the server's rate once the client is open
+  ProcessGate gate_;
   AudioCallback tap_;
   friend class JackPlaySource;
 };

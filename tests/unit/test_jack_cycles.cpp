@@ -24,7 +24,7 @@ TEST(JackCycles, CountsTheFramesBetweenOneCycleAndTheNext) {
   EXPECT_EQ(w.missed(0x100u, 256), 0u);
 }
 
-TEST(JackCycles, MissedFramesAreHeardAsSilenceUpToASecond) {
+TEST(JackCycles, MissedFramesAreHeardAsSilenceUpToAQuarterSecond) {
   JackCycles c(48000);
   std::vector<int> pieces;
   std::vector<std::int64_t> times;
@@ -39,13 +39,13 @@ TEST(JackCycles, MissedFramesAreHeardAsSilenceUpToASecond) {
   ASSERT_EQ(pieces.size(), 1u);
   EXPECT_EQ(pieces[0], 1792);
   pieces.clear();
-  EXPECT_EQ(c.hear_silence(cb, 5 * 48000, 42), 48000u);  // a stopped process: a second of it, no more
+  EXPECT_EQ(c.hear_silence(cb, 5 * 48000, 42), 12000u);  // a stopped process: a quarter second of it, no more
   int total = 0;
   for (int p : pieces) {
     total += p;
     EXPECT_LE(p, 4096);
   }
-  EXPECT_EQ(total, 48000);
+  EXPECT_EQ(total, 12000);
   for (auto t : times) EXPECT_EQ(t, 42);
   EXPECT_EQ(peak, 0.0f);
   EXPECT_EQ(c.hear_silence(AudioCallback{}, 100, 0), 100u);  // no one to hear it: nothing called
