@@ -6,13 +6,17 @@
 
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
+#include "rt/dsp/halfband.hpp"
 #include "rt/dsp/onset.hpp"
 
 namespace d2m {
 
 ConstantQConfig analysis_cq_config() {
   ConstantQConfig c;  // C3 to C6, window_scale 2
-  c.hop = 1024;
+  // C6 is 1,047 Hz: an eighth of 44.1 kHz holds the whole band, and its transform needs a quarter of the
+  // FFT that 22.05 kHz does (46 ms hops either way).
+  c.sample_rate = 44100.0 / 8;
+  c.hop = 256;
   return c;
 }
 
@@ -47,40 +51,75 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   auto report = [&](double f) {
     if (progress) progress(f);
   };
-  // Pass 1: the onset curve of the figures and the beat tracker's features, from one read at 44.1 kHz.
+  // One read at 44.1 kHz feeds both streams: the beat tracker's band flux at that rate, and the analysis
+  // CQT on the signal halved three times, kept frame by frame until the beats say where each belongs.
+  const BandFluxConfig fc;
+  BandFlux flux(fc);
   FluxFeatures flux_features;
+  flux_features.frame_rate = flux.frame_rate();
+  flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
+  const ConstantQConfig cfg = analysis_cq_config();
+  ConstantQ cq(cfg);
+  HalfbandDecimator half[3];  // 44.1 to 22.05, 11.025 and 5.5125 kHz
+  const int bins = cq.bins();
+  const int c4 = 12, c6 = bins - 1;  // C4 is one octave above C3
+  out.intensity_hop_s = cfg.hop / cfg.sample_rate;
+  // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
+  const double first_time = (static_cast<double>(cfg.hop) - cq.latency_samples()) / cfg.sample_rate -
+                            HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
+  std::vector<float> cq_frames;  // frames x bins, from the first centred at t >= 0, give or take the decimator
+  long cq_first = -1;            // the first kept frame's index
+  cq_frames.reserve(static_cast<size_t>(out.duration_s / out.intensity_hop_s + 2) * static_cast<size_t>(bins));
   {
-    const double rate = 2 * beat_cq_config().sample_rate;  // see onset_curve_of_file
-    const BandFluxConfig fc;
-    BandFlux flux(fc);
-    flux_features.frame_rate = flux.frame_rate();
-    flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
-    std::vector<float> hop(static_cast<size_t>(fc.hop));
-    size_t hop_fill = 0;
+    const size_t flux_hop = static_cast<size_t>(fc.hop), cq_block = 8 * static_cast<size_t>(cfg.hop);
+    std::vector<float> block(8192), flux_in(flux_hop), cq_in(cq_block), cq_half(cq_block / 2), cq_hop(static_cast<size_t>(cfg.hop)),
+        mags(static_cast<size_t>(bins));
+    size_t flux_fill = 0, cq_fill = 0;
+    long cq_frame = 0;
     double sq = 0;
-    AudioFileReader r(path, rate);
     size_t done = 0;
-    const double total = std::max(1.0, out.duration_s * rate);
-    out.onsets = onset_curve_of_samples_source(
-        [&](float* buf, size_t n) {
-          const size_t k = r.read(buf, n);
-          for (size_t i = 0; i < k; ++i) {
-            sq += static_cast<double>(buf[i]) * buf[i];
-            hop[hop_fill++] = buf[i];
-            if (hop_fill == hop.size()) flux_features.frames.push_back(flux.process(hop.data())), hop_fill = 0;
-          }
-          if (k == 0 && hop_fill > 0) {
-            std::fill(hop.begin() + static_cast<long>(hop_fill), hop.end(), 0.0f);
-            flux_features.frames.push_back(flux.process(hop.data())), hop_fill = 0;
-          }
-          done += k;
-          if ((done / n) % 200 == 0) report(0.5 * static_cast<double>(done) / total);
-          return k;
-        },
-        beat_cq_config(), rate);
+    AudioFileReader r(path, fc.sample_rate);
+    const double total = std::max(1.0, out.duration_s * fc.sample_rate);
+    auto analysis_frame = [&] {
+      half[0].process(cq_in.data(), cq_block, cq_half.data());
+      half[1].process(cq_half.data(), cq_block / 2, cq_half.data());  // in place: it reads each sample before writing half as many
+      half[2].process(cq_half.data(), cq_block / 4, cq_hop.data());
+      cq.process(cq_hop.data(), mags.data());
+      // The curve's value k is at k hops: it starts with the frame centred nearest 0.
+      if (first_time + static_cast<double>(cq_frame) * out.intensity_hop_s > -0.5 * out.intensity_hop_s) {
+        if (cq_first < 0) cq_first = cq_frame;
+        out.intensity_curve.push_back(peak_level_db(mags.data(), bins, c4, c6));
+        cq_frames.insert(cq_frames.end(), mags.begin(), mags.end());
+      }
+      ++cq_frame;
+    };
+    for (;;) {
+      const size_t k = r.read(block.data(), block.size());
+      for (size_t i = 0; i < k; ++i) {
+        const float x = block[i];
+        sq += static_cast<double>(x) * x;
+        flux_in[flux_fill++] = x;
+        if (flux_fill == flux_hop) flux_features.frames.push_back(flux.process(flux_in.data())), flux_fill = 0;
+        cq_in[cq_fill++] = x;
+        if (cq_fill == cq_block) analysis_frame(), cq_fill = 0;
+      }
+      done += k;
+      if (k == 0) break;
+      report(0.8 * static_cast<double>(done) / total);
+    }
+    // The last partial hops, completed with silence.
+    if (flux_fill > 0) {
+      std::fill(flux_in.begin() + static_cast<long>(flux_fill), flux_in.end(), 0.0f);
+      flux_features.frames.push_back(flux.process(flux_in.data()));
+    }
+    if (cq_fill > 0) {
+      std::fill(cq_in.begin() + static_cast<long>(cq_fill), cq_in.end(), 0.0f);
+      analysis_frame();
+    }
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
   const BarBeats beats = track_bar_beats(flux_features);
+  report(0.95);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;
   out.beats = beats.beats;
@@ -88,39 +127,23 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   out.downbeats = beats.downbeats;
   out.meter = beats.meter;
 
-  // Pass 2: the analysis CQT, accumulated per beat interval, and the intensity curve per frame.
-  const ConstantQConfig cfg = analysis_cq_config();
-  ConstantQ cq(cfg);
-  const int bins = cq.bins();
-  const int c4 = 12, c6 = bins - 1;  // C4 is one octave above C3
-  out.intensity_hop_s = cfg.hop / cfg.sample_rate;
+  // The analysis frames, accumulated per beat interval.
   const size_t nb = out.beats.size() > 1 ? out.beats.size() - 1 : 0;
   std::vector<float> raw_sum(nb * static_cast<size_t>(bins), 0.0f), comp_sum(raw_sum.size(), 0.0f);
   std::vector<int> count(nb, 0);
   {
-    AudioFileReader r(path, cfg.sample_rate);
-    std::vector<float> hop(static_cast<size_t>(cfg.hop)), mags(static_cast<size_t>(bins));
-    long frame = 0;
     size_t beat = 0;
-    const double total = std::max(1.0, out.duration_s / out.intensity_hop_s);
-    for (;;) {
-      const size_t n = r.read(hop.data(), hop.size());
-      if (n == 0) break;
-      std::fill(hop.begin() + static_cast<long>(n), hop.end(), 0.0f);
-      cq.process(hop.data(), mags.data());
-      const double t = (static_cast<double>(cfg.hop) * (frame + 1) - cq.latency_samples()) / cfg.sample_rate;
-      ++frame;
-      if (frame % 500 == 0) report(0.5 + 0.5 * frame / total);
-      if (t < 0) continue;
-      out.intensity_curve.push_back(peak_level_db(mags.data(), bins, c4, c6));
+    const size_t kept = cq_frames.size() / static_cast<size_t>(bins);
+    for (size_t f = 0; f < kept; ++f) {
+      const double t = first_time + static_cast<double>(cq_first + static_cast<long>(f)) * out.intensity_hop_s;
       while (beat < nb && t >= out.beats[beat + 1]) ++beat;
-      if (beat < nb && t >= out.beats[beat]) {
-        for (int k = 0; k < bins; ++k) {
-          raw_sum[beat * static_cast<size_t>(bins) + static_cast<size_t>(k)] += mags[static_cast<size_t>(k)];
-          comp_sum[beat * static_cast<size_t>(bins) + static_cast<size_t>(k)] += OnsetDetector::compress(mags[static_cast<size_t>(k)]);
-        }
-        ++count[beat];
+      if (beat >= nb || t < out.beats[beat]) continue;
+      const float* m = &cq_frames[f * static_cast<size_t>(bins)];
+      for (int k = 0; k < bins; ++k) {
+        raw_sum[beat * static_cast<size_t>(bins) + static_cast<size_t>(k)] += m[k];
+        comp_sum[beat * static_cast<size_t>(bins) + static_cast<size_t>(k)] += OnsetDetector::compress(m[k]);
       }
+      ++count[beat];
     }
   }
   report(1.0);

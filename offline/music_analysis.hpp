@@ -1,8 +1,8 @@
 #pragma once
 // Full-song music analysis for the offline mode: beats and tempo, downbeats, repetition structure
-// into labelled segments, and intensity (paper eq. 9) per segment and as a curve. Two streaming passes
-// over the file (onsets, then the analysis CQT accumulated per beat), so memory stays bounded by the
-// number of beats, not samples.
+// into labelled segments, and intensity (paper eq. 9) per segment and as a curve. One streaming read of
+// the file feeds the beat tracker's features and the analysis CQT, whose frames (46 ms, 37 bins: 11 MB
+// an hour) are kept until the beats are known; no sample is kept.
 #include <functional>
 #include <string>
 #include <vector>
@@ -30,20 +30,20 @@ struct MusicAnalysis {
   std::vector<MusicSegment> segments;
   double intensity_hop_s = 0;
   std::vector<double> intensity_curve;  // dB
-  OnsetCurve onsets;                    // for figures
+  OnsetCurve onsets;                    // for figures; empty unless the caller fills it (onset_curve_of_file)
   StructureResult structure;            // for figures
 };
 
 // Intensity of eq. 9: spectral peaks of a (mean) CQT vector, their level over C4-C6 in dB.
 double peak_level_db(const float* magnitudes, int bins, int first_bin, int last_bin);
 
-// The analysis CQT: C3-C6 semitones, long windows (neighbours 20 dB down), 46 ms hops at 22.05 kHz.
+// The analysis CQT: C3-C6 semitones, long windows (neighbours 20 dB down), 46 ms hops at 5.5125 kHz.
 ConstantQConfig analysis_cq_config();
 
 // The longest song the full-song analysis takes. Its repetition structure compares every beat with
-// every other, so time and memory grow with the square of the length: an hour took 30 s and 1.3 GB
-// (70 s and 3 GB with the dance), ten hours would not fit in memory. Longer recordings: d2m live --file
-// SONG --freewheel, which runs in bounded memory.
+// every other, so time and memory grow with the square of the length (it keeps two triangles of
+// beats x beats: an hour of 7,200 beats took 42 s and 354 MB), and ten hours would not fit in memory.
+// Longer recordings: d2m live --file SONG --freewheel, which runs in bounded memory.
 constexpr double kMaxSongSeconds = 3600.0;
 
 // `progress` (may be empty) is called with 0..1. Throws InputError for a file that does not open, is cut

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 
 #include "png_canvas.hpp"
 #include "rt/core/error.hpp"
@@ -10,18 +11,19 @@
 namespace d2m {
 namespace {
 
-// A square matrix as a grey image (dark = similar/high), origin at the bottom left as in the paper.
-void heatmap(const std::vector<float>& m, int n, const std::string& title, const std::string& path, bool lower_only) {
+// A square matrix, m(i, j), as a grey image (dark = similar/high), origin at the bottom left as in the paper.
+void heatmap(const std::function<float(int, int)>& m, int n, const std::string& title, const std::string& path, bool lower_only) {
   const int cell = std::max(1, 600 / std::max(1, n));
   const int size = cell * n;
   PngCanvas c(size + 40, size + 50);
   float lo = 1e30f, hi = -1e30f;
-  for (float v : m) lo = std::min(lo, v), hi = std::max(hi, v);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) lo = std::min(lo, m(i, j)), hi = std::max(hi, m(i, j));
   const float span = hi > lo ? hi - lo : 1.0f;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       if (lower_only && j > i) continue;
-      const float v = (m[static_cast<size_t>(i) * n + j] - lo) / span;
+      const float v = (m(i, j) - lo) / span;
       const auto g = static_cast<std::uint8_t>(255.0f * (1.0f - v));
       // row i is time (x), column j is the other time or the lag (y, upwards)
       c.fill_rect(20 + i * cell, 40 + size - (j + 1) * cell, 20 + (i + 1) * cell - 1, 40 + size - j * cell - 1, {g, g, g});
@@ -39,13 +41,13 @@ void plot_music_analysis(const MusicAnalysis& a, const std::string& dir) {
   const auto& s = a.structure;
   const auto at = [&](const char* name) { return (std::filesystem::path(dir) / name).string(); };
   if (s.frames > 0) {
-    heatmap(s.similarity, s.frames, "(a) similarity S(i,j), beats", at("similarity.png"), false);
-    heatmap(s.time_lag, s.frames, "(b) time-lag T(i,l): x time, y lag", at("time_lag.png"), true);
-    heatmap(s.filtered, s.frames, "(c) after erosion and dilation", at("time_lag_filtered.png"), true);
+    heatmap([&](int i, int j) { return s.similarity_at(i, j); }, s.frames, "(a) similarity S(i,j), beats", at("similarity.png"), false);
+    heatmap([&](int i, int l) { return s.time_lag_at(i, l); }, s.frames, "(b) time-lag T(i,l): x time, y lag", at("time_lag.png"), true);
+    heatmap([&](int i, int l) { return s.filtered_at(i, l); }, s.frames, "(c) after erosion and dilation", at("time_lag_filtered.png"), true);
     std::vector<float> rep(static_cast<size_t>(s.frames) * s.frames, 0.0f);
     for (const auto& r : s.repetitions)
       for (int i = r.start; i < r.end; ++i) rep[static_cast<size_t>(i) * s.frames + r.lag] = 1.0f;
-    heatmap(rep, s.frames, "(d) extracted repetitions", at("repetitions.png"), true);
+    heatmap([&](int i, int l) { return rep[static_cast<size_t>(i) * s.frames + l]; }, s.frames, "(d) extracted repetitions", at("repetitions.png"), true);
   }
   // Onsets with beats, first 30 s.
   const double span = std::min(30.0, a.duration_s);

@@ -55,43 +55,42 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
   res.frames = n;
   if (n == 0) return res;
   const auto N = static_cast<size_t>(n);
-  std::vector<double> d(N * N, 0.0);
+  const size_t cells = StructureResult::tri(n - 1, n - 1) + 1;
+  // d into the similarity's own storage, then S = 1/d (eq. 6) in place, with eps so that identical
+  // frames stay finite; scaled to [0, 1].
+  auto& sim = res.similarity;
+  sim.assign(cells, 0.0f);
   double dmax = 0;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < i; ++j) {
       const double v = timbre_robust_distance(&frames[static_cast<size_t>(i) * bins], &frames[static_cast<size_t>(j) * bins], bins);
-      d[static_cast<size_t>(i) * N + j] = d[static_cast<size_t>(j) * N + i] = v;
+      sim[StructureResult::tri(i, j)] = static_cast<float>(v);
       dmax = std::max(dmax, v);
     }
-  // S = 1/d (eq. 6), with eps so that identical frames stay finite; scaled to [0, 1].
   const double eps = std::max(1e-9, 0.02 * dmax);
-  res.similarity.assign(N * N, 0.0f);
-  for (size_t k = 0; k < N * N; ++k) res.similarity[k] = static_cast<float>(eps / (d[k] + eps));
-  // Time-lag matrix: row i, column l holds S(i, i - l).
-  res.time_lag.assign(N * N, 0.0f);
-  for (int i = 0; i < n; ++i)
-    for (int l = 0; l <= i; ++l) res.time_lag[static_cast<size_t>(i) * N + l] = res.similarity[static_cast<size_t>(i) * N + (i - l)];
+  for (auto& v : sim) v = static_cast<float>(eps / (v + eps));
   // Erosion then dilation along time (rows) for every lag: short chance matches vanish, held repeats
-  // (horizontal lines in the paper's Fig. 2) survive at their full length.
+  // (horizontal lines in the paper's Fig. 2) survive at their full length. One lag at a time.
   const int half = p.morph_length / 2;
-  std::vector<float> eroded(N * N, 0.0f);
-  res.filtered.assign(N * N, 0.0f);
-  for (int l = 0; l < n; ++l)
+  res.filtered.assign(cells, 0.0f);
+  std::vector<float> eroded(N);
+  for (int l = 0; l < n; ++l) {
     for (int i = l; i < n; ++i) {
       float v = 1.0f;
-      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::min(v, res.time_lag[static_cast<size_t>(t) * N + l]);
-      eroded[static_cast<size_t>(i) * N + l] = v;
+      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::min(v, res.time_lag_at(t, l));
+      eroded[static_cast<size_t>(i)] = v;
     }
-  for (int l = 0; l < n; ++l)
     for (int i = l; i < n; ++i) {
       float v = 0.0f;
-      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::max(v, eroded[static_cast<size_t>(t) * N + l]);
-      res.filtered[static_cast<size_t>(i) * N + l] = v;
+      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::max(v, eroded[static_cast<size_t>(t)]);
+      res.filtered[StructureResult::tri(i, l)] = v;
     }
+  }
   // Threshold at a quantile of the filtered values at admissible lags.
   std::vector<float> vals;
+  if (n > p.min_lag) vals.reserve(StructureResult::tri(n - 1 - p.min_lag, n - 1 - p.min_lag) + 1);
   for (int l = p.min_lag; l < n; ++l)
-    for (int i = l; i < n; ++i) vals.push_back(res.filtered[static_cast<size_t>(i) * N + l]);
+    for (int i = l; i < n; ++i) vals.push_back(res.filtered_at(i, l));
   if (vals.empty()) {
     res.segments.push_back({0, n, "A"});
     return res;
@@ -105,7 +104,7 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
     for (int i = l; i <= n; ++i) {
       // Above the threshold and a peak across lags: a held chord makes neighbouring lags similar too,
       // but the repeat is at the lag where the match is best.
-      const auto at = [&](int lag) { return lag >= 0 && lag <= i ? res.filtered[static_cast<size_t>(i) * N + lag] : 0.0f; };
+      const auto at = [&](int lag) { return lag >= 0 && i < n ? res.filtered_at(i, lag) : 0.0f; };
       const bool on = i < n && at(l) > thr && at(l) >= at(l - 1) && at(l) >= at(l + 1);
       if (on && run < 0) run = i;
       if (!on && run >= 0) {
@@ -131,8 +130,8 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
     std::nth_element(vals.begin(), vals.begin() + static_cast<long>(vals.size() / 2), vals.end());
     const float low = vals[vals.size() / 2];
     for (auto& r : kept) {
-      while (r.start - 1 >= r.lag && res.time_lag[static_cast<size_t>(r.start - 1) * N + r.lag] > low) --r.start;
-      while (r.end < n && res.time_lag[static_cast<size_t>(r.end) * N + r.lag] > low) ++r.end;
+      while (r.start - 1 >= r.lag && res.time_lag_at(r.start - 1, r.lag) > low) --r.start;
+      while (r.end < n && res.time_lag_at(r.end, r.lag) > low) ++r.end;
     }
     std::sort(kept.begin(), kept.end(), [](const Repetition& a, const Repetition& b) { return a.start < b.start; });
     res.repetitions = kept;

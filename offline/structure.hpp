@@ -29,9 +29,16 @@ struct Repetition {
 
 struct StructureResult {
   int frames = 0;
-  std::vector<float> similarity;  // frames x frames, S = 1 / (d + eps), scaled to [0, 1]
-  std::vector<float> time_lag;    // frames x frames: T(i, l) = S(i, i - l) for l <= i
-  std::vector<float> filtered;    // after erosion and dilation
+  // S = 1 / (d + eps), scaled to [0, 1]; symmetric.
+  float similarity_at(int i, int j) const { return j <= i ? similarity[tri(i, j)] : similarity[tri(j, i)]; }
+  // The time-lag matrix T(i, l) = S(i, i - l), for lags l <= i (0 above).
+  float time_lag_at(int i, int l) const { return l <= i ? similarity[tri(i, i - l)] : 0.0f; }
+  // T after erosion and dilation along time, for lags l <= i (0 above).
+  float filtered_at(int i, int l) const { return l <= i ? filtered[tri(i, l)] : 0.0f; }
+  // Lower triangles, packed (an hour of beats would not fit as full squares): row i holds i + 1 values.
+  static size_t tri(int i, int j) { return static_cast<size_t>(i) * (static_cast<size_t>(i) + 1) / 2 + static_cast<size_t>(j); }
+  std::vector<float> similarity;  // S(i, j), j <= i
+  std::vector<float> filtered;    // filtered T(i, l), l <= i
   std::vector<Repetition> repetitions;
   struct Segment {
     int start, end;  // beats

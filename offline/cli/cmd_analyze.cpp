@@ -9,6 +9,7 @@
 #include "offline/analysis_json.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
+#include "offline/onset_curve.hpp"
 #include "rt/core/atomic_file.hpp"
 
 namespace d2m::cli {
@@ -27,7 +28,8 @@ void add_analyze(CLI::App& app) {
       std::fprintf(stderr, "\r[%-40s] %3d%%", std::string(static_cast<size_t>(w), '#').c_str(), static_cast<int>(f * 100));
       if (f >= 1.0) std::fprintf(stderr, "\n");
     };
-    const MusicAnalysis a = analyze_music(song, progress);
+    MusicAnalysis a = analyze_music(song, progress);
+    if (!plots.empty()) a.onsets = onset_curve_of_file(song);  // its own read: only the figure needs it
     if (!json_out.empty()) {
       const auto j = analysis_json(a);
       write_file_atomically(json_out, [&](std::ostream& o) { o << j.dump(1) << '\n'; });

@@ -76,7 +76,7 @@ FluxFrame BandFlux::process(const float* hop_samples) {
   std::copy(hop_samples, hop_samples + hop, ring_.end() - static_cast<long>(hop));
   for (size_t i = 0; i < ring_.size(); ++i) frame_[i] = ring_[i] * hann_[i];
   kiss_fftr(fft_, frame_.data(), reinterpret_cast<kiss_fft_cpx*>(spectrum_.data()));
-  for (size_t k = 0; k < mag_.size(); ++k) mag_[k] = std::hypot(spectrum_[2 * k], spectrum_[2 * k + 1]);
+  for (size_t k = 0; k < mag_.size(); ++k) mag_[k] = std::sqrt(spectrum_[2 * k] * spectrum_[2 * k] + spectrum_[2 * k + 1] * spectrum_[2 * k + 1]);
   for (size_t b = 0; b < bands_.size(); ++b) {
     const float* w = &weight_[static_cast<size_t>(wofs_[b])];
     float s = 0;

@@ -114,46 +114,66 @@ std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const Rhy
   const auto& entries = sp.entries();
   const auto& arcs = sp.arcs();
   const size_t ns = static_cast<size_t>(sp.states()), ne = entries.size();
-  std::vector<float> prev(ns), cur(ns), ll(static_cast<size_t>(model.classes()));
+  std::vector<float> prev(ns), cur(ns), ll(static_cast<size_t>(model.classes())), entry_best(ne);
   // Only the states where a beat begins have a choice of predecessor; store which arc won.
   std::vector<std::uint8_t> back(n * ne);
+  // The entry index of each beat-start state, for the pass below and for back-tracking.
+  std::vector<int> entry_of(ns, -1);
+  for (size_t e = 0; e < ne; ++e) entry_of[static_cast<size_t>(entries[e].state)] = static_cast<int>(e);
+  // The space's runs of one class, cut where a beat begins too, so that each run's states but its first
+  // come from their left neighbour, and the first from its left neighbour or, where a beat begins, from
+  // the best arc.
+  struct Run {
+    int begin, end, cls, entry;
+  };
+  std::vector<Run> runs;
+  for (const auto& r : sp.runs()) {
+    int b = r.begin;
+    for (int st = r.begin + 1; st < r.end; ++st)
+      if (entry_of[static_cast<size_t>(st)] >= 0) runs.push_back({b, st, r.cls, entry_of[static_cast<size_t>(b)]}), b = st;
+    runs.push_back({b, r.end, r.cls, entry_of[static_cast<size_t>(b)]});
+  }
   const auto kappa = static_cast<float>(sp.config().observation_weight);
   model.log_likelihoods(frames[0], ll.data());
   for (auto& v : ll) v *= kappa;
   for (size_t s = 0; s < ns; ++s) prev[s] = sp.initial_log()[s] + ll[sp.classes()[s]];
+  // Each step in one pass over the states: advance within the beat, add the observation, and find the
+  // best score; `top` (the previous step's best) is taken off on the way, so that the scores stay near
+  // zero and float precision lasts any length of song.
+  float top = 0.0f;
   for (size_t t = 1; t < n; ++t) {
-    for (const auto& b : blocks)
-      std::copy(prev.begin() + b.offset, prev.begin() + b.offset + b.length - 1, cur.begin() + b.offset + 1);
     std::uint8_t* bk = &back[t * ne];
     for (size_t e = 0; e < ne; ++e) {
       float best = -std::numeric_limits<float>::infinity();
       int arg = 0;
       for (int a = entries[e].arc_begin; a < entries[e].arc_end; ++a) {
-        const float v = prev[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] + arcs[static_cast<size_t>(a)].log_p;
+        const float v = (prev[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] - top) + arcs[static_cast<size_t>(a)].log_p;
         if (v > best) best = v, arg = a - entries[e].arc_begin;
       }
-      cur[static_cast<size_t>(entries[e].state)] = best;
+      entry_best[e] = best;
       bk[e] = static_cast<std::uint8_t>(arg);
     }
     model.log_likelihoods(frames[t], ll.data());
     for (auto& v : ll) v *= kappa;
-    float top = -std::numeric_limits<float>::infinity();
-    for (const auto& r : sp.runs()) {
+    float next_top = -std::numeric_limits<float>::infinity();
+    for (const auto& r : runs) {
       const float l = ll[static_cast<size_t>(r.cls)];
+      int s = r.begin;
       float m = -std::numeric_limits<float>::infinity();
-      for (int s = r.begin; s < r.end; ++s) {
-        cur[static_cast<size_t>(s)] += l;
-        m = std::max(m, cur[static_cast<size_t>(s)]);
+      if (r.entry >= 0) m = cur[static_cast<size_t>(s)] = entry_best[static_cast<size_t>(r.entry)] + l, ++s;
+      const float* from = prev.data() + s - 1;
+      float* to = cur.data() + s;
+      for (int k = 0; k < r.end - s; ++k) {
+        to[k] = (from[k] - top) + l;
+        m = std::max(m, to[k]);
       }
-      top = std::max(top, m);
+      next_top = std::max(next_top, m);
     }
-    // Keep the scores near zero so float precision lasts any length of song.
-    for (size_t s = 0; s < ns; ++s) cur[s] -= top;
+    top = next_top;
     std::swap(prev, cur);
   }
-  // The entry index of each beat-start state, for back-tracking.
-  std::vector<int> entry_of(ns, -1);
-  for (size_t e = 0; e < ne; ++e) entry_of[static_cast<size_t>(entries[e].state)] = static_cast<int>(e);
+  if (n > 1)
+    for (auto& v : prev) v -= top;
   int s = static_cast<int>(std::max_element(prev.begin(), prev.end()) - prev.begin());
   std::vector<DecodedBeat> rev;
   for (size_t t = n; t-- > 0;) {
