@@ -6,7 +6,7 @@
 # and memory over a long run. Writes Markdown (each bench's own table, verbatim) and exits non-zero if any
 # bench failed (the report says which: a failed bench is never a score of 0).
 # Usage: bench/report.sh [-o REPORT.md] [--only LIST] [BUILD_DIR]
-#   LIST: comma-separated sections of machine,speed,callback,latency,crafted,beats,live,structure,dance,soak
+#   LIST: comma-separated sections of machine,speed,clipspeed,callback,latency,crafted,beats,live,structure,dance,soak
 #   (the default, all, takes hours on 2 cores: beats trains four cross-validation models).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -87,6 +87,7 @@ latency() {
 
 section machine "Machine" machine
 section speed "Analysis speed against the peers' beats alone" speed
+section clipspeed "Analysis speed per reference clip against the peers' beats alone (bench/analysis_speed.sh)" bench/analysis_speed.sh "$build"
 section callback "Live callback CPU at 64 / 128 / 256 frames, pacing (bench/live_stream pacing)" "$build/bench/live_stream" pacing
 section latency "Latency path on a dummy JACK server, software loop (d2m latency)" latency
 section crafted "Hostile files (bench/crafted_files.sh)" bench/crafted_files.sh "$build"

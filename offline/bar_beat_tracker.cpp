@@ -49,17 +49,25 @@ FluxFeatures flux_features_of_samples(const std::vector<float>& s, const BandFlu
       cfg);
 }
 
+BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfig& config) {
+  BarPointerConfig c = config;
+  c.frame_rate = frame_rate;
+  return c;
+}
+
 BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const BarPointerConfig& config) {
+  if (f.rms < 3e-4 || f.frames.size() < 8) return bar_beats_of_path(f, {}, model);
+  const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
+  return bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames), model);
+}
+
+BarBeats bar_beats_of_path(const FluxFeatures& f, const std::vector<DecodedBeat>& d, const RhythmModel& model) {
   BarBeats out;
   // Digital silence or near it (below -70 dBFS RMS over the song): no beats to find.
   if (f.rms < 3e-4 || f.frames.size() < 8) {
     out.silent = true;
     return out;
   }
-  BarPointerConfig c = config;
-  c.frame_rate = f.frame_rate;
-  const BarPointerSpace space(c, model);
-  const std::vector<DecodedBeat> d = bar_pointer_decode(space, model, f.frames);
   // The path runs through the whole file; beats are kept only while music plays (from the first onset to
   // half a beat after the last, an onset being a frame whose flux is half its running mean or more: a
   // silent tail has features of exactly zero, a ringing one small ones).

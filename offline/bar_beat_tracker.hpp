@@ -34,5 +34,10 @@ struct BarBeats {
 
 BarBeats track_bar_beats(const FluxFeatures& features, const RhythmModel& model = RhythmModel::builtin(),
                          const BarPointerConfig& config = {});
+// The configuration track_bar_beats decodes with, at the features' frame rate.
+BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfig& config = {});
+// Its second half, for a caller that decoded the path itself (BarPointerViterbi, beside the reading):
+// beats, bars and tempo from the decoded path and the features it came from.
+BarBeats bar_beats_of_path(const FluxFeatures& features, const std::vector<DecodedBeat>& path, const RhythmModel& model = RhythmModel::builtin());
 
 }  // namespace d2m

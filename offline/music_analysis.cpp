@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
@@ -31,6 +36,80 @@ double peak_level_db(const float* x, int bins, int first, int last) {
 }
 
 namespace {
+
+// BarPointerViterbi on its own thread, fed in batches of frames. Whatever way the analysis ends, the
+// thread is stopped and joined.
+class PathDecoder {
+ public:
+  PathDecoder(const BarPointerSpace& space, const RhythmModel& model, size_t frames_expected) : viterbi_(space, model) {
+    viterbi_.reserve(frames_expected);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~PathDecoder() {  // the analysis failed: what is still queued is not wanted
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      queue_.clear();
+    }
+    stop();
+  }
+  void push(const FluxFrame& f) {
+    batch_.push_back(f);
+    if (batch_.size() >= 256) hand_over();
+  }
+  // The decoded path of every frame pushed.
+  std::vector<DecodedBeat> finish() {
+    hand_over();
+    stop();
+    if (error_) std::rethrow_exception(error_);
+    return viterbi_.finish();
+  }
+
+ private:
+  void hand_over() {
+    if (batch_.empty()) return;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      queue_.push_back(std::move(batch_));
+    }
+    batch_.clear();
+    cv_.notify_one();
+  }
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_ = true;
+    }
+    cv_.notify_one();
+    if (thread_.joinable()) thread_.join();
+  }
+  void run() {
+    try {
+      for (;;) {
+        std::vector<FluxFrame> work;
+        {
+          std::unique_lock<std::mutex> lock(mu_);
+          cv_.wait(lock, [this] { return !queue_.empty() || done_; });
+          if (queue_.empty()) return;  // done, and everything handed over is decoded
+          work = std::move(queue_.front());
+          queue_.pop_front();
+        }
+        for (const auto& f : work) viterbi_.push(f);
+      }
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+  }
+
+  BarPointerViterbi viterbi_;
+  std::vector<FluxFrame> batch_;
+  std::deque<std::vector<FluxFrame>> queue_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
 std::string fmt_minutes(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
@@ -58,6 +137,11 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   FluxFeatures flux_features;
   flux_features.frame_rate = flux.frame_rate();
   flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
+  // The beat path's forward pass runs on a second thread as the features come: the read and both
+  // transforms on one core, the decoding on the other.
+  const RhythmModel& model = RhythmModel::builtin();
+  const BarPointerSpace space(bar_pointer_config_for(flux_features.frame_rate), model);
+  PathDecoder decoder(space, model, static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
   const ConstantQConfig cfg = analysis_cq_config();
   ConstantQ cq(cfg);
   HalfbandDecimator half[3];  // 44.1 to 22.05, 11.025 and 5.5125 kHz
@@ -99,7 +183,11 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
         const float x = block[i];
         sq += static_cast<double>(x) * x;
         flux_in[flux_fill++] = x;
-        if (flux_fill == flux_hop) flux_features.frames.push_back(flux.process(flux_in.data())), flux_fill = 0;
+        if (flux_fill == flux_hop) {
+          flux_features.frames.push_back(flux.process(flux_in.data()));
+          decoder.push(flux_features.frames.back());
+          flux_fill = 0;
+        }
         cq_in[cq_fill++] = x;
         if (cq_fill == cq_block) analysis_frame(), cq_fill = 0;
       }
@@ -111,6 +199,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     if (flux_fill > 0) {
       std::fill(flux_in.begin() + static_cast<long>(flux_fill), flux_in.end(), 0.0f);
       flux_features.frames.push_back(flux.process(flux_in.data()));
+      decoder.push(flux_features.frames.back());
     }
     if (cq_fill > 0) {
       std::fill(cq_in.begin() + static_cast<long>(cq_fill), cq_in.end(), 0.0f);
@@ -118,7 +207,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     }
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
-  const BarBeats beats = track_bar_beats(flux_features);
+  const BarBeats beats = bar_beats_of_path(flux_features, decoder.finish(), model);
   report(0.95);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;

@@ -1,8 +1,8 @@
 #pragma once
 // Full-song music analysis for the offline mode: beats and tempo, downbeats, repetition structure
 // into labelled segments, and intensity (paper eq. 9) per segment and as a curve. One streaming read of
-// the file feeds the beat tracker's features and the analysis CQT, whose frames (46 ms, 37 bins: 11 MB
-// an hour) are kept until the beats are known; no sample is kept.
+// the file feeds the beat tracker's features (decoded on a second thread as they come) and the analysis
+// CQT, whose frames (46 ms, 37 bins: 11 MB an hour) are kept until the beats are known; no sample is kept.
 #include <functional>
 #include <string>
 #include <vector>

@@ -39,12 +39,22 @@ double timbre_robust_distance(const float* x, const float* y, int bins) {
   ny = ny > 0 ? 1.0 / std::sqrt(ny) : 0.0;
   double dv[256];
   const int nb = std::min(bins, 256);
-  for (int n = 0; n < nb; ++n) dv[n] = std::abs(x[n] * nx - y[n] * ny);
-  double d = 0;
+  double sum = 0, sq = 0;
+  for (int n = 0; n < nb; ++n) {
+    dv[n] = std::abs(x[n] * nx - y[n] * ny);
+    sum += dv[n];
+    sq += dv[n] * dv[n];
+  }
+  // d = sum over lags m of W(m) R(m). W is 1 but at the harmonic lags, so d is the sum of R over every
+  // lag, which is the sum over all pairs n <= n' of dv[n] dv[n'] = (sum^2 + sum of squares) / 2, less
+  // (1 - W) R(m) at those few lags: a handful of dot products instead of one per lag.
+  double d = 0.5 * (sum * sum + sq);
   for (int m = 0; m < nb; ++m) {
+    const double w = lag_weight(m);
+    if (w == 1.0) continue;
     double r = 0;
     for (int n = 0; n + m < nb; ++n) r += dv[n + m] * dv[n];
-    d += lag_weight(m) * r;
+    d -= (1.0 - w) * r;
   }
   return d;
 }

@@ -104,88 +104,99 @@ int BarPointerSpace::block_of(int state) const {
   return static_cast<int>(it - blocks_.begin()) - 1;
 }
 
-std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const RhythmModel& model,
-                                            const std::vector<FluxFrame>& frames) {
+BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmModel& model)
+    : sp_(sp), model_(model), prev_(static_cast<size_t>(sp.states())), cur_(prev_.size()), ll_(static_cast<size_t>(model.classes())),
+      entry_best_(sp.entries().size()), entry_of_(prev_.size(), -1) {
   if (model.cells() != sp.cells()) throw InputError("rhythm model and state space disagree on cells per beat");
-  std::vector<DecodedBeat> beats;
-  const size_t n = frames.size();
-  if (n == 0) return beats;
-  const auto& blocks = sp.blocks();
   const auto& entries = sp.entries();
-  const auto& arcs = sp.arcs();
-  const size_t ns = static_cast<size_t>(sp.states()), ne = entries.size();
-  std::vector<float> prev(ns), cur(ns), ll(static_cast<size_t>(model.classes())), entry_best(ne);
-  // Only the states where a beat begins have a choice of predecessor; store which arc won.
-  std::vector<std::uint8_t> back(n * ne);
-  // The entry index of each beat-start state, for the pass below and for back-tracking.
-  std::vector<int> entry_of(ns, -1);
-  for (size_t e = 0; e < ne; ++e) entry_of[static_cast<size_t>(entries[e].state)] = static_cast<int>(e);
+  for (size_t e = 0; e < entries.size(); ++e) entry_of_[static_cast<size_t>(entries[e].state)] = static_cast<int>(e);
   // The space's runs of one class, cut where a beat begins too, so that each run's states but its first
   // come from their left neighbour, and the first from its left neighbour or, where a beat begins, from
   // the best arc.
-  struct Run {
-    int begin, end, cls, entry;
-  };
-  std::vector<Run> runs;
   for (const auto& r : sp.runs()) {
     int b = r.begin;
     for (int st = r.begin + 1; st < r.end; ++st)
-      if (entry_of[static_cast<size_t>(st)] >= 0) runs.push_back({b, st, r.cls, entry_of[static_cast<size_t>(b)]}), b = st;
-    runs.push_back({b, r.end, r.cls, entry_of[static_cast<size_t>(b)]});
+      if (entry_of_[static_cast<size_t>(st)] >= 0) runs_.push_back({b, st, r.cls, entry_of_[static_cast<size_t>(b)]}), b = st;
+    runs_.push_back({b, r.end, r.cls, entry_of_[static_cast<size_t>(b)]});
   }
-  const auto kappa = static_cast<float>(sp.config().observation_weight);
-  model.log_likelihoods(frames[0], ll.data());
-  for (auto& v : ll) v *= kappa;
-  for (size_t s = 0; s < ns; ++s) prev[s] = sp.initial_log()[s] + ll[sp.classes()[s]];
-  // Each step in one pass over the states: advance within the beat, add the observation, and find the
-  // best score; `top` (the previous step's best) is taken off on the way, so that the scores stay near
-  // zero and float precision lasts any length of song.
-  float top = 0.0f;
-  for (size_t t = 1; t < n; ++t) {
-    std::uint8_t* bk = &back[t * ne];
-    for (size_t e = 0; e < ne; ++e) {
-      float best = -std::numeric_limits<float>::infinity();
-      int arg = 0;
-      for (int a = entries[e].arc_begin; a < entries[e].arc_end; ++a) {
-        const float v = (prev[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] - top) + arcs[static_cast<size_t>(a)].log_p;
-        if (v > best) best = v, arg = a - entries[e].arc_begin;
-      }
-      entry_best[e] = best;
-      bk[e] = static_cast<std::uint8_t>(arg);
-    }
-    model.log_likelihoods(frames[t], ll.data());
-    for (auto& v : ll) v *= kappa;
-    float next_top = -std::numeric_limits<float>::infinity();
-    for (const auto& r : runs) {
-      const float l = ll[static_cast<size_t>(r.cls)];
-      int s = r.begin;
-      float m = -std::numeric_limits<float>::infinity();
-      if (r.entry >= 0) m = cur[static_cast<size_t>(s)] = entry_best[static_cast<size_t>(r.entry)] + l, ++s;
-      const float* from = prev.data() + s - 1;
-      float* to = cur.data() + s;
-      for (int k = 0; k < r.end - s; ++k) {
-        to[k] = (from[k] - top) + l;
-        m = std::max(m, to[k]);
-      }
-      next_top = std::max(next_top, m);
-    }
-    top = next_top;
-    std::swap(prev, cur);
+}
+
+void BarPointerViterbi::push(const FluxFrame& frame) {
+  const auto kappa = static_cast<float>(sp_.config().observation_weight);
+  model_.log_likelihoods(frame, ll_.data());
+  for (auto& v : ll_) v *= kappa;
+  const size_t ne = entry_best_.size();
+  back_.resize(back_.size() + ne);
+  if (frames_++ == 0) {
+    for (size_t s = 0; s < prev_.size(); ++s) prev_[s] = sp_.initial_log()[s] + ll_[sp_.classes()[s]];
+    return;
   }
+  // One pass over the states: advance within the beat, add the observation, and find the best score;
+  // `top_` (the previous step's best) is taken off on the way, so that the scores stay near zero and
+  // float precision lasts any length of song.
+  const auto& entries = sp_.entries();
+  const auto& arcs = sp_.arcs();
+  std::uint8_t* bk = &back_[back_.size() - ne];
+  for (size_t e = 0; e < ne; ++e) {
+    float best = -std::numeric_limits<float>::infinity();
+    int arg = 0;
+    for (int a = entries[e].arc_begin; a < entries[e].arc_end; ++a) {
+      const float v = (prev_[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] - top_) + arcs[static_cast<size_t>(a)].log_p;
+      if (v > best) best = v, arg = a - entries[e].arc_begin;
+    }
+    entry_best_[e] = best;
+    bk[e] = static_cast<std::uint8_t>(arg);
+  }
+  const float top = top_;
+  float next_top = -std::numeric_limits<float>::infinity();
+  for (const auto& r : runs_) {
+    const float l = ll_[static_cast<size_t>(r.cls)];
+    int s = r.begin;
+    float m = -std::numeric_limits<float>::infinity();
+    if (r.entry >= 0) m = cur_[static_cast<size_t>(s)] = entry_best_[static_cast<size_t>(r.entry)] + l, ++s;
+    const float* from = prev_.data() + s - 1;
+    float* to = cur_.data() + s;
+    for (int k = 0; k < r.end - s; ++k) {
+      to[k] = (from[k] - top) + l;
+      m = std::max(m, to[k]);
+    }
+    next_top = std::max(next_top, m);
+  }
+  top_ = next_top;
+  std::swap(prev_, cur_);
+}
+
+std::vector<DecodedBeat> BarPointerViterbi::finish() {
+  std::vector<DecodedBeat> beats;
+  const size_t n = frames_;
+  if (n == 0) return beats;
   if (n > 1)
-    for (auto& v : prev) v -= top;
-  int s = static_cast<int>(std::max_element(prev.begin(), prev.end()) - prev.begin());
+    for (auto& v : prev_) v -= top_;
+  const auto& blocks = sp_.blocks();
+  const auto& entries = sp_.entries();
+  const auto& arcs = sp_.arcs();
+  const size_t ne = entries.size();
+  int s = static_cast<int>(std::max_element(prev_.begin(), prev_.end()) - prev_.begin());
   std::vector<DecodedBeat> rev;
   for (size_t t = n; t-- > 0;) {
-    const auto& blk = blocks[static_cast<size_t>(sp.block_of(s))];
+    const auto& blk = blocks[static_cast<size_t>(sp_.block_of(s))];
     const int j = s - blk.offset;
-    if (j % blk.period == 0) rev.push_back({static_cast<int>(t), j / blk.period + 1, blk.meter, sp.bpm_of_period(blk.period)});
+    if (j % blk.period == 0) rev.push_back({static_cast<int>(t), j / blk.period + 1, blk.meter, sp_.bpm_of_period(blk.period)});
     if (t == 0) break;
-    const int e = entry_of[static_cast<size_t>(s)];
-    s = e >= 0 ? arcs[static_cast<size_t>(entries[static_cast<size_t>(e)].arc_begin + back[t * ne + static_cast<size_t>(e)])].from : s - 1;
+    const int e = entry_of_[static_cast<size_t>(s)];
+    s = e >= 0 ? arcs[static_cast<size_t>(entries[static_cast<size_t>(e)].arc_begin + back_[t * ne + static_cast<size_t>(e)])].from : s - 1;
   }
   beats.assign(rev.rbegin(), rev.rend());
+  back_.clear();
+  back_.shrink_to_fit();
   return beats;
+}
+
+std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const RhythmModel& model, const std::vector<FluxFrame>& frames) {
+  BarPointerViterbi v(sp, model);
+  v.reserve(frames.size());
+  for (const auto& f : frames) v.push(f);
+  return v.finish();
 }
 
 }  // namespace d2m

@@ -90,7 +90,33 @@ struct DecodedBeat {
   double bpm;
 };
 
-// The most likely path through the space for a whole song of feature frames (Viterbi).
+// The most likely path through the space for a whole song of feature frames (Viterbi), fed a frame at a
+// time: the forward pass runs as the frames come (beside whatever makes them), the path is traced back
+// at the end. Memory: a byte per beat-start state per frame.
+class BarPointerViterbi {
+ public:
+  // Both must outlive the decoder.
+  BarPointerViterbi(const BarPointerSpace& space, const RhythmModel& model);
+  // Room for this many frames at once, where the caller knows about how many will come.
+  void reserve(size_t frames) { back_.reserve(frames * entry_best_.size()); }
+  void push(const FluxFrame& frame);
+  // The beats of the best path through every frame pushed; the decoder is spent.
+  std::vector<DecodedBeat> finish();
+
+ private:
+  struct Run {
+    int begin, end, cls, entry;
+  };
+  const BarPointerSpace& sp_;
+  const RhythmModel& model_;
+  std::vector<float> prev_, cur_, ll_, entry_best_;
+  std::vector<std::uint8_t> back_;  // per frame, per entry: which arc won
+  std::vector<int> entry_of_;       // the entry index of each beat-start state, or -1
+  std::vector<Run> runs_;
+  size_t frames_ = 0;
+  float top_ = 0.0f;
+};
+
 std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& space, const RhythmModel& model,
                                             const std::vector<FluxFrame>& frames);
 

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
@@ -30,6 +31,29 @@ TEST(Structure, TimbreRobustDistanceSeesThroughHarmonicWeights) {
   const double different = timbre_robust_distance(piano.data(), other_note.data(), 37);
   EXPECT_LT(same_note * 3, different);
   EXPECT_NEAR(timbre_robust_distance(piano.data(), piano.data(), 37), 0.0, 1e-12);
+}
+
+// Eq. 5 summed lag by lag, as the paper writes it, against the library's shortcut.
+TEST(Structure, TimbreRobustDistanceIsEquationFive) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<float> x(37), y(37);
+    for (auto& v : x) v = u(rng) * u(rng);
+    for (auto& v : y) v = u(rng) * u(rng);
+    double nx = 0, ny = 0;
+    for (int n = 0; n < 37; ++n) nx += double(x[n]) * x[n], ny += double(y[n]) * y[n];
+    std::vector<double> dv(37);
+    for (int n = 0; n < 37; ++n) dv[n] = std::abs(x[n] / std::sqrt(nx) - y[n] / std::sqrt(ny));
+    double d = 0;
+    for (int m = 0; m < 37; ++m) {
+      double r = 0;
+      for (int n = 0; n + m < 37; ++n) r += dv[n + m] * dv[n];
+      const bool harmonic = m == 0 || m == 12 || m == 19 || m == 24 || m == 29;
+      d += (harmonic ? 0.05 : 1.0) * r;
+    }
+    EXPECT_NEAR(timbre_robust_distance(x.data(), y.data(), 37), d, 1e-5 * d) << trial;
+  }
 }
 
 TEST(Intensity, PeakLevelIsInDecibels) {
