@@ -21,3 +21,6 @@ target_link_libraries(dance_metrics PRIVATE d2m_offline)
 add_executable(live_stream live_stream.cpp)
 target_link_libraries(live_stream PRIVATE d2m_offline)
 
+
+add_executable(beat_features beat_features.cpp)
+target_link_libraries(beat_features PRIVATE d2m_offline)

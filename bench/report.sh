@@ -93,7 +93,7 @@ section latency "Latency path on a dummy JACK server, software loop (d2m latency
 section crafted "Hostile files (bench/crafted_files.sh)" bench/crafted_files.sh "$build"
 section beats "Beats, offline and live, with aubio, Queen Mary, madmom and BTrack (bench/beat_accuracy.sh)" bench/beat_accuracy.sh "$build"
 section live "Live alignment: beat-locked keyframes against the true beats, with aubio (bench/live_alignment.sh)" bench/live_alignment.sh "$build"
-section structure "Structure on the rendered clips (bench/structure_accuracy.sh)" bench/structure_accuracy.sh "$build"
+section structure "Structure against repeated bars, beside two baselines (bench/structure_accuracy.sh)" bench/structure_accuracy.sh "$build"
 section dance "Dance quality, matched against random selection (bench/dance_quality.sh)" bench/dance_quality.sh "$build"
 section soak "Memory and deliveries over a long run (bench/soak.sh 600 120)" bench/soak.sh 600 120 "$build"
 

@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
-# Structure on the rendered clips of ../shared/data/audio: pairwise precision, recall and F of "bar i
-# repeats bar j", ground truth from identical MIDI content (label_pitched). Usage: bench/structure_accuracy.sh [BUILD_DIR]
+# Structure against exact repeated bars: d2m's bar repeats and sections beside Foote's novelty and a
+# plain chroma repeat search on the same beat-synchronous frames, on the rendered clips (cross-validated)
+# and, as a test set, the recorded songs of fof/ (bench/structure_accuracy.py says how).
+# Usage: bench/structure_accuracy.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/test}
-data=../shared/data/audio/rendered
-[ -d "$data" ] || { echo "structure_accuracy: $data is absent" >&2; exit 2; }
+data=../shared/data/audio
+[ -d "$data/rendered" ] || { echo "structure_accuracy: $data/rendered is absent" >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-printf "%-30s %s\n" clip "P R F"
-for f in "$data"/*.flac; do
-  name=$(basename "${f%.flac}")
-  "$build/d2m" analyze "$f" --json "$tmp/a.json" > /dev/null
-  printf "%-30s %s\n" "$name" "$(bench/score_structure.py "${f%.flac}.bars" "$tmp/a.json")"
-done | tee "$tmp/table"
-awk '{p+=$2; r+=$3; f+=$4; n++} END {printf "%-30s %.3f %.3f %.3f\n", "mean", p/n, r/n, f/n}' "$tmp/table"
+for f in "$data"/rendered/*.flac "$data"/fof/*.flac; do
+  [ -e "$f" ] || continue
+  "$build/bench/beat_features" "$f" "$tmp/$(basename "${f%.flac}").json"
+done
+bench/structure_accuracy.py "$tmp" "$data/rendered" "$data/fof"

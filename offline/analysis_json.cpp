@@ -16,6 +16,8 @@ nlohmann::ordered_json analysis_json(const MusicAnalysis& a) {
   j["segments"] = nlohmann::ordered_json::array();
   for (const auto& s : a.segments)
     j["segments"].push_back({{"start_s", s.start_s}, {"end_s", s.end_s}, {"label", s.label}, {"intensity_db", s.intensity_db}});
+  j["bars"] = nlohmann::ordered_json::array();
+  for (const auto& b : a.bars) j["bars"].push_back({{"start_s", b.start_s}, {"label", b.label}, {"repeats", b.repeats}});
   j["intensity_curve"] = {{"hop_s", a.intensity_hop_s}, {"values", a.intensity_curve}};
   return j;
 }

@@ -247,8 +247,16 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
       frames[i] = count[b] ? comp_sum[i] / static_cast<float>(count[b]) : 0.0f;
     }
   out.structure = analyze_structure(frames, bins);
+  out.beat_features = std::move(frames);
+  out.feature_bins = bins;
 
-  for (const auto& s : out.structure.segments) {
+  // Two levels: sections from the time-lag matrix's repeated phrases (the paper's segmentation, robust
+  // to a change of instrument), and within them which bar repeats which.
+  const BarStructure bar_structure = find_bar_structure(out.structure, out.beat_in_bar);
+  for (const auto& b : bar_structure.bars)
+    out.bars.push_back({b.start == 0 ? 0.0 : out.beats[static_cast<size_t>(b.start)], b.label, b.repeats});
+  const auto& phrases = out.structure.segments;
+  for (const auto& s : phrases) {
     std::vector<float> mean(static_cast<size_t>(bins), 0.0f);
     int frames_in = 0;
     for (int b = s.start; b < s.end; ++b) {

@@ -9,6 +9,7 @@
 
 #include "bar_beat_tracker.hpp"
 #include "onset_curve.hpp"
+#include "bar_structure.hpp"
 #include "structure.hpp"
 
 namespace d2m {
@@ -19,6 +20,12 @@ struct MusicSegment {
   double intensity_db;
 };
 
+struct MusicBar {
+  double start_s;
+  int label;    // bars with one label repeat one another
+  int repeats;  // index of the earlier bar this one repeats, or -1
+};
+
 struct MusicAnalysis {
   double duration_s = 0;
   double sample_rate = 0;  // of the source file
@@ -27,11 +34,16 @@ struct MusicAnalysis {
   std::vector<double> beats, downbeats;  // downbeats and meter from the same model as the beats
   std::vector<int> beat_in_bar;           // per beat, 1 = downbeat
   int meter = 0;                          // beats per bar of most bars
-  std::vector<MusicSegment> segments;
+  std::vector<MusicSegment> segments;  // repeated phrases (sections), labels alike for repeats
+  std::vector<MusicBar> bars;          // bar by bar, which repeats which
   double intensity_hop_s = 0;
   std::vector<double> intensity_curve;  // dB
   OnsetCurve onsets;                    // for figures; empty unless the caller fills it (onset_curve_of_file)
   StructureResult structure;            // for figures
+  // The beat-synchronous frames the structure compared: per beat interval, the mean compressed CQT
+  // (C3-C6, feature_bins values). Kept so that other structure methods can run on the same frames.
+  std::vector<float> beat_features;
+  int feature_bins = 0;
 };
 
 // Intensity of eq. 9: spectral peaks of a (mean) CQT vector, their level over C4-C6 in dB.

@@ -32,6 +32,12 @@ struct UnionFind {
 
 }  // namespace
 
+std::string segment_label(int index) {
+  std::string name(1, static_cast<char>('A' + index % 26));
+  if (index >= 26) name += std::to_string(index / 26);
+  return name;
+}
+
 double timbre_robust_distance(const float* x, const float* y, int bins) {
   double nx = 0, ny = 0;
   for (int n = 0; n < bins; ++n) nx += double(x[n]) * x[n], ny += double(y[n]) * y[n];
@@ -178,9 +184,7 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
     const int root = uf.find(static_cast<int>(s));
     if (label_of[static_cast<size_t>(root)] < 0) label_of[static_cast<size_t>(root)] = next++;
     const int l = label_of[static_cast<size_t>(root)];
-    std::string name(1, static_cast<char>('A' + l % 26));
-    if (l >= 26) name += std::to_string(l / 26);
-    res.segments.push_back({segs[s].first, segs[s].second, name});
+    res.segments.push_back({segs[s].first, segs[s].second, segment_label(l)});
   }
   return res;
 }

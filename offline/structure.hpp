@@ -31,6 +31,8 @@ struct StructureResult {
   int frames = 0;
   // S = 1 / (d + eps), scaled to [0, 1]; symmetric.
   float similarity_at(int i, int j) const { return j <= i ? similarity[tri(i, j)] : similarity[tri(j, i)]; }
+  // d / eps, back from S: a distance in units of eps, for comparisons within one song.
+  double distance_at(int i, int j) const { return 1.0 / static_cast<double>(similarity_at(i, j)) - 1.0; }
   // The time-lag matrix T(i, l) = S(i, i - l), for lags l <= i (0 above).
   float time_lag_at(int i, int l) const { return l <= i ? similarity[tri(i, i - l)] : 0.0f; }
   // T after erosion and dilation along time, for lags l <= i (0 above).
@@ -46,6 +48,9 @@ struct StructureResult {
   };
   std::vector<Segment> segments;
 };
+
+// "A" ... "Z", then "A1" ...: the letters segment labels use.
+std::string segment_label(int index);
 
 // `frames` is frames x bins, row-major.
 StructureResult analyze_structure(const std::vector<float>& frames, int bins, const StructureParams& params = {});

@@ -1,6 +1,7 @@
 // d2m analyze SONG: beats, downbeats, structure and intensity as JSON, and the paper's figures.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -43,6 +44,8 @@ void add_analyze(CLI::App& app) {
                 a.beats.size(), a.downbeats.size(), a.meter);
     for (const auto& s : a.segments) std::printf(" %s[%.1f-%.1f %.0fdB]", s.label.c_str(), s.start_s, s.end_s, s.intensity_db);
     std::printf("\n");
+    const auto repeats = std::count_if(a.bars.begin(), a.bars.end(), [](const MusicBar& b) { return b.repeats >= 0; });
+    std::printf("%zu bars, %ld of them repeat an earlier bar\n", a.bars.size(), static_cast<long>(repeats));
   });
 }
 

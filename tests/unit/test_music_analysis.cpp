@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "offline/bar_structure.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/structure.hpp"
@@ -54,6 +55,42 @@ TEST(Structure, TimbreRobustDistanceIsEquationFive) {
     }
     EXPECT_NEAR(timbre_robust_distance(x.data(), y.data(), 37), d, 1e-5 * d) << trial;
   }
+}
+
+// Bars of four beats in the order A B A C A B', where B' changes one beat of B, then a bar of three
+// that copies A's first three beats: the A's share a label, B' and the short bar repeat nothing.
+TEST(BarStructure, ExactRepeatsShareALabelAndAChangedOrShorterBarDoesNot) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const auto beat_frame = [&] {
+    std::vector<float> v(37);
+    for (auto& x : v) x = u(rng) * u(rng);
+    return v;
+  };
+  std::vector<std::vector<float>> a(4), b(4), c(4);
+  for (auto* p : {&a, &b, &c})
+    for (auto& f : *p) f = beat_frame();
+  auto b_changed = b;
+  b_changed[2] = beat_frame();
+  const std::vector<std::vector<std::vector<float>>> bars = {a, b, a, c, a, b_changed, {a[0], a[1], a[2]}};
+  std::vector<float> frames;
+  std::vector<int> beat_in_bar;
+  for (const auto& bar : bars)
+    for (size_t k = 0; k < bar.size(); ++k) {
+      for (float x : bar[k]) frames.push_back(x * (1.0f + 0.01f * (u(rng) - 0.5f)));  // a little noise on every repeat
+      beat_in_bar.push_back(static_cast<int>(k) + 1);
+    }
+  beat_in_bar.push_back(1);  // the beat that closes the last interval
+  const BarStructure s = find_bar_structure(analyze_structure(frames, 37), beat_in_bar);
+  ASSERT_EQ(s.bars.size(), bars.size());
+  std::vector<int> labels;
+  for (const auto& bar : s.bars) labels.push_back(bar.label);
+  EXPECT_EQ(labels, (std::vector<int>{0, 1, 0, 2, 0, 3, 4}));
+  EXPECT_EQ(s.bars[2].repeats, 0);
+  EXPECT_TRUE(s.bars[4].repeats == 0 || s.bars[4].repeats == 2) << s.bars[4].repeats;
+  for (size_t k : {0u, 1u, 3u, 5u, 6u}) EXPECT_EQ(s.bars[k].repeats, -1) << k;
+  EXPECT_EQ(s.bars[6].start, 24);
+  EXPECT_EQ(s.bars[6].end, 27);
 }
 
 TEST(Intensity, PeakLevelIsInDecibels) {
@@ -119,6 +156,14 @@ TEST(Analyze, JsonHasEveryFieldAndSilenceIsSaid) {
   EXPECT_EQ(j["sample_rate"], 44100);
   EXPECT_GT(j["beats"].size(), 70u);
   EXPECT_TRUE(j["segments"][0].contains("intensity_db"));
+  ASSERT_GE(j["bars"].size(), 15u);  // 40 s at 120 bpm in bars of four
+  for (size_t b = 0; b < j["bars"].size(); ++b) {
+    const int rep = j["bars"][b]["repeats"];
+    EXPECT_LT(rep, static_cast<int>(b));
+    if (rep >= 0) {
+      EXPECT_EQ(j["bars"][b]["label"], j["bars"][static_cast<size_t>(rep)]["label"]);
+    }
+  }
   EXPECT_GT(j["intensity_curve"]["values"].size(), 100u);
   for (const char* png : {"similarity.png", "time_lag.png", "time_lag_filtered.png", "repetitions.png", "onsets.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / "plots" / png)) << png;
