@@ -7,7 +7,9 @@
 // on the song's own log distances, so it needs no threshold chosen on other songs (a rendered song
 // repeats almost sample for sample, a recorded band does not, and a fixed threshold fits one or the
 // other). The cut is never above the median distance of all pairs of bars: a repeat is nearer than a
-// typical pair. A repeating bar takes its nearest earlier bar's label.
+// typical pair. A repeating bar takes its nearest earlier bar's label. Otsu always cuts: in a song
+// that never repeats a bar, the nearer half of the chance likenesses would be called repeats (bars of
+// random spectra: 16 to 30 of 49); the songs measured all repeat.
 // A timbre change can put a repeat of a whole phrase past the cut bar by bar; the time-lag matrix's
 // line search (analyze_structure) still finds it, and gives the song's sections.
 #include <vector>

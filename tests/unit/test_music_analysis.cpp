@@ -1,6 +1,7 @@
 // Structure, intensity and the analyze command on the generated demo song, whose form is known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -91,6 +92,16 @@ TEST(BarStructure, ExactRepeatsShareALabelAndAChangedOrShorterBarDoesNot) {
   for (size_t k : {0u, 1u, 3u, 5u, 6u}) EXPECT_EQ(s.bars[k].repeats, -1) << k;
   EXPECT_EQ(s.bars[6].start, 24);
   EXPECT_EQ(s.bars[6].end, 27);
+}
+
+TEST(BarStructure, OtsuCutsBetweenTwoClustersWhateverTheirSizes) {
+  std::vector<double> v = {5.1, 0.1, 4.9, 0.2, 5.0, 0.15, 5.2, 4.8, 5.05};
+  const double cut = otsu_cut(v);
+  EXPECT_GT(cut, 0.2);
+  EXPECT_LT(cut, 4.8);
+  EXPECT_TRUE(std::is_sorted(v.begin(), v.end()));
+  std::vector<double> one_apart = {1.0, 1.0, 1.0, 9.0};
+  EXPECT_DOUBLE_EQ(otsu_cut(one_apart), 5.0);
 }
 
 TEST(Intensity, PeakLevelIsInDecibels) {
