@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <random>
 
+#include "offline/bar_beat_tracker.hpp"
 #include "offline/onset_curve.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
@@ -104,8 +105,20 @@ void BM_AnalyzeFourMinuteSong(benchmark::State& st) {
 
 }  // namespace
 
+// The offline beat path's forward pass and trace-back over the demo song's features (40 s), per feature frame.
+void BM_ViterbiFrames(benchmark::State& st) {
+  const DemoSong song = generate_demo_song(DemoSongSpec{});
+  const FluxFeatures f = flux_features_of_samples(song.samples);
+  const RhythmModel& model = RhythmModel::builtin();
+  const BarPointerSpace space(bar_pointer_config_for(f.frame_rate), model);
+  for (auto _ : st) benchmark::DoNotOptimize(bar_pointer_decode(space, model, f.frames).size());
+  st.counters["frames"] = static_cast<double>(f.frames.size());
+  st.counters["ns_per_frame"] = benchmark::Counter(static_cast<double>(f.frames.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 BENCHMARK_CAPTURE(sliding_hop, beat_cqt, beat_cq_config());
 BENCHMARK_CAPTURE(sliding_hop, analysis_cqt, analysis_cq_config());
+BENCHMARK(BM_ViterbiFrames)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OnsetPush);
 BENCHMARK(BM_OnlineTrackerHop);
 BENCHMARK(BM_LiveCallback)->Arg(64)->Arg(128)->Arg(256);

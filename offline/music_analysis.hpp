@@ -54,7 +54,7 @@ ConstantQConfig analysis_cq_config();
 
 // The longest song the full-song analysis takes. Its repetition structure compares every beat with
 // every other, so time and memory grow with the square of the length (it keeps two triangles of
-// beats x beats: an hour of 7,200 beats took 32 s and 356 MB), and ten hours would not fit in memory.
+// beats x beats: an hour of 7,200 beats took 29 s and 355 MB), and ten hours would not fit in memory.
 // Longer recordings: d2m live --file SONG --freewheel, which runs in bounded memory.
 constexpr double kMaxSongSeconds = 3600.0;
 

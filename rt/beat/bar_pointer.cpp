@@ -105,86 +105,156 @@ int BarPointerSpace::block_of(int state) const {
 }
 
 BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmModel& model)
-    : sp_(sp), model_(model), prev_(static_cast<size_t>(sp.states())), cur_(prev_.size()), ll_(static_cast<size_t>(model.classes())),
-      entry_best_(sp.entries().size()), entry_of_(prev_.size(), -1) {
+    : sp_(sp), model_(model), entries_(sp.entries().size()), classes_(static_cast<size_t>(model.classes())), pairs_(0),
+      mask_(0), ll_(classes_), initial_(entries_), ended_(entries_), entry_of_(static_cast<size_t>(sp.states()), -1) {
   if (model.cells() != sp.cells()) throw InputError("rhythm model and state space disagree on cells per beat");
   const auto& entries = sp.entries();
-  for (size_t e = 0; e < entries.size(); ++e) entry_of_[static_cast<size_t>(entries[e].state)] = static_cast<int>(e);
-  // The space's runs of one class, cut where a beat begins too, so that each run's states but its first
-  // come from their left neighbour, and the first from its left neighbour or, where a beat begins, from
-  // the best arc.
-  for (const auto& r : sp.runs()) {
-    int b = r.begin;
-    for (int st = r.begin + 1; st < r.end; ++st)
-      if (entry_of_[static_cast<size_t>(st)] >= 0) runs_.push_back({b, st, r.cls, entry_of_[static_cast<size_t>(b)]}), b = st;
-    runs_.push_back({b, r.end, r.cls, entry_of_[static_cast<size_t>(b)]});
+  const auto& blocks = sp.blocks();
+  const auto& classes = sp.classes();
+  std::vector<int> pair_index(classes_ * classes_, -1);
+  for (size_t e = 0; e < entries_; ++e) {
+    const auto& en = entries[e];
+    entry_of_[static_cast<size_t>(en.state)] = static_cast<int>(e);
+    const int period = blocks[static_cast<size_t>(en.block)].period;
+    period_.push_back(period);
+    initial_[e] = sp.initial_log()[static_cast<size_t>(en.state)];  // uniform within a block
+    first_class_.push_back(classes[static_cast<size_t>(en.state)]);
+    last_class_.push_back(classes[static_cast<size_t>(en.state + period - 1)]);
+    meet_begin_.push_back(static_cast<int>(meets_.size()));
+    for (int o = 1; o < period; ++o) {
+      const int a = classes[static_cast<size_t>(en.state + o - 1)], b = classes[static_cast<size_t>(en.state + o)];
+      if (a == b) continue;
+      int& q = pair_index[static_cast<size_t>(a) * classes_ + static_cast<size_t>(b)];
+      if (q < 0) q = static_cast<int>(pair_classes_.size()), pair_classes_.emplace_back(a, b);
+      meets_.push_back({o, q});
+    }
   }
+  meet_begin_.push_back(static_cast<int>(meets_.size()));
+  pairs_ = pair_classes_.size();
+  for (const auto& a : sp.arcs()) {
+    arc_log_p_.push_back(a.log_p);
+    const auto& b = blocks[static_cast<size_t>(sp.block_of(a.from))];
+    arc_beat_.push_back(entry_of_[static_cast<size_t>(b.offset + (a.from - b.offset) / b.period * b.period)]);
+  }
+  size_t ring = 1;
+  while (ring < static_cast<size_t>(sp.max_period()) + 2) ring *= 2;
+  mask_ = ring - 1;
+  sums_.assign(ring * classes_, 0.0);
+  pair_diff_.assign(ring * pairs_, 0.0);
+  arc_score_.resize(arc_log_p_.size());
+  began_.resize(ring * entries_);
+  for (size_t r = 0; r < ring; ++r) std::copy(initial_.begin(), initial_.end(), began_.begin() + static_cast<long>(r * entries_));
+}
+
+double BarPointerViterbi::along(size_t e, long t0, int upto) const {
+  // The same sum as push() forms at a beat's end, cell by cell, for a beat not yet ended.
+  double v = began_[slot(t0) * entries_ + e];
+  int begin = 0, cls = first_class_[e];
+  const auto add = [&](int end) {  // the cell [begin, end) of class cls
+    v += sums_[slot(t0 + std::min(end - 1, upto)) * classes_ + static_cast<size_t>(cls)] - sums_[slot(t0 + begin - 1) * classes_ + static_cast<size_t>(cls)];
+  };
+  for (int m = meet_begin_[e]; m < meet_begin_[e + 1] && meets_[static_cast<size_t>(m)].pos <= upto; ++m) {
+    add(meets_[static_cast<size_t>(m)].pos);
+    begin = meets_[static_cast<size_t>(m)].pos;
+    cls = pair_classes_[static_cast<size_t>(meets_[static_cast<size_t>(m)].pair)].second;
+  }
+  add(upto + 1);
+  return v;
 }
 
 void BarPointerViterbi::push(const FluxFrame& frame) {
   const auto kappa = static_cast<float>(sp_.config().observation_weight);
   model_.log_likelihoods(frame, ll_.data());
-  for (auto& v : ll_) v *= kappa;
-  const size_t ne = entry_best_.size();
-  back_.resize(back_.size() + ne);
-  if (frames_++ == 0) {
-    for (size_t s = 0; s < prev_.size(); ++s) prev_[s] = sp_.initial_log()[s] + ll_[sp_.classes()[s]];
+  const long t = frames_++;
+  {
+    double* sum = &sums_[slot(t) * classes_];
+    const double* before = &sums_[slot(t - 1) * classes_];
+    // A log-likelihood that is not a finite number (a frame of NaN samples) counts as very unlikely: an
+    // infinity in a running sum would make every difference across it NaN.
+    for (size_t c = 0; c < classes_; ++c) {
+      const float l = ll_[c] * kappa;
+      sum[c] = before[c] + (l > -1e30f && l < 1e30f ? static_cast<double>(l) : -1e30);
+    }
+    double* diff = &pair_diff_[slot(t) * pairs_];
+    for (size_t q = 0; q < pairs_; ++q) diff[q] = sum[pair_classes_[q].first] - sum[pair_classes_[q].second];
+  }
+  back_.resize(back_.size() + entries_);
+  double* began_now = &began_[slot(t) * entries_];
+  if (t == 0) {
+    std::copy(initial_.begin(), initial_.end(), began_now);
     return;
   }
-  // One pass over the states: advance within the beat, add the observation, and find the best score;
-  // `top_` (the previous step's best) is taken off on the way, so that the scores stay near zero and
-  // float precision lasts any length of song.
+  // Every beat's score where it ended at t - 1: where it began, plus its first class's sum to its last
+  // class's, with the pairs' differences where one cell gives way to the next. Four partial sums: the
+  // additions of one beat are independent, and one chain of them would wait on each other.
+  const double* last = &sums_[slot(t - 1) * classes_];
+  for (size_t e = 0; e < entries_; ++e) {
+    const long t0 = t - period_[e];
+    double v0 = began_[slot(t0) * entries_ + e], v1 = last[last_class_[e]];
+    double v2 = -sums_[slot(t0 - 1) * classes_ + static_cast<size_t>(first_class_[e])], v3 = 0.0;
+    const Meet* mt = meets_.data() + meet_begin_[e];
+    const int n = meet_begin_[e + 1] - meet_begin_[e];
+    const auto diff = [&](int m) { return pair_diff_[slot(t0 + mt[m].pos - 1) * pairs_ + static_cast<size_t>(mt[m].pair)]; };
+    int m = 0;
+    for (; m + 4 <= n; m += 4) v0 += diff(m), v1 += diff(m + 1), v2 += diff(m + 2), v3 += diff(m + 3);
+    for (; m < n; ++m) v0 += diff(m);
+    ended_[e] = (v0 + v1) + (v2 + v3);
+  }
+  // Then each beat start's best arc from those ends: every arc's score first (no chain of maxima to
+  // wait on), then per beat start the best and the first arc that has it.
   const auto& entries = sp_.entries();
-  const auto& arcs = sp_.arcs();
-  std::uint8_t* bk = &back_[back_.size() - ne];
-  for (size_t e = 0; e < ne; ++e) {
-    float best = -std::numeric_limits<float>::infinity();
+  for (size_t a = 0; a < arc_score_.size(); ++a) arc_score_[a] = ended_[static_cast<size_t>(arc_beat_[a])] + arc_log_p_[a];
+  std::uint8_t* bk = &back_[back_.size() - entries_];
+  for (size_t e = 0; e < entries_; ++e) {
+    const double* v = arc_score_.data() + entries[e].arc_begin;
+    const int n = entries[e].arc_end - entries[e].arc_begin;  // at least one: the same tempo
+    double b0 = v[0], b1 = v[0], b2 = v[0], b3 = v[0];
+    int a = 0;
+    for (; a + 4 <= n; a += 4) b0 = std::max(b0, v[a]), b1 = std::max(b1, v[a + 1]), b2 = std::max(b2, v[a + 2]), b3 = std::max(b3, v[a + 3]);
+    for (; a < n; ++a) b0 = std::max(b0, v[a]);
+    const double top = std::max(std::max(b0, b1), std::max(b2, b3));
     int arg = 0;
-    for (int a = entries[e].arc_begin; a < entries[e].arc_end; ++a) {
-      const float v = (prev_[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] - top_) + arcs[static_cast<size_t>(a)].log_p;
-      if (v > best) best = v, arg = a - entries[e].arc_begin;
-    }
-    entry_best_[e] = best;
+    while (v[arg] != top) ++arg;
+    began_now[e] = top;
     bk[e] = static_cast<std::uint8_t>(arg);
   }
-  const float top = top_;
-  float next_top = -std::numeric_limits<float>::infinity();
-  for (const auto& r : runs_) {
-    const float l = ll_[static_cast<size_t>(r.cls)];
-    int s = r.begin;
-    float m = -std::numeric_limits<float>::infinity();
-    if (r.entry >= 0) m = cur_[static_cast<size_t>(s)] = entry_best_[static_cast<size_t>(r.entry)] + l, ++s;
-    const float* from = prev_.data() + s - 1;
-    float* to = cur_.data() + s;
-    for (int k = 0; k < r.end - s; ++k) {
-      to[k] = (from[k] - top) + l;
-      m = std::max(m, to[k]);
-    }
-    next_top = std::max(next_top, m);
-  }
-  top_ = next_top;
-  std::swap(prev_, cur_);
 }
 
 std::vector<DecodedBeat> BarPointerViterbi::finish() {
   std::vector<DecodedBeat> beats;
-  const size_t n = frames_;
-  if (n == 0) return beats;
-  if (n > 1)
-    for (auto& v : prev_) v -= top_;
+  if (frames_ == 0) return beats;
   const auto& blocks = sp_.blocks();
   const auto& entries = sp_.entries();
   const auto& arcs = sp_.arcs();
-  const size_t ne = entries.size();
-  int s = static_cast<int>(std::max_element(prev_.begin(), prev_.end()) - prev_.begin());
+  // Where the path ends: every state's score at the last frame, the first best in state order.
+  const long last = frames_ - 1;
+  double best = -std::numeric_limits<double>::infinity();
+  size_t end_beat = 0;
+  int end_pos = 0;
+  for (size_t e = 0; e < entries_; ++e)
+    for (int o = 0; o < period_[e]; ++o) {
+      const double v = along(e, last - o, o);
+      const int state = entries[e].state + o;
+      const int best_state = entries[end_beat].state + end_pos;
+      if (v > best || (v == best && state < best_state)) best = v, end_beat = e, end_pos = o;
+    }
+  // Back: a beat began `pos` frames before; it was entered by the arc recorded then, from the end of
+  // the beat before.
   std::vector<DecodedBeat> rev;
-  for (size_t t = n; t-- > 0;) {
-    const auto& blk = blocks[static_cast<size_t>(sp_.block_of(s))];
-    const int j = s - blk.offset;
-    if (j % blk.period == 0) rev.push_back({static_cast<int>(t), j / blk.period + 1, blk.meter, sp_.bpm_of_period(blk.period)});
-    if (t == 0) break;
-    const int e = entry_of_[static_cast<size_t>(s)];
-    s = e >= 0 ? arcs[static_cast<size_t>(entries[static_cast<size_t>(e)].arc_begin + back_[t * ne + static_cast<size_t>(e)])].from : s - 1;
+  long t = last;
+  size_t e = end_beat;
+  int pos = end_pos;
+  for (;;) {
+    const long began_at = t - pos;
+    if (began_at < 0) break;  // the path began mid-beat
+    const auto& en = entries[e];
+    const auto& blk = blocks[static_cast<size_t>(en.block)];
+    rev.push_back({static_cast<int>(began_at), en.beat + 1, blk.meter, sp_.bpm_of_period(blk.period)});
+    if (began_at == 0) break;
+    const auto& arc = arcs[static_cast<size_t>(en.arc_begin + back_[static_cast<size_t>(began_at) * entries_ + e])];
+    t = began_at - 1;
+    e = static_cast<size_t>(arc_beat_[static_cast<size_t>(en.arc_begin + back_[static_cast<size_t>(began_at) * entries_ + e])]);
+    pos = arc.from - entries[e].state;
   }
   beats.assign(rev.rbegin(), rev.rend());
   back_.clear();

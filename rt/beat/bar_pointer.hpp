@@ -93,28 +93,48 @@ struct DecodedBeat {
 // The most likely path through the space for a whole song of feature frames (Viterbi), fed a frame at a
 // time: the forward pass runs as the frames come (beside whatever makes them), the path is traced back
 // at the end. Memory: a byte per beat-start state per frame.
+// Within a beat the path is fixed, so a beat's score where it ends is its score where it began plus the
+// observations along it: per observation class, a running sum over time, differenced at the class's
+// cells of the beat. Each frame then costs a few numbers per beat (the space's beat ends and arcs), not
+// one per state: a state's score is only formed for the last frame, to find where the path ends.
 class BarPointerViterbi {
  public:
   // Both must outlive the decoder.
   BarPointerViterbi(const BarPointerSpace& space, const RhythmModel& model);
   // Room for this many frames at once, where the caller knows about how many will come.
-  void reserve(size_t frames) { back_.reserve(frames * entry_best_.size()); }
+  void reserve(size_t frames) { back_.reserve(frames * entries_); }
   void push(const FluxFrame& frame);
   // The beats of the best path through every frame pushed; the decoder is spent.
   std::vector<DecodedBeat> finish();
 
  private:
-  struct Run {
-    int begin, end, cls, entry;
-  };
+  // Beat e's score at time t when it began at t0 and has reached position `upto` (inclusive).
+  double along(size_t e, long t0, int upto) const;
+  size_t slot(long t) const { return static_cast<size_t>(t) & mask_; }  // negative times too: the ring is prefilled
+
   const BarPointerSpace& sp_;
   const RhythmModel& model_;
-  std::vector<float> prev_, cur_, ll_, entry_best_;
-  std::vector<std::uint8_t> back_;  // per frame, per entry: which arc won
+  size_t entries_, classes_, pairs_;
+  size_t mask_;  // the rings hold a power of two of frames, more than the longest beat and one
+  std::vector<float> ll_;
+  // Rings over time: per class the running sum of its observations (0 before the first frame); per
+  // pair of classes that meet inside a beat, the first's sum less the second's; per beat start, the
+  // score it began with (the start distribution before the first frame).
+  std::vector<double> sums_, pair_diff_, began_;
+  std::vector<double> initial_, ended_;
+  std::vector<std::pair<int, int>> pair_classes_;
+  // Per beat: its length, the classes of its first and last cells, and where each later cell begins
+  // with the pair of classes that meet there: beat e's are meets_[meet_begin_[e] .. meet_begin_[e + 1]).
+  struct Meet {
+    int pos, pair;
+  };
+  std::vector<int> period_, first_class_, last_class_, meet_begin_;
+  std::vector<Meet> meets_;
+  std::vector<int> arc_beat_;       // per arc, the beat whose end it leaves from
+  std::vector<double> arc_log_p_, arc_score_;
+  std::vector<std::uint8_t> back_;  // per frame, per beat start: which arc won
   std::vector<int> entry_of_;       // the entry index of each beat-start state, or -1
-  std::vector<Run> runs_;
-  size_t frames_ = 0;
-  float top_ = 0.0f;
+  long frames_ = 0;
 };
 
 std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& space, const RhythmModel& model,

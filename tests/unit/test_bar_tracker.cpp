@@ -2,8 +2,10 @@
 // known beats, downbeats and meter; its rhythm model's file format; and the event queue.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "offline/bar_beat_tracker.hpp"
 #include "offline/rhythm_training.hpp"
@@ -85,6 +87,74 @@ TEST(OfflineBeats, OffBeatChordsOverAKick) {
   const auto s = test::kick_and_off_beat_chords(bpm, seconds, first, kRate);
   const BarBeats r = track_bar_beats(flux_features_of_samples(s));
   EXPECT_GT(test::share_on_grid(r.beats, first, 60 / bpm, 3.0, seconds - 1), 0.9);
+}
+
+// The Viterbi over every state, as the paper's model reads: each state from its left neighbour within a
+// beat, or from its best arc where a beat begins; in doubles, traced back through every state.
+std::vector<DecodedBeat> full_state_viterbi(const BarPointerSpace& sp, const RhythmModel& model, const std::vector<FluxFrame>& frames) {
+  const auto n = static_cast<size_t>(sp.states());
+  const double kappa = static_cast<float>(sp.config().observation_weight);
+  std::vector<int> entry_of(n, -1);
+  for (size_t e = 0; e < sp.entries().size(); ++e) entry_of[static_cast<size_t>(sp.entries()[e].state)] = static_cast<int>(e);
+  std::vector<float> ll(static_cast<size_t>(model.classes()));
+  std::vector<double> prev(n), cur(n);
+  std::vector<std::vector<int>> from(frames.size(), std::vector<int>(n, -1));
+  for (size_t t = 0; t < frames.size(); ++t) {
+    model.log_likelihoods(frames[t], ll.data());
+    for (size_t st = 0; st < n; ++st) {
+      const double obs = static_cast<double>(ll[sp.classes()[st]] * static_cast<float>(kappa));
+      if (t == 0) {
+        cur[st] = sp.initial_log()[st] + obs;
+        continue;
+      }
+      const int e = entry_of[st];
+      if (e < 0) {
+        cur[st] = prev[st - 1] + obs, from[t][st] = static_cast<int>(st) - 1;
+        continue;
+      }
+      double best = -1e300;
+      const auto& en = sp.entries()[static_cast<size_t>(e)];
+      for (int a = en.arc_begin; a < en.arc_end; ++a) {
+        const auto& arc = sp.arcs()[static_cast<size_t>(a)];
+        if (prev[static_cast<size_t>(arc.from)] + arc.log_p > best) best = prev[static_cast<size_t>(arc.from)] + arc.log_p, from[t][st] = arc.from;
+      }
+      cur[st] = best + obs;
+    }
+    std::swap(prev, cur);
+  }
+  std::vector<DecodedBeat> rev;
+  int st = static_cast<int>(std::max_element(prev.begin(), prev.end()) - prev.begin());
+  for (size_t t = frames.size(); t-- > 0;) {
+    const auto& blk = sp.blocks()[static_cast<size_t>(sp.block_of(st))];
+    const int j = st - blk.offset;
+    if (j % blk.period == 0) rev.push_back({static_cast<int>(t), j / blk.period + 1, blk.meter, sp.bpm_of_period(blk.period)});
+    if (t > 0) st = from[t][static_cast<size_t>(st)];
+  }
+  return {rev.rbegin(), rev.rend()};
+}
+
+// The decoder's running sums give the path of the plain Viterbi, beat for beat: a band that changes
+// meter and tempo halfway (3/4 at 100 bpm, then 4/4 at 126), so that the path crosses meters and tempi.
+TEST(OfflineBeats, DecoderTakesThePathOfThePlainViterbi) {
+  auto s = test::bar_pattern(100, 3, 9, 0.5, kRate);
+  const auto second = test::bar_pattern(126, 4, 9, 0.0, kRate);
+  s.insert(s.end(), second.begin(), second.end());
+  const FluxFeatures f = flux_features_of_samples(s);
+  const RhythmModel& model = RhythmModel::builtin();
+  const BarPointerSpace space(bar_pointer_config_for(f.frame_rate), model);
+  const auto want = full_state_viterbi(space, model, f.frames);
+  const auto got = bar_pointer_decode(space, model, f.frames);
+  ASSERT_GT(want.size(), 20u);
+  ASSERT_EQ(got.size(), want.size());
+  std::set<int> meters;
+  for (size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(got[k].frame, want[k].frame) << k;
+    EXPECT_EQ(got[k].beat_in_bar, want[k].beat_in_bar) << k;
+    EXPECT_EQ(got[k].meter, want[k].meter) << k;
+    EXPECT_DOUBLE_EQ(got[k].bpm, want[k].bpm) << k;
+    meters.insert(want[k].meter);
+  }
+  EXPECT_EQ(meters.size(), 2u) << "the path should cross from 3 to 4";
 }
 
 TEST(OfflineBeats, SilenceHasNoBeats) {
