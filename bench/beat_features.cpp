@@ -1,6 +1,7 @@
 // Writes what d2m's structure starts from, for the structure methods written in bench/ (the baselines
 // of bench/structure_accuracy.py): the beats, their bar positions, the beat-synchronous CQT frames; and
-// what d2m makes of them: its sections and its bar repeats. Usage: beat_features SONG OUT.json
+// what d2m makes of them: its sections, and its bar repeats at a grid of bounds on the cut
+// (kBarRepeatMaxCut), for the bound's cross-validation. Usage: beat_features SONG OUT.json
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -26,8 +27,11 @@ int main(int argc, char** argv) {
       rows.push_back(std::vector<float>(a.beat_features.begin() + static_cast<long>(i), a.beat_features.begin() + static_cast<long>(i + bins)));
     j["segments"] = nlohmann::json::array();
     for (const auto& seg : a.segments) j["segments"].push_back({{"start_s", seg.start_s}, {"label", seg.label}});
-    j["bars"] = nlohmann::json::array();
-    for (const auto& b : a.bars) j["bars"].push_back({{"start_s", b.start_s}, {"label", b.label}});
+    for (const double cap : {0.3, 0.4, 0.5, 0.7, 1.0}) {
+      auto& bars = j["bars_by_max_cut"][std::to_string(cap).substr(0, 3)] = nlohmann::json::array();
+      for (const auto& b : d2m::find_bar_structure(a.structure, a.beat_in_bar, cap).bars)
+        bars.push_back({{"start_s", b.start == 0 ? 0.0 : a.beats[static_cast<size_t>(b.start)]}, {"label", b.label}});
+    }
     std::ofstream(argv[2]) << j.dump();
   } catch (const d2m::InputError& e) {
     std::fprintf(stderr, "beat_features: %s\n", e.what());

@@ -2,12 +2,12 @@
 """Structure on the rendered clips, d2m beside two standard baselines run on the same beat-synchronous
 frames (bench/beat_features writes them): Foote's checkerboard novelty on a chroma self-similarity
 matrix, its segments labelled by their mean chroma (Foote 2000), and a plain chroma repeat search along
-the time-lag matrix (as in Bartsch & Wakefield 2001, Goto 2003). d2m's bar repeats and sections have no
-threshold to choose; each baseline has one, chosen by leave-one-clip-out cross-validation over its
-grid on the sum of the two F's, and the held-out clip's scores are the ones reported. A second set
-(recorded songs whose truth is a guitar chart's repeated bars) is scored as a test set, with each
-baseline's threshold chosen on the whole first set.
-Usage: structure_accuracy.py FEATURES_DIR TRUTH_DIR [TEST_TRUTH_DIR]"""
+the time-lag matrix (as in Bartsch & Wakefield 2001, Goto 2003). Each method's one parameter (d2m's
+sections have none; its bar repeats, the bound on their cut) is chosen by leave-one-clip-out
+cross-validation over its grid, pooled over every set given (rendered MIDI songs, recorded songs whose
+truth is a guitar chart's repeated bars), on the sum of the two F's; the held-out clip's scores are
+the ones reported, per set.
+Usage: structure_accuracy.py FEATURES_DIR TRUTH_DIR...  (d2m's shipped bound: SHIPPED below)"""
 import glob
 import json
 import os
@@ -94,8 +94,11 @@ def chroma_repeats(j, quantile):
     return {"beats": j["beats"], "bars": [{"start_s": beat_time(j, b), "label": find(b)} for b in bar_starts(j)]}
 
 
-def d2m_bars(j, _):
-    return {"beats": j["beats"], "bars": j["bars"]}
+SHIPPED = "0.4"  # kBarRepeatMaxCut in offline/bar_structure.hpp
+
+
+def d2m_bars(j, max_cut):
+    return {"beats": j["beats"], "bars": j["bars_by_max_cut"][max_cut]}
 
 
 def d2m_sections(j, _):
@@ -103,59 +106,58 @@ def d2m_sections(j, _):
 
 
 METHODS = {
-    "d2m bars": (d2m_bars, [None]),
+    "d2m bars": (d2m_bars, ["0.3", "0.4", "0.5", "0.7", "1.0"]),
     "d2m sections": (d2m_sections, [None]),
     "chroma repeats": (chroma_repeats, [0.8, 0.9, 0.95, 0.98, 0.99, 0.995, 0.998]),
     "Foote novelty": (foote, [0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2]),
 }
 
 
-def score_table(feature_dir, truth_dir):
-    """method -> threshold -> clip -> (P, R, F, bar F), for the clips of truth_dir that have features."""
-    clips = sorted(os.path.basename(p)[:-5] for p in glob.glob(os.path.join(truth_dir, "*.bars")))
-    clips = [c for c in clips if os.path.exists(os.path.join(feature_dir, c + ".json"))]
-    table = {}
-    for clip in clips:
-        j = json.load(open(os.path.join(feature_dir, clip + ".json")))
-        truth = read_truth(os.path.join(truth_dir, clip + ".bars"))
-        ref = [label for _, label in truth]
-        times = [t for t, _ in truth]
-        for name, (method, grid) in METHODS.items():
-            for param in grid:
-                table.setdefault(name, {}).setdefault(param, {})[clip] = scores(ref, estimated_labels(method(j, param), times))
+def score_table(feature_dir, truth_dirs):
+    """method -> parameter -> (truth dir, clip) -> (P, R, F, bar F), for the clips with features."""
+    clips, table = [], {}
+    for truth_dir in truth_dirs:
+        for path in sorted(glob.glob(os.path.join(truth_dir, "*.bars"))):
+            clip = os.path.basename(path)[:-5]
+            if not os.path.exists(os.path.join(feature_dir, clip + ".json")):
+                continue
+            clips.append((truth_dir, clip))
+            j = json.load(open(os.path.join(feature_dir, clip + ".json")))
+            truth = read_truth(path)
+            ref = [label for _, label in truth]
+            times = [t for t, _ in truth]
+            for name, (method, grid) in METHODS.items():
+                for param in grid:
+                    table.setdefault(name, {}).setdefault(param, {})[truth_dir, clip] = scores(ref, estimated_labels(method(j, param), times))
     return clips, table
 
 
-def best_threshold(by_param, leave_out=None):
+def best_parameter(by_param, leave_out):
+    # The first of the grid wins a tie.
     return max(by_param, key=lambda p: sum(v[2] + v[3] for c, v in by_param[p].items() if c != leave_out))
 
 
-def print_table(clips, chosen):
-    print("%-30s" % "clip" + "".join("%18s" % name for name in METHODS))
-    for clip in clips:
-        print("%-30s" % clip + "".join("     %.3f  %.3f " % chosen[name, clip][1][2:] for name in METHODS))
-    means = {name: np.mean([chosen[name, c][1] for c in clips], axis=0) for name in METHODS}
-    print("%-30s" % "mean" + "".join("     %.3f  %.3f " % tuple(means[name][2:]) for name in METHODS))
-    for name in METHODS:
-        thresholds = sorted({str(chosen[name, c][0]) for c in clips})
-        print(f"{name}: mean P {means[name][0]:.3f} R {means[name][1]:.3f}; threshold {', '.join(thresholds)}")
-
-
 def main():
-    clips, table = score_table(sys.argv[1], sys.argv[2])
-    chosen = {}
-    for name, by_param in table.items():
-        for clip in clips:
-            best = best_threshold(by_param, clip)
-            chosen[name, clip] = (best, by_param[best][clip])
-    print("pairwise F and per-bar F, each method's threshold cross-validated (chosen without the clip)")
-    print_table(clips, chosen)
-    if len(sys.argv) > 3:
-        test_clips, test_table = score_table(sys.argv[1], sys.argv[3])
-        held = {(name, c): (best_threshold(table[name]), test_table[name][best_threshold(table[name])][c]) for name in METHODS for c in test_clips}
+    truth_dirs = sys.argv[2:]
+    clips, table = score_table(sys.argv[1], truth_dirs)
+    chosen = {(name, c): (best_parameter(by_param, c), by_param[best_parameter(by_param, c)][c]) for name, by_param in table.items() for c in clips}
+    print("pairwise F and per-bar F; each method's parameter chosen without the clip (leave-one-clip-out over all sets)")
+    for truth_dir in truth_dirs:
+        in_set = [c for c in clips if c[0] == truth_dir]
         print()
-        print(f"test set {sys.argv[3]}: thresholds chosen on all of the first set")
-        print_table(test_clips, held)
+        print("%-30s" % os.path.basename(os.path.normpath(truth_dir)) + "".join("%18s" % name for name in METHODS))
+        for c in in_set:
+            print("%-30s" % c[1] + "".join("     %.3f  %.3f " % chosen[name, c][1][2:] for name in METHODS))
+        means = {name: np.mean([chosen[name, c][1] for c in in_set], axis=0) for name in METHODS}
+        print("%-30s" % "mean" + "".join("     %.3f  %.3f " % tuple(means[name][2:]) for name in METHODS))
+        for name in METHODS:
+            print(f"  {name}: mean P {means[name][0]:.3f} R {means[name][1]:.3f}")
+    print()
+    for name in METHODS:
+        print(f"{name}: parameter chosen in the folds: {', '.join(sorted({str(chosen[name, c][0]) for c in clips}))}")
+    for truth_dir in truth_dirs:
+        shipped = np.mean([table["d2m bars"][SHIPPED][c] for c in clips if c[0] == truth_dir], axis=0)
+        print(f"d2m bars at the shipped bound {SHIPPED} on {os.path.basename(os.path.normpath(truth_dir))}: pairwise F {shipped[2]:.3f}, per-bar F {shipped[3]:.3f}")
 
 
 if __name__ == "__main__":

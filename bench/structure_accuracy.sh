@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Structure against exact repeated bars: d2m's bar repeats and sections beside Foote's novelty and a
-# plain chroma repeat search on the same beat-synchronous frames, on the rendered clips (cross-validated)
-# and, as a test set, the recorded songs of fof/ (bench/structure_accuracy.py says how).
+# plain chroma repeat search on the same beat-synchronous frames, on the rendered clips and the recorded
+# songs of fof/, every parameter cross-validated (bench/structure_accuracy.py says how).
 # Usage: bench/structure_accuracy.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."

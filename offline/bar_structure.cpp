@@ -22,7 +22,7 @@ double otsu_cut(std::vector<double>& v) {
   return cut;
 }
 
-BarStructure find_bar_structure(const StructureResult& s, const std::vector<int>& beat_in_bar) {
+BarStructure find_bar_structure(const StructureResult& s, const std::vector<int>& beat_in_bar, double max_cut) {
   BarStructure out;
   const int n = s.frames;
   std::vector<int> starts;
@@ -62,7 +62,7 @@ BarStructure find_bar_structure(const StructureResult& s, const std::vector<int>
   const double floor = 1e-6 * median;
   for (size_t a = 0; a < m; ++a)
     if (nearest_bar[a] >= 0) logs.push_back(std::log(nearest[a] + floor));
-  const double cut = logs.size() >= 2 ? std::min(median, std::exp(otsu_cut(logs)) - floor) : -1.0;
+  const double cut = logs.size() >= 2 ? std::min(max_cut * median, std::exp(otsu_cut(logs)) - floor) : -1.0;
   int labels = 0;
   for (size_t a = 0; a < m; ++a) {
     auto& bar = out.bars[a];

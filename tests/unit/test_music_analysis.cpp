@@ -94,6 +94,24 @@ TEST(BarStructure, ExactRepeatsShareALabelAndAChangedOrShorterBarDoesNot) {
   EXPECT_EQ(s.bars[6].end, 27);
 }
 
+// Fifty bars of random spectra, none repeated: Otsu alone would call the nearer half of them repeats.
+TEST(BarStructure, ASongThatNeverRepeatsHasNoRepeats) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> frames;
+  std::vector<int> beat_in_bar;
+  for (int beat = 0; beat < 200; ++beat) {
+    for (int k = 0; k < 37; ++k) frames.push_back(u(rng) * u(rng));
+    beat_in_bar.push_back(beat % 4 + 1);
+  }
+  beat_in_bar.push_back(1);
+  const BarStructure s = find_bar_structure(analyze_structure(frames, 37), beat_in_bar);
+  ASSERT_EQ(s.bars.size(), 50u);
+  for (const auto& b : s.bars) EXPECT_EQ(b.repeats, -1);
+  const BarStructure unbounded = find_bar_structure(analyze_structure(frames, 37), beat_in_bar, 1.0);
+  EXPECT_GT(std::count_if(unbounded.bars.begin(), unbounded.bars.end(), [](const auto& b) { return b.repeats >= 0; }), 5);
+}
+
 TEST(BarStructure, OtsuCutsBetweenTwoClustersWhateverTheirSizes) {
   std::vector<double> v = {5.1, 0.1, 4.9, 0.2, 5.0, 0.15, 5.2, 4.8, 5.05};
   const double cut = otsu_cut(v);
