@@ -51,7 +51,9 @@ TSAN_OPTIONS="halt_on_error=1 exitcode=66" ctest --test-dir build/tsan --output-
 
 stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 # -O1, as AddressSanitizer's documentation advises for speed; a Debug build, so the assertions stay on.
-scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
+# No debug information: reports still name the functions (from the symbol table), and without it this
+# build, the longest of CI's, is shorter (CI's 30 minutes).
+scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1" -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
 # Left out here, run above in the release build: the tests that judge real-time timing over a minute
 # or more of music (their code paths are also in shorter tests below) and the browser test (the server
 # it drives is in the Serve tests below). Under the sanitizers they took about four of CI's 30 minutes.
