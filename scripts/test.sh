@@ -51,12 +51,17 @@ TSAN_OPTIONS="halt_on_error=1 exitcode=66" ctest --test-dir build/tsan --output-
 
 stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 # -O1, as AddressSanitizer's documentation advises for speed; a Debug build, so the assertions stay on.
-# No debug information: reports still name the functions (from the symbol table), and without it this
-# build, the longest of CI's, is shorter (CI's 30 minutes).
-scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1" -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF
+# No debug information (reports still name the functions, from the symbol table) and batches of 16
+# files: this build is CI's longest (638 s with -g and batches of 8, 463 s without -g; 315 s so on a
+# quiet machine), and CI has 30 minutes.
+scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1" -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF \
+  -DCMAKE_UNITY_BUILD_BATCH_SIZE=16
 # Left out here, run above in the release build: the tests that judge real-time timing over a minute
-# or more of music (their code paths are also in shorter tests below) and the browser test (the server
-# it drives is in the Serve tests below). Under the sanitizers they took about four of CI's 30 minutes.
-realtime='^(Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LatencyThroughAPortAudioDevice|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*)$'
+# or more of music (their code paths are also in shorter tests below), the browser test (the server it
+# drives is in the Serve tests below), and tests that mostly wait: on a server's time limit, a full
+# queue or a crash loop, on a JACK server stopped and restarted (also under ThreadSanitizer above), and
+# the callback's allocation count at the two longer periods (the 64-frame one stays). Under the
+# sanitizers they took about five of CI's 30 minutes.
+realtime='^(Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LatencyThroughAPortAudioDevice|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*|Serve\.AJobThatTakesTheServerDownTwiceFailsInsteadOfLooping|Serve\.AFullQueueSays429WithRetryAfter|Serve\.AJobOverItsTimeLimitIsStoppedAndAKilledServerLeavesNoJobBehind|Jack\.ServerStopsMidRunAndComesBack|Periods/EngineCallback\.AllocatesNothing/(128|256))$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j "$jobs" -E "$realtime"
 echo "== done in $((SECONDS - start)) s"
