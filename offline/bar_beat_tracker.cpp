@@ -10,6 +10,9 @@
 namespace d2m {
 
 namespace {
+// Digital silence or near it (below -70 dBFS RMS over the song), or too short: no beats to find.
+bool nothing_to_track(const FluxFeatures& f) { return f.rms < 3e-4 || f.frames.size() < 8; }
+
 FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const BandFluxConfig& cfg) {
   BandFlux flux(cfg);
   FluxFeatures out;
@@ -56,15 +59,14 @@ BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfi
 }
 
 BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const BarPointerConfig& config) {
-  if (f.rms < 3e-4 || f.frames.size() < 8) return bar_beats_of_path(f, {}, model);
+  if (nothing_to_track(f)) return bar_beats_of_path(f, {}, model);
   const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
   return bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames), model);
 }
 
 BarBeats bar_beats_of_path(const FluxFeatures& f, const std::vector<DecodedBeat>& d, const RhythmModel& model) {
   BarBeats out;
-  // Digital silence or near it (below -70 dBFS RMS over the song): no beats to find.
-  if (f.rms < 3e-4 || f.frames.size() < 8) {
+  if (nothing_to_track(f)) {
     out.silent = true;
     return out;
   }

@@ -35,6 +35,12 @@ double peak_level_db(const float* x, int bins, int first, int last) {
   return 10.0 * std::log10(power + 1e-12);
 }
 
+std::vector<MusicBar> bars_in_time(const BarStructure& bars, const std::vector<double>& beats) {
+  std::vector<MusicBar> out;
+  for (const auto& b : bars.bars) out.push_back({b.start == 0 ? 0.0 : beats[static_cast<size_t>(b.start)], b.label, b.repeats});
+  return out;
+}
+
 namespace {
 
 // BarPointerViterbi on its own thread, fed in batches of frames. Whatever way the analysis ends, the
@@ -252,9 +258,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
 
   // Two levels: sections from the time-lag matrix's repeated phrases (the paper's segmentation, robust
   // to a change of instrument), and within them which bar repeats which.
-  const BarStructure bar_structure = find_bar_structure(out.structure, out.beat_in_bar);
-  for (const auto& b : bar_structure.bars)
-    out.bars.push_back({b.start == 0 ? 0.0 : out.beats[static_cast<size_t>(b.start)], b.label, b.repeats});
+  out.bars = bars_in_time(find_bar_structure(out.structure, out.beat_in_bar), out.beats);
   const auto& phrases = out.structure.segments;
   for (const auto& s : phrases) {
     std::vector<float> mean(static_cast<size_t>(bins), 0.0f);

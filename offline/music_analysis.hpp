@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "bar_beat_tracker.hpp"
-#include "onset_curve.hpp"
 #include "bar_structure.hpp"
+#include "onset_curve.hpp"
 #include "structure.hpp"
 
 namespace d2m {
@@ -57,6 +57,9 @@ ConstantQConfig analysis_cq_config();
 // beats x beats: an hour of 7,200 beats took 29 s and 355 MB), and ten hours would not fit in memory.
 // Longer recordings: d2m live --file SONG --freewheel, which runs in bounded memory.
 constexpr double kMaxSongSeconds = 3600.0;
+
+// The bars of a bar structure found on `beats`, in seconds.
+std::vector<MusicBar> bars_in_time(const BarStructure& bars, const std::vector<double>& beats);
 
 // `progress` (may be empty) is called with 0..1. Throws InputError for a file that does not open, is cut
 // short, or is longer than kMaxSongSeconds.

@@ -106,15 +106,16 @@ int BarPointerSpace::block_of(int state) const {
 
 BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmModel& model)
     : sp_(sp), model_(model), entries_(sp.entries().size()), classes_(static_cast<size_t>(model.classes())), pairs_(0),
-      mask_(0), ll_(classes_), initial_(entries_), ended_(entries_), entry_of_(static_cast<size_t>(sp.states()), -1) {
+      mask_(0), ll_(classes_), initial_(entries_), ended_(entries_) {
   if (model.cells() != sp.cells()) throw InputError("rhythm model and state space disagree on cells per beat");
   const auto& entries = sp.entries();
   const auto& blocks = sp.blocks();
   const auto& classes = sp.classes();
   std::vector<int> pair_index(classes_ * classes_, -1);
+  std::vector<int> entry_of(static_cast<size_t>(sp.states()), -1);  // the beat starting at each state, or -1
   for (size_t e = 0; e < entries_; ++e) {
     const auto& en = entries[e];
-    entry_of_[static_cast<size_t>(en.state)] = static_cast<int>(e);
+    entry_of[static_cast<size_t>(en.state)] = static_cast<int>(e);
     const int period = blocks[static_cast<size_t>(en.block)].period;
     period_.push_back(period);
     initial_[e] = sp.initial_log()[static_cast<size_t>(en.state)];  // uniform within a block
@@ -134,7 +135,7 @@ BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmMode
   for (const auto& a : sp.arcs()) {
     arc_log_p_.push_back(a.log_p);
     const auto& b = blocks[static_cast<size_t>(sp.block_of(a.from))];
-    arc_beat_.push_back(entry_of_[static_cast<size_t>(b.offset + (a.from - b.offset) / b.period * b.period)]);
+    arc_beat_.push_back(entry_of[static_cast<size_t>(b.offset + (a.from - b.offset) / b.period * b.period)]);
   }
   size_t ring = 1;
   while (ring < static_cast<size_t>(sp.max_period()) + 2) ring *= 2;
@@ -226,7 +227,8 @@ std::vector<DecodedBeat> BarPointerViterbi::finish() {
   const auto& blocks = sp_.blocks();
   const auto& entries = sp_.entries();
   const auto& arcs = sp_.arcs();
-  // Where the path ends: every state's score at the last frame, the first best in state order.
+  // Where the path ends: every state's score at the last frame, the first best in state order (the
+  // beats and their positions run in state order).
   const long last = frames_ - 1;
   double best = -std::numeric_limits<double>::infinity();
   size_t end_beat = 0;
@@ -234,9 +236,7 @@ std::vector<DecodedBeat> BarPointerViterbi::finish() {
   for (size_t e = 0; e < entries_; ++e)
     for (int o = 0; o < period_[e]; ++o) {
       const double v = along(e, last - o, o);
-      const int state = entries[e].state + o;
-      const int best_state = entries[end_beat].state + end_pos;
-      if (v > best || (v == best && state < best_state)) best = v, end_beat = e, end_pos = o;
+      if (v > best) best = v, end_beat = e, end_pos = o;
     }
   // Back: a beat began `pos` frames before; it was entered by the arc recorded then, from the end of
   // the beat before.
@@ -251,10 +251,10 @@ std::vector<DecodedBeat> BarPointerViterbi::finish() {
     const auto& blk = blocks[static_cast<size_t>(en.block)];
     rev.push_back({static_cast<int>(began_at), en.beat + 1, blk.meter, sp_.bpm_of_period(blk.period)});
     if (began_at == 0) break;
-    const auto& arc = arcs[static_cast<size_t>(en.arc_begin + back_[static_cast<size_t>(began_at) * entries_ + e])];
+    const auto a = static_cast<size_t>(en.arc_begin + back_[static_cast<size_t>(began_at) * entries_ + e]);
     t = began_at - 1;
-    e = static_cast<size_t>(arc_beat_[static_cast<size_t>(en.arc_begin + back_[static_cast<size_t>(began_at) * entries_ + e])]);
-    pos = arc.from - entries[e].state;
+    e = static_cast<size_t>(arc_beat_[a]);
+    pos = arcs[a].from - entries[e].state;
   }
   beats.assign(rev.rbegin(), rev.rend());
   back_.clear();

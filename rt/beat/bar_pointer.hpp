@@ -133,7 +133,6 @@ class BarPointerViterbi {
   std::vector<int> arc_beat_;       // per arc, the beat whose end it leaves from
   std::vector<double> arc_log_p_, arc_score_;
   std::vector<std::uint8_t> back_;  // per frame, per beat start: which arc won
-  std::vector<int> entry_of_;       // the entry index of each beat-start state, or -1
   long frames_ = 0;
 };
 
