@@ -17,6 +17,14 @@ BarPointerFilter::BarPointerFilter(const BarPointerSpace& space, const RhythmMod
   ll_.assign(static_cast<size_t>(model.classes()), 0.0f);
   lik_.assign(ll_.size(), 0.0f);
   block_mass_.assign(space.blocks().size(), 0.0f);
+  // Runs never cross a block's start (BarPointerSpace), so each block's runs are consecutive.
+  const auto& runs = space.runs();
+  size_t r = 0;
+  for (const auto& b : space.blocks()) {
+    block_runs_.push_back(static_cast<int>(r));
+    while (r < runs.size() && runs[r].begin < b.offset + b.length) ++r;
+  }
+  block_runs_.push_back(static_cast<int>(r));
   reset();
 }
 
@@ -33,31 +41,40 @@ void BarPointerFilter::step(const FluxFrame& f) {
     std::copy(prev_.begin() + b.offset, prev_.begin() + b.offset + b.length - 1, cur_.begin() + b.offset + 1);
   }
   const auto& arcs = space_.arcs();
+  // Four partial sums per beat start: one chain of additions would wait on itself at every arc.
+  const auto in = [&](int a) { return prev_[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] * arcs[static_cast<size_t>(a)].p; };
   for (const auto& e : space_.entries()) {
-    float s = 0;
-    for (int a = e.arc_begin; a < e.arc_end; ++a) s += prev_[static_cast<size_t>(arcs[static_cast<size_t>(a)].from)] * arcs[static_cast<size_t>(a)].p;
-    cur_[static_cast<size_t>(e.state)] = s;
+    float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int a = e.arc_begin;
+    for (; a + 4 <= e.arc_end; a += 4) s0 += in(a), s1 += in(a + 1), s2 += in(a + 2), s3 += in(a + 3);
+    for (; a < e.arc_end; ++a) s0 += in(a);
+    cur_[static_cast<size_t>(e.state)] = (s0 + s1) + (s2 + s3);
   }
   // Observation likelihoods relative to the best class, so that nothing underflows before normalising.
   model_.log_likelihoods(f, ll_.data());
   const float top = *std::max_element(ll_.begin(), ll_.end());
   const auto kappa = static_cast<float>(space_.config().observation_weight);
   for (size_t k = 0; k < ll_.size(); ++k) lik_[k] = std::exp(std::max(-80.0f, kappa * (ll_[k] - top)));
-  // One pass over runs of one class: multiply, and sum per block (four lanes, so that it vectorises).
+  // Per block: each run of one class multiplied by its likelihood, then the block summed in a second,
+  // vectorised pass over its states (still in cache). Runs are a few states long: summing them one by one
+  // would chain every run's sum onto the one before.
   const auto& runs = space_.runs();
-  std::fill(block_mass_.begin(), block_mass_.end(), 0.0f);
   double total = 0;
-  size_t bi = 0;
-  for (const auto& r : runs) {
-    while (r.begin >= blocks[bi].offset + blocks[bi].length) ++bi;
-    const float l = lik_[static_cast<size_t>(r.cls)];
-    float acc[4] = {0, 0, 0, 0};
-    int s = r.begin;
-    for (; s + 4 <= r.end; s += 4)
-      for (int k = 0; k < 4; ++k) acc[k] += (cur_[static_cast<size_t>(s + k)] *= l);
-    for (; s < r.end; ++s) acc[0] += (cur_[static_cast<size_t>(s)] *= l);
-    const float m = acc[0] + acc[1] + acc[2] + acc[3];
-    block_mass_[bi] += m;
+  for (size_t bi = 0; bi < blocks.size(); ++bi) {
+    for (int r = block_runs_[bi]; r < block_runs_[bi + 1]; ++r) {
+      const auto& run = runs[static_cast<size_t>(r)];
+      const float l = lik_[static_cast<size_t>(run.cls)];
+      for (int s = run.begin; s < run.end; ++s) cur_[static_cast<size_t>(s)] *= l;
+    }
+    const float* v = cur_.data() + blocks[bi].offset;
+    const int n = blocks[bi].length;
+    float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int s = 0;
+    for (; s + 8 <= n; s += 8)
+      for (int k = 0; k < 8; ++k) acc[k] += v[s + k];
+    for (; s < n; ++s) acc[0] += v[s];
+    const float m = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    block_mass_[bi] = m;
     total += m;
   }
   // Normalise (with the start distribution mixed in when asked); hypotheses below 1e-30 are dropped:

@@ -30,6 +30,7 @@ class BarPointerFilter {
   const RhythmModel& model_;
   double reset_;
   std::vector<float> prev_, cur_, init_, ll_, lik_, block_mass_;
+  std::vector<int> block_runs_;  // block b's runs are space_.runs()[block_runs_[b] .. block_runs_[b + 1])
 };
 
 }  // namespace d2m

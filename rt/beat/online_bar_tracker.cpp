@@ -141,15 +141,18 @@ bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* l
   double wp = 0, w = 0;
   for (const auto& b : space_.blocks()) {
     if (b.meter != meter_ || std::abs(static_cast<double>(b.period) / period_ - 1.0) > cfg_.tempo_group) continue;
-    for (int j = 0; j < b.length; ++j) {
-      const double a = post[static_cast<size_t>(b.offset + j)];
-      int dd = (b.period - j % b.period) % b.period;
-      if (dd < lead_) dd += b.period;
-      const int next_beat = ((j + dd) / b.period) % b.meter;
-      hist_[static_cast<size_t>(dd)] += a;
-      bib_hist_[static_cast<size_t>(dd * max_beats_ + next_beat)] += a;
-      wp += a * b.period, w += a;
-    }
+    // State j = k * period + pos: its next beat is beat k where pos is 0, else beat k + 1, pos frames on.
+    const float* p = post.data() + b.offset;
+    for (int k = 0; k < b.meter; ++k)
+      for (int pos = 0; pos < b.period; ++pos) {
+        const double a = *p++;
+        int dd = pos == 0 ? 0 : b.period - pos, next_beat = pos == 0 ? k : k + 1;
+        if (dd < lead_) dd += b.period, ++next_beat;
+        while (next_beat >= b.meter) next_beat -= b.meter;
+        hist_[static_cast<size_t>(dd)] += a;
+        bib_hist_[static_cast<size_t>(dd * max_beats_ + next_beat)] += a;
+        wp += a * b.period, w += a;
+      }
   }
   if (w <= 0) return false;
   const double period = wp / w;
