@@ -5,8 +5,12 @@
 // until the evidence separates them. A share of the initial distribution can be mixed back in every
 // frame (reset_probability), so that a hypothesis the filter has dropped can grow back.
 //
-// All memory is allocated at construction; step() allocates nothing and its work is a fixed number of
-// passes over the states.
+// A frame's work can be cut into slices (begin(), then advance() slice by slice), so that an audio
+// callback of a few dozen samples does a share of it instead of the whole step in one period. Each slice
+// is a run of whole blocks: it reads the previous frame's posterior, which no slice writes.
+//
+// All memory is allocated at construction; no call allocates, and the work of a frame is a fixed number
+// of passes over the states.
 #include <vector>
 
 #include "bar_pointer.hpp"
@@ -15,22 +19,43 @@ namespace d2m {
 
 class BarPointerFilter {
  public:
+  static constexpr int kSlices = 8;
+
   BarPointerFilter(const BarPointerSpace& space, const RhythmModel& model, double reset_probability = 0.0);
   void reset();
+  // The whole of a frame: begin(f), then every slice.
   void step(const FluxFrame& f);
+  // A frame in slices: begin() takes its observation; advance() does the next slice and says whether
+  // one was left; complete() does the rest. The posterior is the new frame's once all are done.
+  void begin(const FluxFrame& f);
+  bool advance();
+  void complete() {
+    while (advance()) {
+    }
+  }
 
   const BarPointerSpace& space() const { return space_; }
-  // The posterior after the latest step (sums to one).
+  // The posterior after the latest complete frame, up to a constant factor (the normalisation is folded
+  // into the next frame's first pass over the states): ratios of it are the posterior's.
   const std::vector<float>& posterior() const { return cur_; }
-  // Its marginal over blocks (meter, period), computed by step().
+  // Its marginal over blocks (meter, period), normalised (sums to one).
   const std::vector<float>& block_mass() const { return block_mass_; }
 
  private:
+  void run_blocks(size_t first, size_t end);
+  template <bool kMix>
+  void run_blocks(size_t first, size_t end);
+
   const BarPointerSpace& space_;
   const RhythmModel& model_;
   double reset_;
   std::vector<float> prev_, cur_, init_, ll_, lik_, block_mass_;
-  std::vector<int> block_runs_;  // block b's runs are space_.runs()[block_runs_[b] .. block_runs_[b + 1])
+  std::vector<int> block_runs_;     // block b's runs are space_.runs()[block_runs_[b] .. block_runs_[b + 1])
+  std::vector<int> block_entries_;  // and its beat starts space_.entries()[block_entries_[b] .. block_entries_[b + 1])
+  std::vector<size_t> slice_end_;   // slice k is blocks [slice_end_[k - 1], slice_end_[k])
+  int slice_ = kSlices;             // the next slice of the current frame
+  double total_ = 1;                // the sum of cur_ (accumulated by the slices)
+  float keep_ = 1, mix_ = 0;        // the previous frame's normalisation, applied as it is read
 };
 
 }  // namespace d2m

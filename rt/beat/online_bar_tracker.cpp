@@ -28,12 +28,17 @@ OnlineBarTracker::OnlineBarTracker(const OnlineBarConfig& config, const RhythmMo
   period_mass_.assign(static_cast<size_t>(space_.max_period() + 1), 0.0);
   meter_mass_.assign(model.meters().size(), 0.0);
   for (const auto& m : model.meters()) max_beats_ = std::max(max_beats_, m.beats);
+  // A beat is predicted at least the features' latency after the frame: ahead of the frame's own newest
+  // sample. The frame is decided a hop later (process()), so such a beat may have passed by up to a hop;
+  // it is then committed at once (never in the past), not pushed on to the beat after.
   lead_ = (flux_.latency_samples() + cfg_.hop - 1) / cfg_.hop;
+  pending_.assign(static_cast<size_t>(cfg_.hop), 0.0f);
   hist_.assign(static_cast<size_t>(space_.max_period() + lead_ + 1), 0.0);
   bib_hist_.assign(hist_.size() * static_cast<size_t>(max_beats_), 0.0);
 }
 
 void OnlineBarTracker::reset() {
+  stage_ = kIdle;
   flux_.reset();
   filter_.reset();
   heard_ = false;
@@ -104,19 +109,63 @@ int OnlineBarTracker::update_hypothesis(double hop_s) {
   return changed;
 }
 
+namespace {
+// A hop's work in stages, in order, with their shares of its time (in units of one slice of the filter's
+// step; from a profile of the live callback, BM_LiveCallback): the beat features, the filter's
+// observation, half of its slices, the intensity transform, the other half.
+enum Stage { kFeatures, kObserve, kSlice, kIntensity };
+constexpr int kStages = 3 + BarPointerFilter::kSlices;
+constexpr Stage stage_kind(int i) {
+  return i == 0 ? kFeatures : i == 1 ? kObserve : i == 2 + BarPointerFilter::kSlices / 2 ? kIntensity : kSlice;
+}
+constexpr double stage_cost(int i) {
+  return stage_kind(i) == kFeatures ? 2.0 : stage_kind(i) == kObserve ? 1.8 : stage_kind(i) == kIntensity ? 3.0 : 1.0;
+}
+constexpr double cost_before(int i) { return i == 0 ? 0.0 : cost_before(i - 1) + stage_cost(i - 1); }
+}  // namespace
+
+void OnlineBarTracker::work(double fraction) {
+  // Each stage is run once the share of the hop that has arrived reaches where it starts.
+  while (stage_ >= 0 && cost_before(stage_) < fraction * cost_before(kStages)) run_stage();
+}
+
+void OnlineBarTracker::run_stage() {
+  switch (stage_kind(stage_)) {
+    case kFeatures:
+      frame_features_ = flux_.process(pending_.data());
+      ++frame_;
+      break;
+    case kObserve:
+      // Until the first onset (digital silence from the start) there is nothing to filter.
+      if (!heard_ && frame_features_[0] <= 0 && frame_features_[1] <= 0) {
+        filtering_ = false;
+        break;
+      }
+      heard_ = filtering_ = true;
+      filter_.begin(frame_features_);
+      break;
+    case kSlice:
+      if (filtering_) filter_.advance();
+      break;
+    case kIntensity:
+      half_.process(pending_.data(), static_cast<size_t>(cfg_.hop), half_hop_.data());
+      cq_.process(half_hop_.data(), mags_.data());
+      break;
+  }
+  if (++stage_ == kStages) stage_ = filtering_ ? kFiltered : kIdle;
+}
+
 bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* level, bool* changed) {
   if (changed) *changed = false;
   samples_ += cfg_.hop;
-  const FluxFrame f = flux_.process(hop);
-  half_.process(hop, static_cast<size_t>(cfg_.hop), half_hop_.data());
-  cq_.process(half_hop_.data(), mags_.data());
-  ++frame_;
-  // Until the first onset (digital silence from the start) there is nothing to filter.
-  if (!heard_) {
-    if (f[0] <= 0 && f[1] <= 0) return false;
-    heard_ = true;
-  }
-  filter_.step(f);
+  // The hop before this one: whatever work() left of it is done now, and then it is decided, with this
+  // hop's end as the present. This hop waits for work() or the next call.
+  while (stage_ >= 0) run_stage();
+  const bool decide = stage_ == kFiltered;
+  filtering_ = false;
+  std::copy(hop, hop + cfg_.hop, pending_.begin());
+  stage_ = 0;
+  if (!decide) return false;
   const double hop_s = cfg_.hop / cfg_.sample_rate;
   if (const int what = update_hypothesis(hop_s)) {
     if (what & kTempoLevel) ++level_changes_;

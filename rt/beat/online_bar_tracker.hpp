@@ -46,13 +46,21 @@ class OnlineBarTracker {
   // One hop of `hop` samples at sample_rate. Returns true and fills `beat` when a beat is committed in
   // this hop: beat->time_s is the predicted beat time (within the next hop), with beat_in_bar, bar and
   // meter. `tempo` (may be null) is filled, and *tempo_changed set, when the hypothesis changed level.
+  // The hop is taken in and decided at the next call, when the hop before is decided: its work (the
+  // features, the filter's step in slices) can be spread over the periods between by work(), so that
+  // no one audio callback does all of it. Without work() the next call does it all; either way the
+  // beats are the same.
   bool process(const float* hop_samples, MusicEvent* beat, MusicEvent* level_change = nullptr, bool* changed = nullptr);
+  // Does the latest hop's work up to this share of it (0 to 1), as the next hop's samples arrive.
+  void work(double fraction);
   // Forget the song: the next sound is heard as a new one (its tempo, phase and meter found afresh).
   void reset();
-  // From the newest sample to the instant the newest feature frame describes.
-  int latency_samples() const { return flux_.latency_samples(); }
-  // The constant-Q magnitudes' latency, in input samples (the transform runs at half the rate).
-  int intensity_latency_samples() const { return 2 * cq_.latency_samples(); }
+  // From the newest sample to the instant the newest decided feature frame describes (its hop waits one
+  // hop to be decided).
+  int latency_samples() const { return flux_.latency_samples() + cfg_.hop; }
+  // The constant-Q magnitudes' latency, in input samples (the transform runs at half the rate, and on
+  // the hop before the newest).
+  int intensity_latency_samples() const { return 2 * cq_.latency_samples() + cfg_.hop; }
   double bpm() const { return bpm_; }
   // How far ahead of the present its committed beats have been, on average (0 to one hop: a beat is
   // committed when it is due within the next hop, and never for a time already past). Data-dependent,
@@ -72,6 +80,8 @@ class OnlineBarTracker {
   double frame_time(std::int64_t frame) const;
   static constexpr int kTempoLevel = 1, kMeter = 2;
   int update_hypothesis(double hop_s);  // which of the two changed
+  void run_stage();
+  static constexpr int kIdle = -1, kFiltered = -2;  // stage_: no hop waiting; its filter step done
 
   OnlineBarConfig cfg_;
   const RhythmModel& model_;
@@ -81,6 +91,10 @@ class OnlineBarTracker {
   HalfbandDecimator half_;
   ConstantQ cq_;
   std::vector<float> half_hop_, mags_;
+  std::vector<float> pending_;  // the hop taken in by the latest process()
+  FluxFrame frame_features_{};
+  int stage_ = kIdle;           // its next stage of work (run_stage)
+  bool filtering_ = false;      // it is heard: the filter steps on it
   std::vector<double> period_mass_;  // posterior per period, meters summed
   std::vector<double> meter_mass_;   // per meter of the model, within the hypothesis
   std::vector<double> hist_;         // posterior per frames-to-next-beat, and the same per beat in bar

@@ -114,6 +114,8 @@ void LiveAnalyzer::process_chunk(const float* const* ch, int nch, int frames) {
       if (hop_fill_ == hop_.size()) run_hop(), hop_fill_ = 0;
     }
   }
+  // The last hop's work, in step with the next one's samples: a period does its share, not all of it.
+  tracker_.work(static_cast<double>(hop_fill_) / static_cast<double>(hop_.size()));
 }
 
 void LiveAnalyzer::run_hop() {

@@ -202,6 +202,28 @@ TEST_P(OnlineClicks, LocksWithinThreeSecondsAndCommitsAhead) {
 
 INSTANTIATE_TEST_SUITE_P(Tempi, OnlineClicks, ::testing::Values(90.0, 120.0, 140.0));
 
+// An audio callback spreads a hop's work over the periods before the next hop (work()); what the
+// tracker gives must not depend on that: the same beats, bars and intensity transform, hop for hop.
+TEST(OnlineBeats, WorkSpreadOverPeriodsChangesNothing) {
+  const auto s = test::bar_pattern(124, 4, 20, 0.4, kRate);
+  OnlineBarTracker whole, spread;
+  MusicEvent a, b;
+  int beats = 0;
+  for (size_t i = 0; i + 512 <= s.size(); i += 512) {
+    const bool ba = whole.process(&s[i], &a), bb = spread.process(&s[i], &b);
+    ASSERT_EQ(ba, bb) << "hop " << i / 512;
+    if (ba) {
+      ++beats;
+      EXPECT_EQ(a.time_s, b.time_s);
+      EXPECT_EQ(a.beat_in_bar, b.beat_in_bar);
+      EXPECT_EQ(a.bar, b.bar);
+    }
+    for (int k = 0; k < whole.bins(); ++k) ASSERT_EQ(whole.magnitudes()[k], spread.magnitudes()[k]);
+    for (int k = 1; k <= 9; ++k) spread.work(k / 9.0);  // a hop's worth of 64-frame periods at 48 kHz
+  }
+  EXPECT_GT(beats, 30);
+}
+
 TEST(OnlineBeats, NoBeatInSilence) {
   EXPECT_TRUE(online(std::vector<float>(10 * kRate, 0.0f)).empty());
   std::vector<float> s(6 * kRate, 0.0f);
