@@ -3,7 +3,9 @@
 // every second sample. Used where one stage wants the full band (the complex spectral difference hears
 // cymbals above 11 kHz) and the next wants half the rate (the constant-Q transform). Its delay is 31
 // input samples. Allocated at construction; process() allocates nothing.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <vector>
 
@@ -14,7 +16,7 @@ class HalfbandDecimator {
   static constexpr int kTaps = 63;
   static constexpr int kDelay = (kTaps - 1) / 2;  // input samples
 
-  HalfbandDecimator() : taps_(kTaps), hist_(2 * kTaps, 0.0f) {
+  HalfbandDecimator() : taps_(kTaps), x_(kHistory + kChunk, 0.0f), even_((kHistory + kChunk) / 2), odd_((kHistory + kChunk) / 2) {
     double sum = 0;
     for (int i = 0; i < kTaps; ++i) {
       const double x = i - (kTaps - 1) / 2.0;
@@ -25,26 +27,39 @@ class HalfbandDecimator {
     }
     for (auto& t : taps_) t = static_cast<float>(t / sum);
   }
-  // n input samples (n even) to n / 2 output samples.
+  // n input samples (n even) to n / 2 output samples; `out` may be `in` (each chunk is read before any of
+  // its outputs is written, and outputs never run ahead of inputs).
   void process(const float* in, size_t n, float* out) {
-    for (size_t i = 0; i < n; ++i) {
-      // A doubled ring: the newest kTaps samples are always contiguous at hist_[pos_ .. pos_ + kTaps).
-      hist_[pos_] = hist_[pos_ + kTaps] = in[i];
-      pos_ = (pos_ + 1) % kTaps;
-      if (i % 2 == 1) {
-        // A half-band filter's taps are zero at even distances from the centre (except the centre):
-        // only the centre and the taps at odd distances (even k, as the centre is at k = 31) are summed.
-        const float* h = &hist_[pos_];
-        float acc = taps_[kDelay] * h[kDelay];
-        for (int k = 0; k < kTaps; k += 2) acc += taps_[static_cast<size_t>(k)] * h[k];
-        out[i / 2] = acc;
-      }
+    for (size_t done = 0; done < n; done += kChunk) {
+      const size_t c = std::min(kChunk, n - done);
+      std::copy(in + done, in + done + c, x_.begin() + kHistory);
+      run(c, out + done / 2);
+      std::copy(x_.begin() + static_cast<long>(c), x_.begin() + static_cast<long>(c + kHistory), x_.begin());
     }
   }
 
  private:
-  std::vector<float> taps_, hist_;
-  size_t pos_ = 0;
+  static constexpr size_t kHistory = kTaps - 1;  // input samples kept from before the chunk
+  static constexpr size_t kChunk = 512;
+
+  // Output j of a chunk sees the kTaps samples x_[2j + 1 .. 2j + kTaps]. A half-band filter's taps are
+  // zero at even distances from the centre (except the centre), so only the centre and the taps at odd
+  // distances are summed: the odd-indexed samples against taps 0, 2, 4 ..., the centre an even-indexed
+  // one. The two phases are split first, and the sum runs tap by tap over all outputs at once (each
+  // output's additions in the same order as one at a time, so the result is the same to the bit).
+  void run(size_t c, float* out) {
+    const size_t outs = c / 2, phase = (kHistory + c) / 2;
+    for (size_t i = 0; i < phase; ++i) even_[i] = x_[2 * i], odd_[i] = x_[2 * i + 1];
+    const float centre = taps_[kDelay];
+    for (size_t j = 0; j < outs; ++j) out[j] = centre * even_[j + kDelay / 2 + 1];
+    for (size_t m = 0; m < static_cast<size_t>(kTaps + 1) / 2; ++m) {
+      const float t = taps_[2 * m];
+      const float* o = odd_.data() + m;
+      for (size_t j = 0; j < outs; ++j) out[j] += t * o[j];
+    }
+  }
+
+  std::vector<float> taps_, x_, even_, odd_;
 };
 
 }  // namespace d2m
