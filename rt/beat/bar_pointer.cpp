@@ -214,8 +214,9 @@ void BarPointerViterbi::push(const FluxFrame& frame) {
     for (; a + 4 <= n; a += 4) b0 = std::max(b0, v[a]), b1 = std::max(b1, v[a + 1]), b2 = std::max(b2, v[a + 2]), b3 = std::max(b3, v[a + 3]);
     for (; a < n; ++a) b0 = std::max(b0, v[a]);
     const double top = std::max(std::max(b0, b1), std::max(b2, b3));
-    int arg = 0;
-    while (v[arg] != top) ++arg;
+    // The first arc that has it, without a branch per arc (where it stops would be mispredicted).
+    int arg = n - 1;
+    for (int k = n - 2; k >= 0; --k) arg = v[k] == top ? k : arg;
     began_now[e] = top;
     bk[e] = static_cast<std::uint8_t>(arg);
   }
