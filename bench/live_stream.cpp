@@ -4,11 +4,14 @@
 //              timestamps' step, the publication interval's jitter (p99, max), the callback's CPU time
 //              per period (mean, max), the planner's step time, and beat events' lead over the beat.
 //   hour     - freewheel through one hour of audio (the demo song looped); resident memory every 10 min.
-// Usage: live_stream [pacing|hour|all]
+//   The pacing run can be longer, at one period: `live_stream pacing 600 64` (issue 12's 10 minutes).
+// Usage: live_stream [pacing [SECONDS PERIOD]|hour|all]
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <time.h>
+
+#include <cstdlib>
 
 #include <algorithm>
 #include <atomic>
@@ -42,7 +45,7 @@ long rss_kib() {
   return rss * (::sysconf(_SC_PAGESIZE) / 1024);
 }
 
-void pacing(const MotionDatabase& db, const DemoSong& song, int period) {
+void pacing(const MotionDatabase& db, const DemoSong& song, int period, double seconds) {
   LiveEngineConfig cfg;
   cfg.input_rate = 48000;
   cfg.verbose = false;
@@ -62,7 +65,6 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period) {
       std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
   });
-  const double seconds = 10.0;
   const auto total = static_cast<size_t>(seconds * 48000);
   std::vector<double> cb_us;
   const auto t0 = Clock::now();
@@ -135,8 +137,17 @@ int main(int argc, char** argv) {
   DemoSongSpec spec;
   spec.rate = 48000;
   const DemoSong song = generate_demo_song(spec);
-  if (what == "pacing" || what == "all")
-    for (int p : {64, 128, 256}) pacing(db, song, p);
+  if (what == "pacing" && argc > 3) {
+    const double seconds = std::atof(argv[2]);
+    const int period = std::atoi(argv[3]);
+    if (!(seconds > 0 && seconds <= 7200) || period < 16 || period > 8192) {
+      std::fprintf(stderr, "live_stream: pacing SECONDS (0-7200] PERIOD [16-8192]\n");
+      return 2;
+    }
+    pacing(db, song, period, seconds);
+  } else if (what == "pacing" || what == "all") {
+    for (int p : {64, 128, 256}) pacing(db, song, p, 10.0);
+  }
   if (what == "hour" || what == "all") hour(db, song);
   return 0;
 }
