@@ -11,8 +11,8 @@
 // a level the tempo is followed at once.
 // The constant-Q magnitudes for live intensity are computed here too, on the signal halved.
 //
-// Everything is allocated at construction; process() allocates nothing, takes no lock, makes no system
-// call, and does a bounded amount of work.
+// Everything is allocated at construction; process() and work() allocate nothing, take no lock, make no
+// system call, and do a bounded amount of work (process() at most one hop's, work() a share of it).
 #include <cstdint>
 #include <vector>
 
@@ -33,10 +33,10 @@ struct OnlineBarConfig {
   double reset_probability = 0.0;
   double level_change_s = 2.0;   // a new tempo octave must hold more of the posterior this long
   double meter_change_s = 4.0;   // and a new meter this long (bars are slower evidence than beats)
-  double tempo_group = 0.08;
+  double tempo_group = 0.08;     // periods within this relative distance are one tempo hypothesis
   // A prediction that disagrees with the schedule this many periods running re-phases it (on the
   // reference clips, in-sample online F: 1 0.733, 2 0.727, 4 0.737 -- no real difference).
-  double rephase_periods = 1.0;     // periods within this relative distance are one tempo hypothesis
+  double rephase_periods = 1.0;
 };
 
 class OnlineBarTracker {
