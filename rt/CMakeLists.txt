@@ -23,7 +23,7 @@ add_library(d2m_rt STATIC
   dsp/constant_q.cpp
   output/event_log.cpp
   live/energy_sections.cpp
-  audio/ffmpeg_decoder.cpp
+  audio/ffmpeg_loader.cpp
   audio/file_source.cpp
   motion/foot_planter.cpp
   motion/humanoid.cpp
@@ -54,8 +54,17 @@ add_library(d2m_rt STATIC
   motion/stop_depth.cpp
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT
-  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA PkgConfig::FFMPEG Ableton::Link)
+target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT ${CMAKE_DL_LIBS}
+  PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA Ableton::Link)
+
+# FFmpeg's decoder as a module, loaded only when a file needs it (rt/audio/decoded_audio.hpp): beside the
+# d2m executable, at the top of the build tree, and found there by the tests and benches too.
+add_library(d2m_ffmpeg MODULE audio/ffmpeg_decoder.cpp audio/ffmpeg_module.cpp)
+set_target_properties(d2m_ffmpeg PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_include_directories(d2m_ffmpeg PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(d2m_ffmpeg PRIVATE PkgConfig::FFMPEG)
+target_compile_definitions(d2m_rt PRIVATE D2M_FFMPEG_MODULE="$<TARGET_FILE:d2m_ffmpeg>")
+add_dependencies(d2m_rt d2m_ffmpeg)
 
 # The beat model's inner loops run in the audio callback, and forward kinematics in every motion
 # analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps

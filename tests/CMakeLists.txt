@@ -90,6 +90,7 @@ if(D2M_FUZZ)
   d2m_fuzz(fuzz_manifest fuzz/fuzz_manifest.cpp ${PROJECT_SOURCE_DIR}/offline/manifest.cpp)
   pkg_check_modules(FUZZ_AUDIO REQUIRED IMPORTED_TARGET sndfile samplerate libavformat libavcodec libavutil libswresample)
   d2m_fuzz(fuzz_audio_reader fuzz/fuzz_audio_reader.cpp ${PROJECT_SOURCE_DIR}/rt/audio/audio_file.cpp
-           ${PROJECT_SOURCE_DIR}/rt/audio/ffmpeg_decoder.cpp ${PROJECT_SOURCE_DIR}/rt/core/atomic_file.cpp)
+           ${PROJECT_SOURCE_DIR}/rt/audio/ffmpeg_decoder.cpp ${PROJECT_SOURCE_DIR}/rt/audio/ffmpeg_direct.cpp
+           ${PROJECT_SOURCE_DIR}/rt/core/atomic_file.cpp)
   target_link_libraries(fuzz_audio_reader PRIVATE PkgConfig::FUZZ_AUDIO)
 endif()

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "ffmpeg_decoder.hpp"
+#include "decoded_audio.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/core/error.hpp"
 
@@ -94,12 +94,17 @@ AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : 
   file_ = sf_open(path.c_str(), SFM_READ, &info);
   if (!file_) {
     // Not one of libsndfile's formats: FFmpeg's libraries read AAC / M4A and the audio of most containers.
-    const std::string sndfile_says = sf_strerror(nullptr);
+    std::string sndfile_says = sf_strerror(nullptr);
+    if (!sndfile_says.empty() && sndfile_says.back() == '.') sndfile_says.pop_back();
+    std::string unavailable;
     try {
-      ffmpeg_ = std::make_unique<FfmpegDecoder>(path);
+      ffmpeg_ = open_with_ffmpeg(path, &unavailable);
     } catch (const NotAudioError&) {
       throw NotAudioError(path + ": not a readable audio file (" + sndfile_says + ")");
     }
+    if (!ffmpeg_)
+      throw NotAudioError(path + ": not a readable audio file (" + sndfile_says + "; FFmpeg's decoder, for the other formats, could not be loaded: " +
+                          unavailable + ")");
     info.samplerate = ffmpeg_->sample_rate();
     info.channels = ffmpeg_->channels();
     info.frames = ffmpeg_->frames();  // 0 (a stream without a length) is refused below

@@ -14,7 +14,7 @@ typedef struct SRC_STATE_tag SRC_STATE;
 
 namespace d2m {
 
-class FfmpegDecoder;
+class DecodedAudio;
 
 // The sample rates and channel counts the reader accepts.
 constexpr int kMinAudioRate = 8000, kMaxAudioRate = 192000, kMaxAudioChannels = 64;
@@ -39,7 +39,7 @@ class AudioFileReader {
 
   std::string path_;
   SNDFILE* file_ = nullptr;
-  std::unique_ptr<FfmpegDecoder> ffmpeg_;  // when libsndfile cannot read the file
+  std::unique_ptr<DecodedAudio> ffmpeg_;  // when libsndfile cannot read the file
   SRC_STATE* src_ = nullptr;
   double source_rate_ = 0, target_rate_ = 0;
   int channels_ = 0;

@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <string>
 
+#include "decoded_audio.hpp"
+
 struct AVFormatContext;
 struct AVCodecContext;
 struct AVPacket;
@@ -13,20 +15,19 @@ struct SwrContext;
 
 namespace d2m {
 
-class FfmpegDecoder {
+class FfmpegDecoder final : public DecodedAudio {
  public:
   // Throws NotAudioError when FFmpeg cannot open the file or it has no audio stream.
   explicit FfmpegDecoder(const std::string& path);
-  ~FfmpegDecoder();
+  ~FfmpegDecoder() override;
   FfmpegDecoder(const FfmpegDecoder&) = delete;
   FfmpegDecoder& operator=(const FfmpegDecoder&) = delete;
 
-  int sample_rate() const { return rate_; }
-  int channels() const { return channels_; }
-  long long frames() const { return frames_; }  // as the container says (0 when it does not)
+  int sample_rate() const override { return rate_; }
+  int channels() const override { return channels_; }
+  long long frames() const override { return frames_; }
   std::string format() const { return format_; }
-  // Up to `max_frames` interleaved frames; 0 at the end. A decoding error is an InputError.
-  size_t read(float* interleaved, size_t max_frames);
+  size_t read(float* interleaved, size_t max_frames) override;
 
  private:
   bool decode_more();  // false at the end of the stream

@@ -225,5 +225,24 @@ TEST(Cli, M4aGivesTheBeatsOfItsWavAndACutOneIsRefused) {
   std::filesystem::remove_all(dir);
 }
 
+// FFmpeg's hundred libraries are loaded only for a file libsndfile cannot read (rt/audio/decoded_audio.hpp):
+// the dynamic loader's own log says which libraries a run opened.
+TEST(Cli, FfmpegIsLoadedOnlyForTheFilesThatNeedIt) {
+  ASSERT_EQ(std::system("command -v ffmpeg > /dev/null"), 0) << "ffmpeg is not installed (scripts/setup.sh installs it)";
+  const auto dir = test::temp_dir("lazy-ffmpeg");
+  const std::string wav = (dir / "song.wav").string(), m4a = (dir / "song.m4a").string();
+  ASSERT_EQ(test::run_d2m("demo-song -o " + wav).exit_code, 0);
+  ASSERT_EQ(std::system(("ffmpeg -loglevel error -y -i " + wav + " -c:a aac " + m4a).c_str()), 0);
+  const auto opened = [](const std::string& song) {
+    return test::run_shell("LD_DEBUG=files " + std::string(D2M_BINARY) + " beats " + song + " 2>&1 >/dev/null").output;
+  };
+  const std::string a = opened(wav), b = opened(m4a);
+  EXPECT_EQ(a.find("libavformat"), std::string::npos) << "a WAV loaded FFmpeg";
+  EXPECT_NE(a.find("libsndfile"), std::string::npos) << a.substr(0, 2000);
+  EXPECT_NE(b.find("d2m_ffmpeg.so"), std::string::npos) << b.substr(0, 2000);
+  EXPECT_NE(b.find("libavformat"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace d2m

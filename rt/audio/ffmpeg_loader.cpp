@@ -1,0 +1,63 @@
+// open_with_ffmpeg() through the decoder module, loaded once, on first use, and never unloaded (its
+// decoders' code must outlive them). Looked for beside the running executable, then where the build put
+// it (tests and benches run from their own folders of the build tree).
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <climits>
+#include <mutex>
+#include <string>
+
+#include "decoded_audio.hpp"
+
+#ifndef D2M_FFMPEG_MODULE
+#define D2M_FFMPEG_MODULE ""
+#endif
+
+namespace d2m {
+
+namespace {
+using OpenFn = DecodedAudio* (*)(const std::string&);
+
+std::string executable_dir() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return {};
+  const std::string exe(buf, static_cast<size_t>(n));
+  return exe.substr(0, exe.rfind('/') + 1);
+}
+
+// The entry point, or null with the reason.
+OpenFn load(std::string& why) {
+  static std::once_flag once;
+  static OpenFn fn = nullptr;
+  static std::string error;
+  std::call_once(once, [] {
+    for (const std::string& path : {executable_dir() + "d2m_ffmpeg.so", std::string(D2M_FFMPEG_MODULE)}) {
+      if (path.empty() || path == "d2m_ffmpeg.so" || access(path.c_str(), R_OK) != 0) continue;
+      void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!h) {
+        error = dlerror();
+        continue;
+      }
+      if ((fn = reinterpret_cast<OpenFn>(dlsym(h, "d2m_ffmpeg_open")))) return;
+      error = path + " has no d2m_ffmpeg_open";
+    }
+    if (error.empty()) error = "d2m_ffmpeg.so is not beside the d2m executable";
+  });
+  why = error;
+  return fn;
+}
+}  // namespace
+
+std::unique_ptr<DecodedAudio> open_with_ffmpeg(const std::string& path, std::string* unavailable) {
+  std::string why;
+  const OpenFn open = load(why);
+  if (!open) {
+    if (unavailable) *unavailable = why;
+    return nullptr;
+  }
+  return std::unique_ptr<DecodedAudio>(open(path));
+}
+
+}  // namespace d2m
