@@ -182,8 +182,8 @@ bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* l
     }
   }
   // Frames to the next beat, for every state of the hypothesis: its position advances one a frame, and
-  // its next beat begins where the position reaches a multiple of its period (at least lead_ frames on,
-  // so that the beat is still ahead of the newest sample).
+  // its next beat begins where the position reaches a multiple of its period (at least lead_ frames on:
+  // see the constructor).
   std::fill(hist_.begin(), hist_.end(), 0.0);
   std::fill(bib_hist_.begin(), bib_hist_.end(), 0.0);
   const auto& post = filter_.posterior();
