@@ -112,14 +112,22 @@ int OnlineBarTracker::update_hypothesis(double hop_s) {
 namespace {
 // A hop's work in stages, in order, with their shares of its time (in units of one slice of the filter's
 // step; from a profile of the live callback, BM_LiveCallback): the beat features, the filter's
-// observation, half of its slices, the intensity transform, the other half.
-enum Stage { kFeatures, kObserve, kSlice, kIntensity };
-constexpr int kStages = 3 + BarPointerFilter::kSlices;
+// observation, the filter's slices, and between them the intensity transform's two halves (the signal
+// halved, then the constant-Q transform), apart, so that no period gets two of the larger stages.
+enum Stage { kFeatures, kObserve, kSlice, kHalve, kIntensity };
+constexpr int kStages = 4 + BarPointerFilter::kSlices;
+constexpr int kHalveAt = 2 + BarPointerFilter::kSlices / 4, kIntensityAt = 3 + 3 * BarPointerFilter::kSlices / 4;
 constexpr Stage stage_kind(int i) {
-  return i == 0 ? kFeatures : i == 1 ? kObserve : i == 2 + BarPointerFilter::kSlices / 2 ? kIntensity : kSlice;
+  return i == 0 ? kFeatures : i == 1 ? kObserve : i == kHalveAt ? kHalve : i == kIntensityAt ? kIntensity : kSlice;
 }
 constexpr double stage_cost(int i) {
-  return stage_kind(i) == kFeatures ? 2.0 : stage_kind(i) == kObserve ? 1.8 : stage_kind(i) == kIntensity ? 3.0 : 1.0;
+  switch (stage_kind(i)) {
+    case kFeatures: return 2.0;
+    case kObserve: return 1.8;
+    case kHalve: return 1.0;
+    case kIntensity: return 2.0;
+    default: return 1.0;
+  }
 }
 constexpr double cost_before(int i) { return i == 0 ? 0.0 : cost_before(i - 1) + stage_cost(i - 1); }
 }  // namespace
@@ -147,8 +155,10 @@ void OnlineBarTracker::run_stage() {
     case kSlice:
       if (filtering_) filter_.advance();
       break;
-    case kIntensity:
+    case kHalve:
       half_.process(pending_.data(), static_cast<size_t>(cfg_.hop), half_hop_.data());
+      break;
+    case kIntensity:
       cq_.process(half_hop_.data(), mags_.data());
       break;
   }
