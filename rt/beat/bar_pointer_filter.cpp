@@ -48,11 +48,6 @@ void BarPointerFilter::reset() {
   std::fill(block_mass_.begin(), block_mass_.end(), 0.0f);
 }
 
-void BarPointerFilter::step(const FluxFrame& f) {
-  begin(f);
-  complete();
-}
-
 void BarPointerFilter::begin(const FluxFrame& f) {
   complete();  // a frame left unfinished is finished first
   std::swap(prev_, cur_);

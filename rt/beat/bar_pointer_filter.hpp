@@ -23,8 +23,6 @@ class BarPointerFilter {
 
   BarPointerFilter(const BarPointerSpace& space, const RhythmModel& model, double reset_probability = 0.0);
   void reset();
-  // The whole of a frame: begin(f), then every slice.
-  void step(const FluxFrame& f);
   // A frame in slices: begin() takes its observation; advance() does the next slice and says whether
   // one was left; complete() does the rest. The posterior is the new frame's once all are done.
   void begin(const FluxFrame& f);

@@ -1,6 +1,7 @@
 #include "online_bar_tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "rt/dsp/onset.hpp"
@@ -129,12 +130,17 @@ constexpr double stage_cost(int i) {
     default: return 1.0;
   }
 }
-constexpr double cost_before(int i) { return i == 0 ? 0.0 : cost_before(i - 1) + stage_cost(i - 1); }
+// Where each stage starts in that measure, and (at kStages) the whole hop's.
+constexpr std::array<double, kStages + 1> kStart = [] {
+  std::array<double, kStages + 1> a{};
+  for (int i = 0; i < kStages; ++i) a[static_cast<size_t>(i) + 1] = a[static_cast<size_t>(i)] + stage_cost(i);
+  return a;
+}();
 }  // namespace
 
 void OnlineBarTracker::work(double fraction) {
   // Each stage is run once the share of the hop that has arrived reaches where it starts.
-  while (stage_ >= 0 && cost_before(stage_) < fraction * cost_before(kStages)) run_stage();
+  while (stage_ >= 0 && kStart[static_cast<size_t>(stage_)] < fraction * kStart[kStages]) run_stage();
 }
 
 void OnlineBarTracker::run_stage() {
