@@ -66,6 +66,10 @@ target_link_libraries(d2m_ffmpeg PRIVATE PkgConfig::FFMPEG)
 target_compile_definitions(d2m_rt PRIVATE D2M_FFMPEG_MODULE="$<TARGET_FILE:d2m_ffmpeg>")
 add_dependencies(d2m_rt d2m_ffmpeg)
 
+# The rhythm model's likelihoods clamp before an exponential: the compiler turns such comparisons into
+# vector selects only when it may assume that floating-point exceptions are not trapped (d2m never traps).
+set_property(SOURCE beat/rhythm_model.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
+
 # The beat model's inner loops run in the audio callback, and forward kinematics in every motion
 # analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps
 # up with a real-time JACK server and starts in seconds.
@@ -73,4 +77,5 @@ if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_source_files_properties(beat/band_flux.cpp beat/bar_pointer.cpp beat/bar_pointer_filter.cpp beat/rhythm_model.cpp
     beat/online_bar_tracker.cpp motion/pose.cpp motion/rotation.cpp motion/skeleton.cpp motion/motion_db.cpp
     motion/bvh_export.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+  set_property(SOURCE beat/rhythm_model.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
 endif()

@@ -1,6 +1,9 @@
 #include "rhythm_model.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -52,29 +55,75 @@ void RhythmModel::prepare() {
     log_norm_[i] = static_cast<float>(std::log(std::max(1e-12f, c.weight)) - 0.5 * kDim * std::log(2 * std::numbers::pi) -
                                       0.5 * std::log(cov.determinant()));
   }
+  // The same, component-major and class-minor (see log_likelihoods), the off-diagonal terms doubled.
+  const auto n_classes = static_cast<size_t>(classes()), g_count = static_cast<size_t>(components_);
+  soa_.assign(g_count * kSoaRows * n_classes, 0.0f);
+  for (size_t k = 0; k < n_classes; ++k)
+    for (size_t g = 0; g < g_count; ++g) {
+      const size_t i = k * g_count + g;
+      float* p = &soa_[g * kSoaRows * n_classes + k];
+      const auto put = [&](int r, float v) { p[static_cast<size_t>(r) * n_classes] = v; };
+      for (int r = 0; r < kDim; ++r) put(r, params_[i].mean[r]);
+      put(3, log_norm_[i]);
+      int t = 0, row = 4;
+      for (int r = 0; r < kDim; ++r)
+        for (int q = r; q < kDim; ++q, ++t) put(row++, (r == q ? 1.0f : 2.0f) * inv_[kCov * i + static_cast<size_t>(t)]);
+    }
 }
 
+namespace {
+// e^x for x <= 0 (larger x are not asked for), within 2e-7 of std::exp, in operations the compiler can
+// vectorise: x = n ln 2 + r with |r| <= ln 2 / 2, e^r by its Taylor series to r^6, 2^n in the exponent bits.
+inline float exp_nonpositive(float x) {
+  x = x < -87.0f ? -87.0f : x;  // 2^n stays a normal number; the terms this small do not count
+  const float n = (x * 1.44269504f + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23)
+  const float r = (x - n * 0.693145752f) - n * 1.42860677e-6f;     // ln 2 in two parts: n * hi is exact
+  float p = 1.0f / 720;
+  p = p * r + 1.0f / 120;
+  p = p * r + 1.0f / 24;
+  p = p * r + 1.0f / 6;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  return p * std::bit_cast<float>((static_cast<std::int32_t>(n) + 127) << 23);
+}
+}  // namespace
+
 void RhythmModel::log_likelihoods(const FluxFrame& f, float* out) const {
-  for (int k = 0; k < classes(); ++k) {
-    // log-sum-exp over the class's components.
-    float terms[16];
-    float best = -std::numeric_limits<float>::infinity();
-    const int g0 = k * components_;
+  // A chunk of classes at a time, each step over the chunk (one component's parameters for consecutive
+  // classes lie side by side), so that the loops run on vectors of classes; on the stack, since one model
+  // serves several threads at once.
+  static_assert(kDim == 3, "the loop below spells out a 3-feature quadratic form");
+  constexpr int kChunk = 64;
+  const int n_classes = classes();
+  const auto stride = static_cast<size_t>(n_classes);
+  for (int k0 = 0; k0 < n_classes; k0 += kChunk) {
+    const int n = std::min(kChunk, n_classes - k0);
+    float term[16][kChunk], best[kChunk], sum[kChunk];
+    for (int i = 0; i < n; ++i) best[i] = -std::numeric_limits<float>::infinity();
     for (int g = 0; g < components_; ++g) {
-      const auto i = static_cast<size_t>(g0 + g);
-      float d[kDim];
-      for (int r = 0; r < kDim; ++r) d[r] = f[static_cast<size_t>(r)] - params_[i].mean[r];
-      const float* iv = &inv_[kCov * i];
-      float q = 0;
-      int t = 0;
-      for (int r = 0; r < kDim; ++r)
-        for (int c = r; c < kDim; ++c) q += (r == c ? 1.0f : 2.0f) * iv[t++] * d[r] * d[c];
-      terms[g] = log_norm_[i] - 0.5f * q;
-      best = std::max(best, terms[g]);
+      const float* p = &soa_[static_cast<size_t>(g) * kSoaRows * stride + static_cast<size_t>(k0)];
+      const auto row = [&](int r) { return p + static_cast<size_t>(r) * stride; };
+      const float *m0 = row(0), *m1 = row(1), *m2 = row(2), *ln = row(3);
+      const float *i00 = row(4), *i01 = row(5), *i02 = row(6), *i11 = row(7), *i12 = row(8), *i22 = row(9);
+      float* t = term[g];
+      for (int i = 0; i < n; ++i) {
+        const float d0 = f[0] - m0[i], d1 = f[1] - m1[i], d2 = f[2] - m2[i];
+        float q = 0;
+        q += i00[i] * d0 * d0;
+        q += i01[i] * d0 * d1;
+        q += i02[i] * d0 * d2;
+        q += i11[i] * d1 * d1;
+        q += i12[i] * d1 * d2;
+        q += i22[i] * d2 * d2;
+        t[i] = ln[i] - 0.5f * q;
+        best[i] = best[i] < t[i] ? t[i] : best[i];
+      }
     }
-    float s = 0;
-    for (int g = 0; g < components_; ++g) s += std::exp(terms[g] - best);
-    out[k] = best + std::log(s);
+    for (int i = 0; i < n; ++i) sum[i] = 0;
+    for (int g = 0; g < components_; ++g)
+      for (int i = 0; i < n; ++i) sum[i] += exp_nonpositive(term[g][i] - best[i]);
+    for (int i = 0; i < n; ++i) out[k0 + i] = best[i] + std::log(sum[i]);
   }
 }
 

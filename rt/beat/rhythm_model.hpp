@@ -63,6 +63,10 @@ class RhythmModel {
   std::vector<Component> params_;  // [kind][cell][component]
   // Per component: log weight - log|2 pi C| / 2, and the inverse covariance (upper triangle).
   std::vector<float> log_norm_, inv_;
+  // The same for log_likelihoods: per component slot, rows of kSoaRows numbers (mean, log_norm_, the
+  // inverse's upper triangle with its off-diagonal terms doubled), each row over the classes.
+  static constexpr int kSoaRows = kDim + 1 + kCov;
+  std::vector<float> soa_;
 };
 
 }  // namespace d2m

@@ -1,10 +1,12 @@
 // The bar-pointer beat tracker, offline (Viterbi) and live (forward filter), on generated music with
 // known beats, downbeats and meter; its rhythm model's file format; and the event queue.
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <set>
 
 #include "offline/bar_beat_tracker.hpp"
@@ -290,6 +292,37 @@ TEST(RhythmModel, BuiltinHasTheMetersItTracks) {
   EXPECT_EQ(again.to_text(), m.to_text());
 }
 
+
+// The vectorised likelihoods against the mixture density written out in double precision, for frames
+// near the model's means and far from them (where most components' terms vanish).
+TEST(RhythmModel, LikelihoodsAreTheMixtureDensity) {
+  const RhythmModel& m = RhythmModel::builtin();
+  const int dim = RhythmModel::kDim;
+  auto direct = [&](const FluxFrame& f, int cls) {
+    double total = 0;
+    for (int g = 0; g < m.components(); ++g) {
+      const auto& c = m.parameters()[static_cast<size_t>(cls * m.components() + g)];
+      Eigen::Matrix3d cov;
+      for (int r = 0, t = 0; r < dim; ++r)
+        for (int q = r; q < dim; ++q, ++t) cov(r, q) = cov(q, r) = c.cov[t];
+      Eigen::Vector3d d;
+      for (int r = 0; r < dim; ++r) d(r) = f[static_cast<size_t>(r)] - c.mean[r];
+      const double quad = d.dot(cov.inverse() * d);
+      total += c.weight * std::exp(-0.5 * quad) / std::sqrt(std::pow(2 * std::numbers::pi, dim) * cov.determinant());
+    }
+    return std::log(total);
+  };
+  std::vector<float> ll(static_cast<size_t>(m.classes()));
+  const FluxFrame frames[] = {{0.f, 0.f, 0.f}, {0.7f, 0.3f, 0.1f}, {2.0f, 1.5f, 0.4f}, {4.0f, 0.1f, 0.9f}};
+  for (const FluxFrame& f : frames) {
+    m.log_likelihoods(f, ll.data());
+    for (int k = 0; k < m.classes(); ++k) {
+      const double want = direct(f, k);
+      if (!std::isfinite(want)) continue;  // below what a double holds: no reference
+      EXPECT_NEAR(ll[static_cast<size_t>(k)], want, 1e-4 * std::max(1.0, std::abs(want))) << "class " << k;
+    }
+  }
+}
 TEST(RhythmModel, MalformedFilesAreClearErrors) {
   const std::string good = RhythmModel::builtin().to_text();
   auto message = [](const std::string& text) {
