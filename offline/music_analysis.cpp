@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -43,77 +44,78 @@ std::vector<MusicBar> bars_in_time(const BarStructure& bars, const std::vector<d
 
 namespace {
 
-// BarPointerViterbi on its own thread, fed in batches of frames. Whatever way the analysis ends, the
-// thread is stopped and joined.
-class PathDecoder {
+// A second thread that runs the jobs handed to it, in order: the beat path's forward pass and the
+// analysis CQT run there while the reading thread decodes and makes the band flux. At most kMaxQueued
+// jobs wait (the reader waits beyond that), so that a fast read does not queue up a whole song's samples.
+// Whatever way the analysis ends, the thread is stopped and joined; a job's exception is rethrown by
+// finish().
+class OrderedWorker {
  public:
-  PathDecoder(const BarPointerSpace& space, const RhythmModel& model, size_t frames_expected) : viterbi_(space, model) {
-    viterbi_.reserve(frames_expected);
-    thread_ = std::thread([this] { run(); });
-  }
-  ~PathDecoder() {  // the analysis failed: what is still queued is not wanted
+  OrderedWorker() : thread_([this] { run(); }) {}
+  ~OrderedWorker() {  // the analysis failed: what is still queued is not wanted
     {
       std::lock_guard<std::mutex> lock(mu_);
       queue_.clear();
     }
     stop();
   }
-  void push(const FluxFrame& f) {
-    batch_.push_back(f);
-    if (batch_.size() >= 256) hand_over();
+  OrderedWorker(const OrderedWorker&) = delete;
+  OrderedWorker& operator=(const OrderedWorker&) = delete;
+  void post(std::function<void()> job) {
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      room_.wait(lock, [this] { return queue_.size() < kMaxQueued || failed_; });
+      if (failed_) return;  // finish() says why
+      queue_.push_back(std::move(job));
+    }
+    ready_.notify_one();
   }
-  // The decoded path of every frame pushed.
-  std::vector<DecodedBeat> finish() {
-    hand_over();
+  // Waits for every job posted.
+  void finish() {
     stop();
     if (error_) std::rethrow_exception(error_);
-    return viterbi_.finish();
   }
 
  private:
-  void hand_over() {
-    if (batch_.empty()) return;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      queue_.push_back(std::move(batch_));
-    }
-    batch_.clear();
-    cv_.notify_one();
-  }
+  static constexpr size_t kMaxQueued = 64;
   void stop() {
     {
       std::lock_guard<std::mutex> lock(mu_);
       done_ = true;
     }
-    cv_.notify_one();
+    ready_.notify_one();
     if (thread_.joinable()) thread_.join();
   }
   void run() {
-    try {
-      for (;;) {
-        std::vector<FluxFrame> work;
-        {
-          std::unique_lock<std::mutex> lock(mu_);
-          cv_.wait(lock, [this] { return !queue_.empty() || done_; });
-          if (queue_.empty()) return;  // done, and everything handed over is decoded
-          work = std::move(queue_.front());
-          queue_.pop_front();
-        }
-        for (const auto& f : work) viterbi_.push(f);
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        ready_.wait(lock, [this] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;  // done, and everything posted has run
+        job = std::move(queue_.front());
+        queue_.pop_front();
       }
-    } catch (...) {
-      error_ = std::current_exception();
+      room_.notify_one();
+      try {
+        job();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu_);
+        error_ = std::current_exception();
+        failed_ = true;
+        queue_.clear();
+        room_.notify_all();
+        return;
+      }
     }
   }
 
-  BarPointerViterbi viterbi_;
-  std::vector<FluxFrame> batch_;
-  std::deque<std::vector<FluxFrame>> queue_;
+  std::deque<std::function<void()>> queue_;
   std::mutex mu_;
-  std::condition_variable cv_;
-  bool done_ = false;
+  std::condition_variable ready_, room_;
+  bool done_ = false, failed_ = false;
   std::exception_ptr error_;
-  std::thread thread_;
+  std::thread thread_;  // last: started once everything it uses exists
 };
 
 std::string fmt_minutes(double s) {
@@ -143,11 +145,12 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   FluxFeatures flux_features;
   flux_features.frame_rate = flux.frame_rate();
   flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
-  // The beat path's forward pass runs on a second thread as the features come: the read and both
-  // transforms on one core, the decoding on the other.
+  // The beat path's forward pass and the analysis CQT run on a second thread as the samples come: the
+  // read and the band flux on one core, the rest on the other.
   const RhythmModel& model = RhythmModel::builtin();
   const BarPointerSpace space(bar_pointer_config_for(flux_features.frame_rate), model);
-  PathDecoder decoder(space, model, static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
+  BarPointerViterbi viterbi(space, model);
+  viterbi.reserve(static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
   const ConstantQConfig cfg = analysis_cq_config();
   ConstantQ cq(cfg);
   HalfbandDecimator half[3];  // 44.1 to 22.05, 11.025 and 5.5125 kHz
@@ -160,21 +163,16 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   std::vector<float> cq_frames;  // frames x bins, from the first centred at t >= 0, give or take the decimator
   long cq_first = -1;            // the first kept frame's index
   cq_frames.reserve(static_cast<size_t>(out.duration_s / out.intensity_hop_s + 2) * static_cast<size_t>(bins));
-  {
-    const size_t flux_hop = static_cast<size_t>(fc.hop), cq_block = 8 * static_cast<size_t>(cfg.hop);
-    std::vector<float> block(8192), flux_in(flux_hop), cq_in(cq_block), cq_half(cq_block / 2), cq_hop(static_cast<size_t>(cfg.hop)),
-        mags(static_cast<size_t>(bins));
-    size_t flux_fill = 0, cq_fill = 0;
-    long cq_frame = 0;
-    double sq = 0;
-    size_t done = 0;
-    AudioFileReader r(path, fc.sample_rate);
-    const double total = std::max(1.0, out.duration_s * fc.sample_rate);
-    auto analysis_frame = [&] {
-      half[0].process(cq_in.data(), cq_block, cq_half.data());
-      half[1].process(cq_half.data(), cq_block / 2, cq_half.data());  // in place: it reads each sample before writing half as many
-      half[2].process(cq_half.data(), cq_block / 4, cq_hop.data());
-      cq.process(cq_hop.data(), mags.data());
+  const size_t flux_hop = static_cast<size_t>(fc.hop), cq_block = 8 * static_cast<size_t>(cfg.hop);
+  // The reading thread halves the signal three times; the worker's CQT takes it a hop at a time (its
+  // state is the worker's alone until worker.finish()).
+  const auto cq_hop = static_cast<size_t>(cfg.hop);
+  std::vector<float> cq_in(cq_block), cq_half(cq_block / 2), mags(static_cast<size_t>(bins));
+  size_t cq_fill = 0;
+  long cq_frame = 0;
+  auto analysis_frames = [&](const std::vector<float>& hops) {
+    for (size_t h = 0; h + cq_hop <= hops.size(); h += cq_hop) {
+      cq.process(&hops[h], mags.data());
       // The curve's value k is at k hops: it starts with the frame centred nearest 0.
       if (first_time + static_cast<double>(cq_frame) * out.intensity_hop_s > -0.5 * out.intensity_hop_s) {
         if (cq_first < 0) cq_first = cq_frame;
@@ -182,38 +180,72 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
         cq_frames.insert(cq_frames.end(), mags.begin(), mags.end());
       }
       ++cq_frame;
-    };
+    }
+  };
+  std::vector<float> halved;  // hops for the CQT, not yet handed over
+  auto halve = [&] {
+    half[0].process(cq_in.data(), cq_block, cq_half.data());
+    half[1].process(cq_half.data(), cq_block / 2, cq_half.data());  // in place: it reads each sample before writing half as many
+    halved.resize(halved.size() + cq_hop);
+    half[2].process(cq_half.data(), cq_block / 4, halved.data() + halved.size() - cq_hop);
+  };
+  OrderedWorker worker;  // after everything its jobs use: stopped before any of it goes
+  std::vector<FluxFrame> batch;
+  auto hand_over = [&] {
+    if (batch.empty()) return;
+    worker.post([&viterbi, frames = std::move(batch)] {
+      for (const auto& f : frames) viterbi.push(f);
+    });
+    batch.clear();
+  };
+  auto hand_over_halved = [&] {
+    if (halved.empty()) return;
+    worker.post([&analysis_frames, hops = std::move(halved)] { analysis_frames(hops); });
+    halved.clear();
+  };
+  auto flux_frame = [&](const float* hop) {
+    flux_features.frames.push_back(flux.process(hop));
+    batch.push_back(flux_features.frames.back());
+    if (batch.size() >= 256) hand_over();
+  };
+  {
+    std::vector<float> flux_in(flux_hop);
+    size_t flux_fill = 0;
+    double sq = 0;
+    size_t done = 0;
+    AudioFileReader r(path, fc.sample_rate);
+    const double total = std::max(1.0, out.duration_s * fc.sample_rate);
+    std::vector<float> block(8192);
     for (;;) {
       const size_t k = r.read(block.data(), block.size());
       for (size_t i = 0; i < k; ++i) {
         const float x = block[i];
         sq += static_cast<double>(x) * x;
         flux_in[flux_fill++] = x;
-        if (flux_fill == flux_hop) {
-          flux_features.frames.push_back(flux.process(flux_in.data()));
-          decoder.push(flux_features.frames.back());
-          flux_fill = 0;
-        }
+        if (flux_fill == flux_hop) flux_frame(flux_in.data()), flux_fill = 0;
         cq_in[cq_fill++] = x;
-        if (cq_fill == cq_block) analysis_frame(), cq_fill = 0;
+        if (cq_fill == cq_block) halve(), cq_fill = 0;
       }
       done += k;
       if (k == 0) break;
+      hand_over_halved();
       report(0.8 * static_cast<double>(done) / total);
     }
     // The last partial hops, completed with silence.
     if (flux_fill > 0) {
       std::fill(flux_in.begin() + static_cast<long>(flux_fill), flux_in.end(), 0.0f);
-      flux_features.frames.push_back(flux.process(flux_in.data()));
-      decoder.push(flux_features.frames.back());
+      flux_frame(flux_in.data());
     }
+    hand_over();
     if (cq_fill > 0) {
       std::fill(cq_in.begin() + static_cast<long>(cq_fill), cq_in.end(), 0.0f);
-      analysis_frame();
+      halve();
     }
+    hand_over_halved();
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
-  const BarBeats beats = bar_beats_of_path(flux_features, decoder.finish(), model);
+  worker.finish();
+  const BarBeats beats = bar_beats_of_path(flux_features, viterbi.finish(), model);
   report(0.95);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <thread>
 
 namespace d2m {
 namespace {
@@ -38,16 +39,27 @@ std::string segment_label(int index) {
   return name;
 }
 
-double timbre_robust_distance(const float* x, const float* y, int bins) {
-  double nx = 0, ny = 0;
-  for (int n = 0; n < bins; ++n) nx += double(x[n]) * x[n], ny += double(y[n]) * y[n];
-  nx = nx > 0 ? 1.0 / std::sqrt(nx) : 0.0;
-  ny = ny > 0 ? 1.0 / std::sqrt(ny) : 0.0;
+namespace {
+// Each frame scaled to unit length, in double.
+std::vector<double> unit_frames(const float* x, size_t frames, int bins) {
+  std::vector<double> out(frames * static_cast<size_t>(bins));
+  for (size_t f = 0; f < frames; ++f) {
+    const float* v = x + f * static_cast<size_t>(bins);
+    double norm = 0;
+    for (int n = 0; n < bins; ++n) norm += double(v[n]) * v[n];
+    norm = norm > 0 ? 1.0 / std::sqrt(norm) : 0.0;
+    for (int n = 0; n < bins; ++n) out[f * static_cast<size_t>(bins) + static_cast<size_t>(n)] = v[n] * norm;
+  }
+  return out;
+}
+
+// The distance of two frames already of unit length.
+double unit_distance(const double* x, const double* y, int bins) {
   double dv[256];
   const int nb = std::min(bins, 256);
   double sum = 0, sq = 0;
   for (int n = 0; n < nb; ++n) {
-    dv[n] = std::abs(x[n] * nx - y[n] * ny);
+    dv[n] = std::abs(x[n] - y[n]);
     sum += dv[n];
     sq += dv[n] * dv[n];
   }
@@ -55,14 +67,19 @@ double timbre_robust_distance(const float* x, const float* y, int bins) {
   // lag, which is the sum over all pairs n <= n' of dv[n] dv[n'] = (sum^2 + sum of squares) / 2, less
   // (1 - W) R(m) at those few lags: a handful of dot products instead of one per lag.
   double d = 0.5 * (sum * sum + sq);
-  for (int m = 0; m < nb; ++m) {
-    const double w = lag_weight(m);
-    if (w == 1.0) continue;
+  for (const int m : {0, 12, 19, 24, 29}) {
+    if (m >= nb) break;
     double r = 0;
     for (int n = 0; n + m < nb; ++n) r += dv[n + m] * dv[n];
-    d -= (1.0 - w) * r;
+    d -= (1.0 - lag_weight(m)) * r;
   }
   return d;
+}
+}  // namespace
+
+double timbre_robust_distance(const float* x, const float* y, int bins) {
+  const std::vector<double> ux = unit_frames(x, 1, bins), uy = unit_frames(y, 1, bins);
+  return unit_distance(ux.data(), uy.data(), bins);
 }
 
 StructureResult analyze_structure(const std::vector<float>& frames, int bins, const StructureParams& p) {
@@ -76,13 +93,23 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
   // frames stay finite; scaled to [0, 1].
   auto& sim = res.similarity;
   sim.assign(cells, 0.0f);
-  double dmax = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < i; ++j) {
-      const double v = timbre_robust_distance(&frames[static_cast<size_t>(i) * bins], &frames[static_cast<size_t>(j) * bins], bins);
-      sim[StructureResult::tri(i, j)] = static_cast<float>(v);
-      dmax = std::max(dmax, v);
-    }
+  // Every pair, on two threads: rows interleaved, so that both get as many pairs.
+  const std::vector<double> unit = unit_frames(frames.data(), N, bins);
+  double row_max[2] = {0, 0};
+  auto rows = [&](int first) {
+    for (int i = first; i < n; i += 2)
+      for (int j = 0; j < i; ++j) {
+        const double v = unit_distance(&unit[static_cast<size_t>(i) * bins], &unit[static_cast<size_t>(j) * bins], bins);
+        sim[StructureResult::tri(i, j)] = static_cast<float>(v);
+        row_max[first] = std::max(row_max[first], v);
+      }
+  };
+  {
+    std::thread other(rows, 1);
+    rows(0);
+    other.join();
+  }
+  const double dmax = std::max(row_max[0], row_max[1]);
   const double eps = std::max(1e-9, 0.02 * dmax);
   for (auto& v : sim) v = static_cast<float>(eps / (v + eps));
   // Erosion then dilation along time (rows) for every lag: short chance matches vanish, held repeats
