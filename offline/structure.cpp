@@ -1,6 +1,8 @@
 #include "structure.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <numeric>
 #include <thread>
@@ -19,6 +21,27 @@ double lag_weight(int m) {
     case 29: return 0.05;
     default: return 1.0;
   }
+}
+
+// The value of rank k (0 = smallest) among the non-negative floats that visit_all(f) passes to f, as
+// std::nth_element would find it, without a copy of them: non-negative floats order as their bit
+// patterns, so two counting passes, over the high and then the low 16 bits, find its pattern.
+template <class VisitAll>
+float select_rank(const VisitAll& visit_all, size_t k) {
+  std::vector<size_t> counts(65536);
+  const auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
+  const auto bucket_of_rank = [&](size_t& rank) {
+    size_t b = 0;
+    while (rank >= counts[b]) rank -= counts[b++];
+    return static_cast<std::uint32_t>(b);
+  };
+  visit_all([&](float v) { ++counts[bits(v) >> 16]; });
+  const std::uint32_t high = bucket_of_rank(k);
+  std::fill(counts.begin(), counts.end(), 0);
+  visit_all([&](float v) {
+    if ((bits(v) >> 16) == high) ++counts[bits(v) & 0xffffu];
+  });
+  return std::bit_cast<float>(high << 16 | bucket_of_rank(k));
 }
 
 struct UnionFind {
@@ -129,18 +152,19 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
       res.filtered[StructureResult::tri(i, l)] = v;
     }
   }
-  // Threshold at a quantile of the filtered values at admissible lags.
-  std::vector<float> vals;
-  if (n > p.min_lag) vals.reserve(StructureResult::tri(n - 1 - p.min_lag, n - 1 - p.min_lag) + 1);
-  for (int l = p.min_lag; l < n; ++l)
-    for (int i = l; i < n; ++i) vals.push_back(res.filtered_at(i, l));
-  if (vals.empty()) {
+  // Threshold at a quantile of the filtered values at admissible lags (selected in place: a copy of
+  // them would be a third array the size of the matrix, 160 MB for an hour of 9,000 beats).
+  const auto admissible = [&](auto&& visit) {
+    for (int l = p.min_lag; l < n; ++l)
+      for (int i = l; i < n; ++i) visit(res.filtered_at(i, l));
+  };
+  const size_t count = n > p.min_lag ? StructureResult::tri(n - 1 - p.min_lag, n - 1 - p.min_lag) + 1 : 0;
+  if (count == 0) {
     res.segments.push_back({0, n, "A"});
     return res;
   }
-  const size_t q = std::min(vals.size() - 1, static_cast<size_t>(p.threshold_quantile * static_cast<double>(vals.size())));
-  std::nth_element(vals.begin(), vals.begin() + static_cast<long>(q), vals.end());
-  const float thr = vals[q];
+  const size_t q = std::min(count - 1, static_cast<size_t>(p.threshold_quantile * static_cast<double>(count)));
+  const float thr = select_rank(admissible, q);
   for (int l = p.min_lag; l < n; ++l) {
     if (p.lag_multiple > 0 && l % p.lag_multiple != 0) continue;
     int run = -1;
@@ -170,8 +194,7 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
         if (std::abs(k.lag - r.lag) < p.min_lag && std::min(k.end, r.end) > std::max(k.start, r.start)) redundant = true;
       if (!redundant) kept.push_back(r);
     }
-    std::nth_element(vals.begin(), vals.begin() + static_cast<long>(vals.size() / 2), vals.end());
-    const float low = vals[vals.size() / 2];
+    const float low = select_rank(admissible, count / 2);
     for (auto& r : kept) {
       while (r.start - 1 >= r.lag && res.time_lag_at(r.start - 1, r.lag) > low) --r.start;
       while (r.end < n && res.time_lag_at(r.end, r.lag) > low) ++r.end;
