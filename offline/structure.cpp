@@ -139,17 +139,21 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
   // (horizontal lines in the paper's Fig. 2) survive at their full length. One lag at a time.
   const int half = p.morph_length / 2;
   res.filtered.assign(cells, 0.0f);
-  std::vector<float> eroded(N);
+  // The lag's diagonal is copied out once (each of its values lies in another row of the matrix).
+  std::vector<float> lagged(N), eroded(N);
   for (int l = 0; l < n; ++l) {
-    for (int i = l; i < n; ++i) {
+    const int len = n - l;
+    for (int k = 0; k < len; ++k) lagged[static_cast<size_t>(k)] = res.time_lag_at(l + k, l);
+    for (int k = 0; k < len; ++k) {
       float v = 1.0f;
-      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::min(v, res.time_lag_at(t, l));
-      eroded[static_cast<size_t>(i)] = v;
+      for (int t = std::max(0, k - half); t <= std::min(len - 1, k + half); ++t) v = std::min(v, lagged[static_cast<size_t>(t)]);
+      eroded[static_cast<size_t>(k)] = v;
     }
-    for (int i = l; i < n; ++i) {
+    float* out = &res.filtered[res.by_lag(l, l)];
+    for (int k = 0; k < len; ++k) {
       float v = 0.0f;
-      for (int t = std::max(l, i - half); t <= std::min(n - 1, i + half); ++t) v = std::max(v, eroded[static_cast<size_t>(t)]);
-      res.filtered[StructureResult::tri(i, l)] = v;
+      for (int t = std::max(0, k - half); t <= std::min(len - 1, k + half); ++t) v = std::max(v, eroded[static_cast<size_t>(t)]);
+      out[k] = v;
     }
   }
   // Threshold at a quantile of the filtered values at admissible lags (selected in place: a copy of

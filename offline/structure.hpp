@@ -36,11 +36,16 @@ struct StructureResult {
   // The time-lag matrix T(i, l) = S(i, i - l), for lags l <= i (0 above).
   float time_lag_at(int i, int l) const { return l <= i ? similarity[tri(i, i - l)] : 0.0f; }
   // T after erosion and dilation along time, for lags l <= i (0 above).
-  float filtered_at(int i, int l) const { return l <= i ? filtered[tri(i, l)] : 0.0f; }
+  float filtered_at(int i, int l) const { return l <= i ? filtered[by_lag(i, l)] : 0.0f; }
   // Lower triangles, packed (an hour of beats would not fit as full squares): row i holds i + 1 values.
   static size_t tri(int i, int j) { return static_cast<size_t>(i) * (static_cast<size_t>(i) + 1) / 2 + static_cast<size_t>(j); }
   std::vector<float> similarity;  // S(i, j), j <= i
-  std::vector<float> filtered;    // filtered T(i, l), l <= i
+  // Lag by lag (the filter and the repeat search run along each lag): lag l holds T(l..frames-1, l).
+  size_t by_lag(int i, int l) const {
+    const auto L = static_cast<size_t>(l), n = static_cast<size_t>(frames);
+    return L * n - L * (L - 1) / 2 + static_cast<size_t>(i - l);
+  }
+  std::vector<float> filtered;    // filtered T(i, l), l <= i, at by_lag(i, l)
   std::vector<Repetition> repetitions;
   struct Segment {
     int start, end;  // beats
