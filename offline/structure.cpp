@@ -221,14 +221,16 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
   for (size_t k = 0; k + 1 < merged.size(); ++k) segs.emplace_back(merged[k], merged[k + 1]);
   // Two segments are the same phrase when one repetition maps most of the later one onto the earlier.
   UnionFind uf(segs.size());
+  std::vector<std::vector<Repetition>> at_lag(N + 2);  // the repetitions by lag, for the lags near a pair's
+  for (const auto& r : res.repetitions) at_lag[static_cast<size_t>(r.lag)].push_back(r);
   for (size_t b = 0; b < segs.size(); ++b)
     for (size_t a = 0; a < b; ++a) {
       const int lag = segs[b].first - segs[a].first;
       const int len = segs[b].second - segs[b].first;
       if (std::abs((segs[a].second - segs[a].first) - len) > p.min_segment) continue;
       int covered = 0;
-      for (const auto& r : res.repetitions)
-        if (std::abs(r.lag - lag) <= 1)
+      for (int near = std::max(0, lag - 1); near <= std::min(n, lag + 1); ++near)
+        for (const auto& r : at_lag[static_cast<size_t>(near)])
           covered += std::max(0, std::min(r.end, segs[b].second) - std::max(r.start, segs[b].first));
       if (covered >= p.match_fraction * len) uf.unite(static_cast<int>(a), static_cast<int>(b));
     }
