@@ -218,14 +218,18 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     std::vector<float> block(8192);
     for (;;) {
       const size_t k = r.read(block.data(), block.size());
-      for (size_t i = 0; i < k; ++i) {
-        const float x = block[i];
-        sq += static_cast<double>(x) * x;
-        flux_in[flux_fill++] = x;
-        if (flux_fill == flux_hop) flux_frame(flux_in.data()), flux_fill = 0;
-        cq_in[cq_fill++] = x;
-        if (cq_fill == cq_block) halve(), cq_fill = 0;
-      }
+      for (size_t i = 0; i < k; ++i) sq += static_cast<double>(block[i]) * block[i];
+      // The block into both streams' frames, a run at a time.
+      const auto feed = [&](std::vector<float>& frame, size_t& fill, auto&& full) {
+        for (size_t i = 0; i < k;) {
+          const size_t n = std::min(k - i, frame.size() - fill);
+          std::copy_n(block.begin() + static_cast<long>(i), n, frame.begin() + static_cast<long>(fill));
+          i += n, fill += n;
+          if (fill == frame.size()) full(), fill = 0;
+        }
+      };
+      feed(flux_in, flux_fill, [&] { flux_frame(flux_in.data()); });
+      feed(cq_in, cq_fill, halve);
       done += k;
       if (k == 0) break;
       hand_over_halved();
