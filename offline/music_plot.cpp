@@ -43,7 +43,13 @@ void plot_music_analysis(const MusicAnalysis& a, const std::string& dir) {
   if (s.frames > 0) {
     heatmap([&](int i, int j) { return s.similarity_at(i, j); }, s.frames, "(a) similarity S(i,j), beats", at("similarity.png"), false);
     heatmap([&](int i, int l) { return s.time_lag_at(i, l); }, s.frames, "(b) time-lag T(i,l): x time, y lag", at("time_lag.png"), true);
-    heatmap([&](int i, int l) { return s.filtered_at(i, l); }, s.frames, "(c) after erosion and dilation", at("time_lag_filtered.png"), true);
+    {
+      std::vector<std::vector<float>> lags(static_cast<size_t>(s.frames));
+      std::vector<float> scratch;
+      for (int l = 0; l < s.frames; ++l) s.filtered_lags(l, 1, &lags[static_cast<size_t>(l)], scratch);
+      heatmap([&](int i, int l) { return l <= i ? lags[static_cast<size_t>(l)][static_cast<size_t>(i - l)] : 0.0f; }, s.frames,
+              "(c) after erosion and dilation", at("time_lag_filtered.png"), true);
+    }
     std::vector<float> rep(static_cast<size_t>(s.frames) * s.frames, 0.0f);
     for (const auto& r : s.repetitions)
       for (int i = r.start; i < r.end; ++i) rep[static_cast<size_t>(i) * s.frames + r.lag] = 1.0f;

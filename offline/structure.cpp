@@ -1,6 +1,7 @@
 #include "structure.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cmath>
@@ -23,25 +24,29 @@ double lag_weight(int m) {
   }
 }
 
-// The value of rank k (0 = smallest) among the non-negative floats that visit_all(f) passes to f, as
-// std::nth_element would find it, without a copy of them: non-negative floats order as their bit
-// patterns, so two counting passes, over the high and then the low 16 bits, find its pattern.
+// The values of ranks k[0] and k[1] (0 = smallest) among the non-negative floats that visit_all(f)
+// passes to f, as std::nth_element would find them, without a copy of them: non-negative floats order
+// as their bit patterns, so two counting passes, over the high and then the low 16 bits, find them.
 template <class VisitAll>
-float select_rank(const VisitAll& visit_all, size_t k) {
-  std::vector<size_t> counts(65536);
+std::array<float, 2> select_ranks(const VisitAll& visit_all, std::array<size_t, 2> k) {
+  std::vector<size_t> high_counts(65536), low_counts[2] = {std::vector<size_t>(65536), std::vector<size_t>(65536)};
   const auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
-  const auto bucket_of_rank = [&](size_t& rank) {
+  const auto bucket_of_rank = [](const std::vector<size_t>& counts, size_t& rank) {
     size_t b = 0;
     while (rank >= counts[b]) rank -= counts[b++];
     return static_cast<std::uint32_t>(b);
   };
-  visit_all([&](float v) { ++counts[bits(v) >> 16]; });
-  const std::uint32_t high = bucket_of_rank(k);
-  std::fill(counts.begin(), counts.end(), 0);
+  visit_all([&](float v) { ++high_counts[bits(v) >> 16]; });
+  std::array<std::uint32_t, 2> high{};
+  for (int r = 0; r < 2; ++r) high[r] = bucket_of_rank(high_counts, k[r]);
   visit_all([&](float v) {
-    if ((bits(v) >> 16) == high) ++counts[bits(v) & 0xffffu];
+    const std::uint32_t b = bits(v);
+    for (int r = 0; r < 2; ++r)
+      if ((b >> 16) == high[r]) ++low_counts[r][b & 0xffffu];
   });
-  return std::bit_cast<float>(high << 16 | bucket_of_rank(k));
+  std::array<float, 2> out{};
+  for (int r = 0; r < 2; ++r) out[r] = std::bit_cast<float>(high[r] << 16 | bucket_of_rank(low_counts[r], k[r]));
+  return out;
 }
 
 struct UnionFind {
@@ -105,6 +110,36 @@ double timbre_robust_distance(const float* x, const float* y, int bins) {
   return unit_distance(ux.data(), uy.data(), bins);
 }
 
+void StructureResult::filtered_lags(int first, int count, std::vector<float>* out, std::vector<float>& scratch) const {
+  // The lags' diagonals copied out row by row: in row i, lags first..first+count-1 are neighbouring
+  // columns, where along one diagonal each value lies in another row.
+  const int half = morph_half;
+  for (int b = 0; b < count; ++b) out[b].assign(static_cast<size_t>(std::max(0, frames - (first + b))), 0.0f);
+  for (int i = std::max(0, first); i < frames; ++i) {
+    const float* row = &similarity[tri(i, 0)];
+    for (int b = 0; b < count; ++b) {
+      const int l = first + b;
+      if (l >= 0 && l <= i) out[b][static_cast<size_t>(i - l)] = row[i - l];
+    }
+  }
+  for (int b = 0; b < count; ++b) {
+    std::vector<float>& v = out[b];
+    const int len = static_cast<int>(v.size());
+    scratch.resize(static_cast<size_t>(len));
+    float* eroded = scratch.data();
+    for (int k = 0; k < len; ++k) {
+      float m = 1.0f;
+      for (int t = std::max(0, k - half); t <= std::min(len - 1, k + half); ++t) m = std::min(m, v[static_cast<size_t>(t)]);
+      eroded[k] = m;
+    }
+    for (int k = 0; k < len; ++k) {
+      float m = 0.0f;
+      for (int t = std::max(0, k - half); t <= std::min(len - 1, k + half); ++t) m = std::max(m, eroded[t]);
+      v[static_cast<size_t>(k)] = m;
+    }
+  }
+}
+
 StructureResult analyze_structure(const std::vector<float>& frames, int bins, const StructureParams& p) {
   StructureResult res;
   const int n = bins > 0 ? static_cast<int>(frames.size()) / bins : 0;
@@ -135,32 +170,19 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
   const double dmax = std::max(row_max[0], row_max[1]);
   const double eps = std::max(1e-9, 0.02 * dmax);
   for (auto& v : sim) v = static_cast<float>(eps / (v + eps));
-  // Erosion then dilation along time (rows) for every lag: short chance matches vanish, held repeats
-  // (horizontal lines in the paper's Fig. 2) survive at their full length. One lag at a time.
-  const int half = p.morph_length / 2;
-  res.filtered.assign(cells, 0.0f);
-  // The lag's diagonal is copied out once (each of its values lies in another row of the matrix).
-  std::vector<float> lagged(N), eroded(N);
-  for (int l = 0; l < n; ++l) {
-    const int len = n - l;
-    for (int k = 0; k < len; ++k) lagged[static_cast<size_t>(k)] = res.time_lag_at(l + k, l);
-    for (int k = 0; k < len; ++k) {
-      float v = 1.0f;
-      for (int t = std::max(0, k - half); t <= std::min(len - 1, k + half); ++t) v = std::min(v, lagged[static_cast<size_t>(t)]);
-      eroded[static_cast<size_t>(k)] = v;
-    }
-    float* out = &res.filtered[res.by_lag(l, l)];
-    for (int k = 0; k < len; ++k) {
-      float v = 0.0f;
-      for (int t = std::max(0, k - half); t <= std::min(len - 1, k + half); ++t) v = std::max(v, eroded[static_cast<size_t>(t)]);
-      out[k] = v;
-    }
-  }
-  // Threshold at a quantile of the filtered values at admissible lags (selected in place: a copy of
-  // them would be a third array the size of the matrix, 160 MB for an hour of 9,000 beats).
+  // Erosion then dilation along time, lag by lag, computed where they are needed rather than kept: a
+  // second matrix would be as large as the similarity (160 MB for an hour of 9,000 beats).
+  res.morph_half = p.morph_length / 2;
+  // Threshold at a quantile of the filtered values at admissible lags, and the median for the growth below.
+  constexpr int kLagBlock = 16;
+  std::vector<float> lag_values[kLagBlock], scratch;
   const auto admissible = [&](auto&& visit) {
-    for (int l = p.min_lag; l < n; ++l)
-      for (int i = l; i < n; ++i) visit(res.filtered_at(i, l));
+    for (int l = p.min_lag; l < n; l += kLagBlock) {
+      const int count = std::min(kLagBlock, n - l);
+      res.filtered_lags(l, count, lag_values, scratch);
+      for (int b = 0; b < count; ++b)
+        for (float v : lag_values[b]) visit(v);
+    }
   };
   const size_t count = n > p.min_lag ? StructureResult::tri(n - 1 - p.min_lag, n - 1 - p.min_lag) + 1 : 0;
   if (count == 0) {
@@ -168,14 +190,20 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
     return res;
   }
   const size_t q = std::min(count - 1, static_cast<size_t>(p.threshold_quantile * static_cast<double>(count)));
-  const float thr = select_rank(admissible, q);
+  const std::array<float, 2> quantiles = select_ranks(admissible, {q, count / 2});
+  const float thr = quantiles[0], low = quantiles[1];
+  std::vector<float> beside[3];  // the filtered values at lags l - 1, l, l + 1
   for (int l = p.min_lag; l < n; ++l) {
     if (p.lag_multiple > 0 && l % p.lag_multiple != 0) continue;
+    res.filtered_lags(l - 1, 3, beside, scratch);
     int run = -1;
     for (int i = l; i <= n; ++i) {
       // Above the threshold and a peak across lags: a held chord makes neighbouring lags similar too,
       // but the repeat is at the lag where the match is best.
-      const auto at = [&](int lag) { return lag >= 0 && i < n ? res.filtered_at(i, lag) : 0.0f; };
+      const auto at = [&](int lag) {
+        const std::vector<float>& v = beside[lag - (l - 1)];
+        return lag >= 0 && i < n && i >= lag ? v[static_cast<size_t>(i - lag)] : 0.0f;
+      };
       const bool on = i < n && at(l) > thr && at(l) >= at(l - 1) && at(l) >= at(l + 1);
       if (on && run < 0) run = i;
       if (!on && run >= 0) {
@@ -198,7 +226,6 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
         if (std::abs(k.lag - r.lag) < p.min_lag && std::min(k.end, r.end) > std::max(k.start, r.start)) redundant = true;
       if (!redundant) kept.push_back(r);
     }
-    const float low = select_rank(admissible, count / 2);
     for (auto& r : kept) {
       while (r.start - 1 >= r.lag && res.time_lag_at(r.start - 1, r.lag) > low) --r.start;
       while (r.end < n && res.time_lag_at(r.end, r.lag) > low) ++r.end;

@@ -35,17 +35,14 @@ struct StructureResult {
   double distance_at(int i, int j) const { return 1.0 / static_cast<double>(similarity_at(i, j)) - 1.0; }
   // The time-lag matrix T(i, l) = S(i, i - l), for lags l <= i (0 above).
   float time_lag_at(int i, int l) const { return l <= i ? similarity[tri(i, i - l)] : 0.0f; }
-  // T after erosion and dilation along time, for lags l <= i (0 above).
-  float filtered_at(int i, int l) const { return l <= i ? filtered[by_lag(i, l)] : 0.0f; }
+  // T after erosion and dilation along time (morph_half beats either side) at lags first..first+count-1:
+  // out[b][k] is T at (first + b + k, first + b), empty for a lag outside 0..frames-1. Computed from the
+  // similarity at each call, several lags at once since they share the rows they are read from.
+  void filtered_lags(int first, int count, std::vector<float>* out, std::vector<float>& scratch) const;
+  int morph_half = 0;
   // Lower triangles, packed (an hour of beats would not fit as full squares): row i holds i + 1 values.
   static size_t tri(int i, int j) { return static_cast<size_t>(i) * (static_cast<size_t>(i) + 1) / 2 + static_cast<size_t>(j); }
   std::vector<float> similarity;  // S(i, j), j <= i
-  // Lag by lag (the filter and the repeat search run along each lag): lag l holds T(l..frames-1, l).
-  size_t by_lag(int i, int l) const {
-    const auto L = static_cast<size_t>(l), n = static_cast<size_t>(frames);
-    return L * n - L * (L - 1) / 2 + static_cast<size_t>(i - l);
-  }
-  std::vector<float> filtered;    // filtered T(i, l), l <= i, at by_lag(i, l)
   std::vector<Repetition> repetitions;
   struct Segment {
     int start, end;  // beats
