@@ -11,18 +11,10 @@
 namespace d2m {
 namespace {
 
-// W of eq. 5: low where harmonics of one tone fall (octave 12, octave+fifth 19, two octaves 24,
-// two octaves+fifth... 29 as the paper gives), high elsewhere.
-double lag_weight(int m) {
-  switch (m) {
-    case 0:
-    case 12:
-    case 19:
-    case 24:
-    case 29: return 0.05;
-    default: return 1.0;
-  }
-}
+// W of eq. 5: low (kHarmonicWeight) at the lags where harmonics of one tone fall (octave 12,
+// octave+fifth 19, two octaves 24, two octaves+fifth... 29 as the paper gives), 1 elsewhere.
+constexpr int kHarmonicLags[] = {0, 12, 19, 24, 29};
+constexpr double kHarmonicWeight = 0.05;
 
 // The values of ranks k[0] and k[1] (0 = smallest) among the non-negative floats that visit_all(f)
 // passes to f, as std::nth_element would find them, without a copy of them: non-negative floats order
@@ -95,11 +87,11 @@ double unit_distance(const double* x, const double* y, int bins) {
   // lag, which is the sum over all pairs n <= n' of dv[n] dv[n'] = (sum^2 + sum of squares) / 2, less
   // (1 - W) R(m) at those few lags: a handful of dot products instead of one per lag.
   double d = 0.5 * (sum * sum + sq);
-  for (const int m : {0, 12, 19, 24, 29}) {
+  for (const int m : kHarmonicLags) {
     if (m >= nb) break;
     double r = 0;
     for (int n = 0; n + m < nb; ++n) r += dv[n + m] * dv[n];
-    d -= (1.0 - lag_weight(m)) * r;
+    d -= (1.0 - kHarmonicWeight) * r;
   }
   return d;
 }
