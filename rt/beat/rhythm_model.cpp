@@ -76,8 +76,12 @@ namespace {
 // vectorise: x = n ln 2 + r with |r| <= ln 2 / 2, e^r by its Taylor series to r^6, 2^n in the exponent bits.
 inline float exp_nonpositive(float x) {
   x = x < -87.0f ? -87.0f : x;  // 2^n stays a normal number; the terms this small do not count
-  const float n = (x * 1.44269504f + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23)
-  const float r = (x - n * 0.693145752f) - n * 1.42860677e-6f;     // ln 2 in two parts: n * hi is exact
+  // n = x / ln 2 rounded to the nearest integer by adding 1.5 * 2^23, which also leaves n in the low bits
+  // (read there rather than converted: defined for every input, a NaN included).
+  const float v = x * 1.44269504f + 12582912.0f;
+  const float n = v - 12582912.0f;
+  const std::uint32_t n_bits = std::bit_cast<std::uint32_t>(v) - 0x4B400000u;
+  const float r = (x - n * 0.693145752f) - n * 1.42860677e-6f;  // ln 2 in two parts: n * hi is exact
   float p = 1.0f / 720;
   p = p * r + 1.0f / 120;
   p = p * r + 1.0f / 24;
@@ -85,7 +89,7 @@ inline float exp_nonpositive(float x) {
   p = p * r + 0.5f;
   p = p * r + 1.0f;
   p = p * r + 1.0f;
-  return p * std::bit_cast<float>((static_cast<std::int32_t>(n) + 127) << 23);
+  return p * std::bit_cast<float>((n_bits + 127u) << 23);
 }
 }  // namespace
 
