@@ -77,5 +77,6 @@ if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_source_files_properties(beat/band_flux.cpp beat/bar_pointer.cpp beat/bar_pointer_filter.cpp beat/rhythm_model.cpp
     beat/online_bar_tracker.cpp motion/pose.cpp motion/rotation.cpp motion/skeleton.cpp motion/motion_db.cpp
     motion/bvh_export.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+  # Again: the line above replaced the file's options.
   set_property(SOURCE beat/rhythm_model.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
 endif()
