@@ -64,8 +64,8 @@ class OrderedWorker {
   void post(std::function<void()> job) {
     {
       std::unique_lock<std::mutex> lock(mu_);
-      room_.wait(lock, [this] { return queue_.size() < kMaxQueued || failed_; });
-      if (failed_) return;  // finish() says why
+      room_.wait(lock, [this] { return queue_.size() < kMaxQueued || error_; });
+      if (error_) return;  // finish() says why
       queue_.push_back(std::move(job));
     }
     ready_.notify_one();
@@ -102,7 +102,6 @@ class OrderedWorker {
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu_);
         error_ = std::current_exception();
-        failed_ = true;
         queue_.clear();
         room_.notify_all();
         return;
@@ -113,8 +112,8 @@ class OrderedWorker {
   std::deque<std::function<void()>> queue_;
   std::mutex mu_;
   std::condition_variable ready_, room_;
-  bool done_ = false, failed_ = false;
-  std::exception_ptr error_;
+  bool done_ = false;
+  std::exception_ptr error_;  // a job's: no job runs after it
   std::thread thread_;  // last: started once everything it uses exists
 };
 

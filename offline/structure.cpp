@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <thread>
 
@@ -51,15 +51,6 @@ struct UnionFind {
   }
 };
 
-}  // namespace
-
-std::string segment_label(int index) {
-  std::string name(1, static_cast<char>('A' + index % 26));
-  if (index >= 26) name += std::to_string(index / 26);
-  return name;
-}
-
-namespace {
 // Each frame scaled to unit length, in double.
 std::vector<double> unit_frames(const float* x, size_t frames, int bins) {
   std::vector<double> out(frames * static_cast<size_t>(bins));
@@ -96,6 +87,12 @@ double unit_distance(const double* x, const double* y, int bins) {
   return d;
 }
 }  // namespace
+
+std::string segment_label(int index) {
+  std::string name(1, static_cast<char>('A' + index % 26));
+  if (index >= 26) name += std::to_string(index / 26);
+  return name;
+}
 
 double timbre_robust_distance(const float* x, const float* y, int bins) {
   const std::vector<double> ux = unit_frames(x, 1, bins), uy = unit_frames(y, 1, bins);

@@ -42,32 +42,22 @@ bool RhythmModel::positive_definite(const float* cov) {
 }
 
 void RhythmModel::prepare() {
-  const size_t n = params_.size();
-  log_norm_.assign(n, 0.0f);
-  inv_.assign(kCov * n, 0.0f);
-  for (size_t i = 0; i < n; ++i) {
-    const Component& c = params_[i];
-    const Mat cov = full(c.cov);
-    const Mat inv = cov.inverse();
-    int k = 0;
-    for (int r = 0; r < kDim; ++r)
-      for (int q = r; q < kDim; ++q) inv_[kCov * i + static_cast<size_t>(k++)] = static_cast<float>(inv(r, q));
-    log_norm_[i] = static_cast<float>(std::log(std::max(1e-12f, c.weight)) - 0.5 * kDim * std::log(2 * std::numbers::pi) -
-                                      0.5 * std::log(cov.determinant()));
-  }
-  // The same, component-major and class-minor (see log_likelihoods), the off-diagonal terms doubled.
+  // Per component, in rows of kSoaRows numbers over the classes (see log_likelihoods): its mean, its
+  // log weight - log|2 pi C| / 2, and its inverse covariance's upper triangle, off-diagonal terms doubled.
   const auto n_classes = static_cast<size_t>(classes()), g_count = static_cast<size_t>(components_);
   soa_.assign(g_count * kSoaRows * n_classes, 0.0f);
   for (size_t k = 0; k < n_classes; ++k)
     for (size_t g = 0; g < g_count; ++g) {
-      const size_t i = k * g_count + g;
+      const Component& c = params_[k * g_count + g];
+      const Mat cov = full(c.cov);
+      const Mat inv = cov.inverse();
       float* p = &soa_[g * kSoaRows * n_classes + k];
-      const auto put = [&](int r, float v) { p[static_cast<size_t>(r) * n_classes] = v; };
-      for (int r = 0; r < kDim; ++r) put(r, params_[i].mean[r]);
-      put(3, log_norm_[i]);
-      int t = 0, row = 4;
+      int row = 0;
+      const auto put = [&](float v) { p[static_cast<size_t>(row++) * n_classes] = v; };
+      for (int r = 0; r < kDim; ++r) put(c.mean[r]);
+      put(static_cast<float>(std::log(std::max(1e-12f, c.weight)) - 0.5 * kDim * std::log(2 * std::numbers::pi) - 0.5 * std::log(cov.determinant())));
       for (int r = 0; r < kDim; ++r)
-        for (int q = r; q < kDim; ++q, ++t) put(row++, (r == q ? 1.0f : 2.0f) * inv_[kCov * i + static_cast<size_t>(t)]);
+        for (int q = r; q < kDim; ++q) put((r == q ? 1.0f : 2.0f) * static_cast<float>(inv(r, q)));
     }
 }
 

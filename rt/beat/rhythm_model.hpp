@@ -61,10 +61,8 @@ class RhythmModel {
   double offset_s_ = 0;
   std::vector<Meter> meters_;
   std::vector<Component> params_;  // [kind][cell][component]
-  // Per component: log weight - log|2 pi C| / 2, and the inverse covariance (upper triangle).
-  std::vector<float> log_norm_, inv_;
-  // The same for log_likelihoods: per component slot, rows of kSoaRows numbers (mean, log_norm_, the
-  // inverse's upper triangle with its off-diagonal terms doubled), each row over the classes.
+  // What log_likelihoods reads: per component slot, rows of kSoaRows numbers (the mean, the log weight
+  // less log|2 pi C| / 2, the inverse covariance's upper triangle), each row over the classes.
   static constexpr int kSoaRows = kDim + 1 + kCov;
   std::vector<float> soa_;
 };

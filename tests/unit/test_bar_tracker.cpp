@@ -292,7 +292,6 @@ TEST(RhythmModel, BuiltinHasTheMetersItTracks) {
   EXPECT_EQ(again.to_text(), m.to_text());
 }
 
-
 // The vectorised likelihoods against the mixture density written out in double precision, for frames
 // near the model's means and far from them (where most components' terms vanish).
 TEST(RhythmModel, LikelihoodsAreTheMixtureDensity) {
@@ -314,15 +313,19 @@ TEST(RhythmModel, LikelihoodsAreTheMixtureDensity) {
   };
   std::vector<float> ll(static_cast<size_t>(m.classes()));
   const FluxFrame frames[] = {{0.f, 0.f, 0.f}, {0.7f, 0.3f, 0.1f}, {2.0f, 1.5f, 0.4f}, {4.0f, 0.1f, 0.9f}};
+  int compared = 0;
   for (const FluxFrame& f : frames) {
     m.log_likelihoods(f, ll.data());
     for (int k = 0; k < m.classes(); ++k) {
       const double want = direct(f, k);
       if (!std::isfinite(want)) continue;  // below what a double holds: no reference
       EXPECT_NEAR(ll[static_cast<size_t>(k)], want, 1e-4 * std::max(1.0, std::abs(want))) << "class " << k;
+      ++compared;
     }
   }
+  EXPECT_GE(compared, 3 * m.classes());  // most pairs had a reference
 }
+
 TEST(RhythmModel, MalformedFilesAreClearErrors) {
   const std::string good = RhythmModel::builtin().to_text();
   auto message = [](const std::string& text) {
