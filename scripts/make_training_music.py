@@ -56,9 +56,11 @@ def grooves():
 
 
 def make(job):
-    out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh = job
+    out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh, seed = job
     mma_path = os.path.join(out_dir, name + ".mma")
-    lines = [f"Tempo {tempo * sub}", f"Groove {groove_names[0]}"]
+    # MMA humanises (random velocities and timing, where a groove asks for them) from an unseeded
+    # generator unless told a seed: without one, the same chart renders differently on every run.
+    lines = [f"RndSeed {seed}", f"Tempo {tempo * sub}", f"Groove {groove_names[0]}"]
     for b in range(bars):
         if b % 8 == 0 and b:
             lines.append(f"Groove {groove_names[(b // 8) % len(groove_names)]}")
@@ -103,7 +105,7 @@ def main():
         tempo = round(lo * (hi / lo) ** rng.random())
         bars = max(8, round(40.0 / (n * 60.0 / tempo)))  # about 40 s
         jobs.append((a.out, f"mma{i:03d}_{base}", picks, n, sub, tempo, rng.choice(KEYS), rng.choice(PROGRESSIONS), bars,
-                     rng.random() < 0.5))
+                     rng.random() < 0.5, a.seed * 100003 + i))
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
         done = list(ex.map(make, jobs))
     print(f"{len(done)} songs in {a.out}")
