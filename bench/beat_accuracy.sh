@@ -9,7 +9,8 @@
 #   - d2m CROSS-VALIDATED, the headline figures: four fixed folds, one per source folder (fof, hydrogen,
 #     lmms, rendered: a fold is a kind of music the model has not heard), each scored with a model
 #     trained as scripts/train_rhythm_model.sh trains the built-in one (the generated MMA songs plus the
-#     clips of the other three folders).
+#     clips of the other three folders); and again with models that also learn the beat-level chord
+#     change (`rhythm-model train --beat-change`: cv_change_*), which the built-in model does not have yet.
 # Usage: bench/beat_accuracy.sh [BUILD_DIR]   (needs mma, fluidsynth, fluid-soundfont-gm for the folds)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,23 +43,29 @@ t_qm=$(echo "$(date +%s.%N) - $start" | bc)
 peer madmom_offline madmom-offline
 peer madmom_online madmom-online
 peer btrack btrack
-for fold in fof hydrogen lmms rendered; do
-  train=()
-  for f in "$data"/*/*.flac; do [[ $f == "$data/$fold/"* ]] || train+=("$f"); done
-  "$build/d2m" rhythm-model train "$music"/*.wav "${train[@]}" -o "$tmp/$fold.model" 2>/dev/null
-  mkdir -p "$tmp/cv_offline" "$tmp/cv_online"
-  for f in "$data/$fold"/*.flac; do
-    n=$(basename "${f%.flac}")
-    "$build/d2m" beats --bars --rhythm-model "$tmp/$fold.model" "$f" > "$tmp/cv_offline/$n.beats" 2>/dev/null
-    "$build/d2m" beats --bars --online --rhythm-model "$tmp/$fold.model" "$f" > "$tmp/cv_online/$n.beats" 2> "$tmp/cv_online/$n.err"
-    sed -n 's/.* \([0-9]*\) level changes.*/\1/p' "$tmp/cv_online/$n.err" > "$tmp/cv_online/$n.levels"
+# Cross-validated twice: models trained as the built-in one is, and with the beat-level chord change
+# (`rhythm-model train --beat-change`), which the built-in model does not have yet.
+for variant in cv cv_change; do
+  opts=()
+  [ "$variant" = cv ] || opts=(--beat-change)
+  for fold in fof hydrogen lmms rendered; do
+    train=()
+    for f in "$data"/*/*.flac; do [[ $f == "$data/$fold/"* ]] || train+=("$f"); done
+    "$build/d2m" rhythm-model train "$music"/*.wav "${train[@]}" "${opts[@]}" -o "$tmp/$variant.$fold.model" 2>/dev/null
+    mkdir -p "$tmp/${variant}_offline" "$tmp/${variant}_online"
+    for f in "$data/$fold"/*.flac; do
+      n=$(basename "${f%.flac}")
+      "$build/d2m" beats --bars --rhythm-model "$tmp/$variant.$fold.model" "$f" > "$tmp/${variant}_offline/$n.beats" 2>/dev/null
+      "$build/d2m" beats --bars --online --rhythm-model "$tmp/$variant.$fold.model" "$f" > "$tmp/${variant}_online/$n.beats" 2> "$tmp/${variant}_online/$n.err"
+      sed -n 's/.* \([0-9]*\) level changes.*/\1/p' "$tmp/${variant}_online/$n.err" > "$tmp/${variant}_online/$n.levels"
+    done
   done
 done
 echo "== per clip (F), d2m cross-validated"
 /usr/bin/python3 bench/score_dir.py "$data" "$tmp/cv_offline" --per-clip | sed 's/^/offline  /'
 /usr/bin/python3 bench/score_dir.py "$data" "$tmp/cv_online" --per-clip | sed 's/^/online   /'
 echo "== means over the clips (one run)"
-for t in cv_offline cv_online d2m_offline d2m_online madmom_offline madmom_online qm btrack aubio; do
-  printf "%-16s %s\n" "$t" "$(/usr/bin/python3 bench/score_dir.py "$data" "$tmp/$t" 2>/dev/null | tail -1)"
+for t in cv_offline cv_online cv_change_offline cv_change_online d2m_offline d2m_online madmom_offline madmom_online qm btrack aubio; do
+  printf "%-18s %s\n" "$t" "$(/usr/bin/python3 bench/score_dir.py "$data" "$tmp/$t" 2>/dev/null | tail -1)"
 done
 printf "time for every clip: d2m offline %.1f s, Queen Mary %.1f s\n" "$t_d2m" "$t_qm"

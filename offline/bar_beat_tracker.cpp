@@ -29,6 +29,7 @@ FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const B
     for (size_t i = 0; i < n; ++i) sq += static_cast<double>(hop[i]) * hop[i];
     total += n;
     out.frames.push_back(flux.process(hop.data()));
+    out.chroma.push_back(flux.chroma());
   }
   out.rms = total ? std::sqrt(sq / static_cast<double>(total)) : 0.0;
   return out;
@@ -61,7 +62,7 @@ BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfi
 BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const BarPointerConfig& config) {
   if (nothing_to_track(f)) return bar_beats_of_path(f, {}, model);
   const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
-  return bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames), model);
+  return bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames, &f.chroma), model);
 }
 
 BarBeats bar_beats_of_path(const FluxFeatures& f, const std::vector<DecodedBeat>& d, const RhythmModel& model) {

@@ -15,6 +15,7 @@ struct FluxFeatures {
   double frame_rate = 0;
   double time_offset = 0;  // seconds of frame 0
   std::vector<FluxFrame> frames;
+  std::vector<Chroma> chroma;  // per frame
   double rms = 0;           // of the whole signal, to tell silence from music
   double frame_time(size_t k) const { return time_offset + static_cast<double>(k) / frame_rate; }
 };

@@ -190,12 +190,14 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   };
   OrderedWorker worker;  // after everything its jobs use: stopped before any of it goes
   std::vector<FluxFrame> batch;
+  std::vector<Chroma> batch_chroma;
   auto hand_over = [&] {
     if (batch.empty()) return;
-    worker.post([&viterbi, frames = std::move(batch)] {
-      for (const auto& f : frames) viterbi.push(f);
+    worker.post([&viterbi, frames = std::move(batch), chroma = std::move(batch_chroma)] {
+      for (size_t i = 0; i < frames.size(); ++i) viterbi.push(frames[i], &chroma[i]);
     });
     batch.clear();
+    batch_chroma.clear();
   };
   auto hand_over_halved = [&] {
     if (halved.empty()) return;
@@ -205,6 +207,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   auto flux_frame = [&](const float* hop) {
     flux_features.frames.push_back(flux.process(hop));
     batch.push_back(flux_features.frames.back());
+    batch_chroma.push_back(flux.chroma());
     if (batch.size() >= 256) hand_over();
   };
   {

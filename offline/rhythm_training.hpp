@@ -32,6 +32,9 @@ struct RhythmTraining {
   std::vector<int> meters = {3, 4};
   // A meter is modelled (a kind per beat) when the clips hold at least this many of its bars.
   int min_bars = 100;
+  // Learn the beat-level chord change too (RhythmModel::beat_change). Off by default: the built-in model
+  // does not have it yet (bench/beat_accuracy.sh measures both).
+  bool beat_change = false;
 };
 
 RhythmModel train_rhythm_model(const std::vector<TrainingClip>& clips, const RhythmTraining& how = {});

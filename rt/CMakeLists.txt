@@ -14,6 +14,7 @@ add_library(d2m_rt STATIC
   audio/audio_player.cpp
   beat/band_flux.cpp
   beat/bar_pointer.cpp
+  beat/beat_change.cpp
   beat/bar_pointer_filter.cpp
   beat/online_bar_tracker.cpp
   beat/rhythm_model.cpp

@@ -23,6 +23,7 @@ void add_rhythm_model(CLI::App& app) {
   train->add_option("-o,--output", out, "Model file to write")->required();
   train->add_option("--cells", how.cells, "Cells per beat (2-64)")->check(CLI::Range(2, 64));
   train->add_option("--components", how.components, "Gaussians per cell (1-16)")->check(CLI::Range(1, 16));
+  train->add_flag("--beat-change", how.beat_change, "Also learn how much the chords change from beat to beat, by beat of the bar");
   train->add_option("--meters", how.meters, "Beats per bar to model (e.g. 2 3 4)")->check(CLI::Range(1, 12))->delimiter(',');
   train->add_option("--min-bars", how.min_bars, "Bars a meter needs in the clips to get a kind per beat")->check(CLI::Range(1, 1000000000));
   train->add_flag("--as-source", as_source, "Write the model as the C++ source d2m builds in (rt/beat/rhythm_model_builtin.inc)");

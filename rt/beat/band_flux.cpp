@@ -66,6 +66,7 @@ void BandFlux::reset() {
   chroma_sum_ = {};
   recent_sum_ = {};
   chroma_at_ = 0;
+  chroma_ = {};
   mean_ = {};
   frames_ = 0;
 }
@@ -85,7 +86,8 @@ FluxFrame BandFlux::process(const float* hop_samples) {
   }
   std::array<double, kFluxBands> flux{};
   const size_t nb = bands_.size();
-  std::array<float, 12> chroma{};
+  Chroma& chroma = chroma_;
+  chroma = {};
   for (size_t b = 0; b < nb; ++b) {
     const float ref = std::max({prev_[b], b > 0 ? prev_[b - 1] : 0.0f, b + 1 < nb ? prev_[b + 1] : 0.0f});
     const float rise = bands_[b] - ref;

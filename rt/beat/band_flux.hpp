@@ -23,6 +23,7 @@ namespace d2m {
 
 constexpr int kFluxBands = 3;  // low flux, high flux, harmonic change
 using FluxFrame = std::array<float, kFluxBands>;
+using Chroma = std::array<float, 12>;  // per pitch class, C first
 
 struct BandFluxConfig {
   double sample_rate = 44100.0;
@@ -47,6 +48,8 @@ class BandFlux {
   // hop between the two frames whose difference it is).
   int latency_samples() const { return cfg_.window / 2 + cfg_.hop / 2; }
   double frame_rate() const { return cfg_.sample_rate / cfg_.hop; }
+  // The chroma of the frame process() last made (the harmonic change compares windows of these).
+  const Chroma& chroma() const { return chroma_; }
   const BandFluxConfig& config() const { return cfg_; }
   void reset();
 
@@ -62,6 +65,7 @@ class BandFlux {
   std::vector<float> bands_, prev_;
   std::vector<float> chroma_ring_;  // chroma of the last chroma_s seconds, 12 per frame
   std::array<double, 12> chroma_sum_{}, recent_sum_{};  // the past and recent windows
+  Chroma chroma_{};
   int recent_frames_ = 1;
   int chroma_at_ = 0;
   std::array<double, kFluxBands> mean_{};

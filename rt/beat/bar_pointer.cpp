@@ -106,7 +106,7 @@ int BarPointerSpace::block_of(int state) const {
 
 BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmModel& model)
     : sp_(sp), model_(model), entries_(sp.entries().size()), classes_(static_cast<size_t>(model.classes())), pairs_(0),
-      mask_(0), ll_(classes_), initial_(entries_), ended_(entries_) {
+      mask_(0), ll_(classes_), initial_(entries_), ended_(entries_), change_(model, sp.min_period(), sp.max_period()) {
   if (model.cells() != sp.cells()) throw InputError("rhythm model and state space disagree on cells per beat");
   const auto& entries = sp.entries();
   const auto& blocks = sp.blocks();
@@ -145,6 +145,7 @@ BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmMode
   arc_score_.resize(arc_log_p_.size());
   began_.resize(ring * entries_);
   for (size_t r = 0; r < ring; ++r) std::copy(initial_.begin(), initial_.end(), began_.begin() + static_cast<long>(r * entries_));
+  for (size_t e = 0; e < entries_; ++e) kind_.push_back(first_class_[e] / model.cells());
 }
 
 double BarPointerViterbi::along(size_t e, long t0, int upto) const {
@@ -163,10 +164,11 @@ double BarPointerViterbi::along(size_t e, long t0, int upto) const {
   return v;
 }
 
-void BarPointerViterbi::push(const FluxFrame& frame) {
+void BarPointerViterbi::push(const FluxFrame& frame, const Chroma* chroma) {
   const auto kappa = static_cast<float>(sp_.config().observation_weight);
   model_.log_likelihoods(frame, ll_.data());
   const long t = frames_++;
+  const bool change = model_.has_beat_change() && chroma != nullptr;
   {
     double* sum = &sums_[slot(t) * classes_];
     const double* before = &sums_[slot(t - 1) * classes_];
@@ -183,6 +185,7 @@ void BarPointerViterbi::push(const FluxFrame& frame) {
   double* began_now = &began_[slot(t) * entries_];
   if (t == 0) {
     std::copy(initial_.begin(), initial_.end(), began_now);
+    if (change) change_.push(*chroma);
     return;
   }
   // Every beat's score where it ended at t - 1: where it began, plus its first class's sum to its last
@@ -200,6 +203,11 @@ void BarPointerViterbi::push(const FluxFrame& frame) {
     for (; m + 4 <= n; m += 4) v0 += diff(m), v1 += diff(m + 1), v2 += diff(m + 2), v3 += diff(m + 3);
     for (; m < n; ++m) v0 += diff(m);
     ended_[e] = (v0 + v1) + (v2 + v3);
+  }
+  // A beat that ended at t - 1 is weighed for its chord change once, there (the chroma through t - 1).
+  if (change) {
+    for (size_t e = 0; e < entries_; ++e) ended_[e] += change_.log_ratio(kind_[e], period_[e]);
+    change_.push(*chroma);
   }
   // Then each beat start's best arc from those ends: every arc's score first (no chain of maxima to
   // wait on), then per beat start the best and the first arc that has it.
@@ -263,10 +271,12 @@ std::vector<DecodedBeat> BarPointerViterbi::finish() {
   return beats;
 }
 
-std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const RhythmModel& model, const std::vector<FluxFrame>& frames) {
+std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& sp, const RhythmModel& model, const std::vector<FluxFrame>& frames,
+                                            const std::vector<Chroma>* chroma) {
   BarPointerViterbi v(sp, model);
   v.reserve(frames.size());
-  for (const auto& f : frames) v.push(f);
+  const bool with = chroma != nullptr && chroma->size() == frames.size();
+  for (size_t i = 0; i < frames.size(); ++i) v.push(frames[i], with ? &(*chroma)[i] : nullptr);
   return v.finish();
 }
 

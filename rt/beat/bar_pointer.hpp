@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "beat_change.hpp"
 #include "rhythm_model.hpp"
 
 namespace d2m {
@@ -103,7 +104,9 @@ class BarPointerViterbi {
   BarPointerViterbi(const BarPointerSpace& space, const RhythmModel& model);
   // Room for this many frames at once, where the caller knows about how many will come.
   void reserve(size_t frames) { back_.reserve(frames * entries_); }
-  void push(const FluxFrame& frame);
+  // `chroma` (BandFlux::chroma() of the same frame) feeds the model's beat-level part, when it has one;
+  // without it, or with a null one, that part is left out.
+  void push(const FluxFrame& frame, const Chroma* chroma = nullptr);
   // The beats of the best path through every frame pushed; the decoder is spent.
   std::vector<DecodedBeat> finish();
 
@@ -133,10 +136,12 @@ class BarPointerViterbi {
   std::vector<int> arc_beat_;       // per arc, the beat whose end it leaves from
   std::vector<double> arc_log_p_, arc_score_;
   std::vector<std::uint8_t> back_;  // per frame, per beat start: which arc won
+  BeatChange change_;         // the model's beat-level part, when it has one
+  std::vector<int> kind_;      // per beat start, its kind
   long frames_ = 0;
 };
 
 std::vector<DecodedBeat> bar_pointer_decode(const BarPointerSpace& space, const RhythmModel& model,
-                                            const std::vector<FluxFrame>& frames);
+                                            const std::vector<FluxFrame>& frames, const std::vector<Chroma>* chroma = nullptr);
 
 }  // namespace d2m

@@ -6,7 +6,7 @@
 namespace d2m {
 
 BarPointerFilter::BarPointerFilter(const BarPointerSpace& space, const RhythmModel& model, double reset_probability)
-    : space_(space), model_(model), reset_(reset_probability) {
+    : space_(space), model_(model), reset_(reset_probability), change_(model, space.min_period(), space.max_period()) {
   const auto ns = static_cast<size_t>(space.states());
   prev_.assign(ns, 0.0f);
   cur_.assign(ns, 0.0f);
@@ -30,6 +30,13 @@ BarPointerFilter::BarPointerFilter(const BarPointerSpace& space, const RhythmMod
   }
   block_runs_.push_back(static_cast<int>(r));
   block_entries_.push_back(static_cast<int>(e));
+  const auto stride = static_cast<size_t>(space.max_period()) + 1;
+  change_factor_.assign(static_cast<size_t>(model.kinds()) * stride, 1.0f);
+  for (const auto& a : space.arcs()) {
+    const auto& blk = blocks[static_cast<size_t>(space.block_of(a.from))];
+    const int kind = space.classes()[static_cast<size_t>(a.from)] / model.cells();
+    arc_change_.push_back(kind * static_cast<int>(stride) + blk.period);
+  }
   // Slices of about equal numbers of states.
   size_t b = 0;
   for (int k = 1; k <= kSlices; ++k) {
@@ -46,9 +53,11 @@ void BarPointerFilter::reset() {
   total_ = 1;
   slice_ = kSlices;
   std::fill(block_mass_.begin(), block_mass_.end(), 0.0f);
+  change_.reset();
+  std::fill(change_factor_.begin(), change_factor_.end(), 1.0f);
 }
 
-void BarPointerFilter::begin(const FluxFrame& f) {
+void BarPointerFilter::begin(const FluxFrame& f, const Chroma* chroma) {
   complete();  // a frame left unfinished is finished first
   std::swap(prev_, cur_);
   // The previous frame's normalisation (with the start distribution mixed in when asked), applied where
@@ -62,6 +71,15 @@ void BarPointerFilter::begin(const FluxFrame& f) {
   const float top = *std::max_element(ll_.begin(), ll_.end());
   const auto kappa = static_cast<float>(space_.config().observation_weight);
   for (size_t k = 0; k < ll_.size(); ++k) lik_[k] = std::exp(std::max(-80.0f, kappa * (ll_[k] - top)));
+  // A beat that ended at the frame before is weighed for its chord change as it hands over to the next
+  // (the chroma through that frame), as the Viterbi weighs it.
+  if (chroma != nullptr && model_.has_beat_change()) {
+    const int stride = space_.max_period() + 1;
+    for (int k = 0; k < model_.kinds(); ++k)
+      for (int p = space_.min_period(); p <= space_.max_period(); ++p)
+        change_factor_[static_cast<size_t>(k * stride + p)] = static_cast<float>(std::exp(std::clamp(change_.log_ratio(k, p), -30.0, 30.0)));
+    change_.push(*chroma);
+  }
   slice_ = 0;
 }
 
@@ -76,12 +94,14 @@ bool BarPointerFilter::advance() {
 }
 
 void BarPointerFilter::run_blocks(size_t first, size_t end) {
-  // Without a share of the start mixed in (the default) the start distribution is not read at all.
-  if (mix_ == 0.0f) run_blocks<false>(first, end);
-  else run_blocks<true>(first, end);
+  // Without a share of the start mixed in (the default) the start distribution is not read at all, and
+  // without the model's beat-level part no arc is weighed for it.
+  const bool change = model_.has_beat_change();
+  if (mix_ == 0.0f) change ? run_blocks<false, true>(first, end) : run_blocks<false, false>(first, end);
+  else change ? run_blocks<true, true>(first, end) : run_blocks<true, false>(first, end);
 }
 
-template <bool kMix>
+template <bool kMix, bool kChange>
 void BarPointerFilter::run_blocks(size_t first, size_t end) {
   const auto& blocks = space_.blocks();
   const auto& entries = space_.entries();
@@ -100,7 +120,11 @@ void BarPointerFilter::run_blocks(size_t first, size_t end) {
     for (int j = 0; j + 1 < b.length; ++j) c[j + 1] = norm(static_cast<size_t>(b.offset + j));
     // ... and a beat starts from the ends of beats of any tempo near its own (four partial sums: one
     // chain of additions would wait on itself at every arc).
-    const auto in = [&](int a) { return norm(static_cast<size_t>(arcs[static_cast<size_t>(a)].from)) * arcs[static_cast<size_t>(a)].p; };
+    const auto in = [&](int a) {
+      const auto i = static_cast<size_t>(a);
+      const float v = norm(static_cast<size_t>(arcs[i].from)) * arcs[i].p;
+      return kChange ? v * change_factor_[static_cast<size_t>(arc_change_[i])] : v;
+    };
     for (int ei = block_entries_[bi]; ei < block_entries_[bi + 1]; ++ei) {
       const auto& e = entries[static_cast<size_t>(ei)];
       float s0 = 0, s1 = 0, s2 = 0, s3 = 0;

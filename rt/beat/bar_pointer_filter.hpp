@@ -25,7 +25,8 @@ class BarPointerFilter {
   void reset();
   // A frame in slices: begin() takes its observation; advance() does the next slice and says whether
   // one was left; complete() does the rest. The posterior is the new frame's once all are done.
-  void begin(const FluxFrame& f);
+  // `chroma` (BandFlux::chroma() of the same frame) feeds the model's beat-level part, when it has one.
+  void begin(const FluxFrame& f, const Chroma* chroma = nullptr);
   bool advance();
   void complete() {
     while (advance()) {
@@ -41,7 +42,7 @@ class BarPointerFilter {
 
  private:
   void run_blocks(size_t first, size_t end);
-  template <bool kMix>
+  template <bool kMix, bool kChange>
   void run_blocks(size_t first, size_t end);
 
   const BarPointerSpace& space_;
@@ -54,6 +55,11 @@ class BarPointerFilter {
   int slice_ = kSlices;             // the next slice of the current frame
   double total_ = 1;                // the sum of cur_ (accumulated by the slices)
   float keep_ = 1, mix_ = 0;        // the previous frame's normalisation, applied as it is read
+  // The beat-level part: per (kind, period) of a beat that ended at the frame before, its factor
+  // (kinds x (max period + 1), all one without the part), and per arc the index of its beat's.
+  BeatChange change_;
+  std::vector<float> change_factor_;
+  std::vector<int> arc_change_;
 };
 
 }  // namespace d2m

@@ -156,7 +156,7 @@ void OnlineBarTracker::run_stage() {
         break;
       }
       heard_ = filtering_ = true;
-      filter_.begin(frame_features_);
+      filter_.begin(frame_features_, &flux_.chroma());
       break;
     case kSlice:
       if (filtering_) filter_.advance();

@@ -36,6 +36,15 @@ Mat full(const float* tri) {
 }
 }  // namespace
 
+void RhythmModel::set_beat_change(std::vector<float> shares) {
+  if (!shares.empty() && shares.size() != static_cast<size_t>((kinds_ + 1) * kChangeBins))
+    throw InputError("rhythm model: beat-change needs " + std::to_string(kChangeBins) + " shares per kind and for the background");
+  beat_change_ = std::move(shares);
+  change_llr_.assign(beat_change_.empty() ? 0 : static_cast<size_t>(kinds_ * kChangeBins), 0.0f);
+  const float* bg = beat_change_.data() + static_cast<size_t>(kinds_ * kChangeBins);
+  for (size_t i = 0; i < change_llr_.size(); ++i) change_llr_[i] = std::log(beat_change_[i] / bg[i % kChangeBins]);
+}
+
 bool RhythmModel::positive_definite(const float* cov) {
   Eigen::LLT<Mat> llt(full(cov));
   return llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 1e-6;
@@ -137,6 +146,11 @@ std::string RhythmModel::to_text() const {
     for (float v : c.cov) o << ' ' << v;
     o << '\n';
   }
+  if (has_beat_change()) {
+    o << "beat-change " << kChangeBins;
+    for (float v : beat_change_) o << ' ' << v;
+    o << '\n';
+  }
   return o.str();
 }
 
@@ -199,8 +213,26 @@ RhythmModel RhythmModel::parse(const std::string& text, const std::string& where
     p.push_back(c);
   }
   if (p.size() < want) fail("the file ends after " + std::to_string(p.size()) + " of " + std::to_string(want) + " components");
+  std::vector<float> change;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    std::istringstream l(line);
+    std::string a;
+    int bins = 0;
+    if (!(l >> a >> bins) || a != "beat-change" || !change.empty() || bins != kChangeBins)
+      fail("expected at most one 'beat-change " + std::to_string(kChangeBins) + " SHARES...' line after the components");
+    float v;
+    while (l >> v) {
+      if (!(v > 0.0f) || !(v <= 1.0f)) fail("a beat-change share is outside (0, 1]");
+      change.push_back(v);
+    }
+    if (change.size() != static_cast<size_t>((kinds + 1) * kChangeBins))
+      fail("beat-change needs " + std::to_string(kChangeBins) + " shares per kind and for the background");
+  }
   RhythmModel m(cells, components, std::move(meters), std::move(p));
   m.set_offset_s(offset);
+  if (!change.empty()) m.set_beat_change(std::move(change));
   return m;
 }
 

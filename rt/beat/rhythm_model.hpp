@@ -9,6 +9,8 @@
 //
 // The model d2m ships was trained on every annotated clip of the reference set; bench/beat_accuracy.sh
 // reports the cross-validated figures (each fold decoded with a model trained without it).
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,34 @@ class RhythmModel {
   // Log-likelihood of `f` under each class, into out[classes()]. Allocates nothing.
   void log_likelihoods(const FluxFrame& f, float* out) const;
   const std::vector<Component>& parameters() const { return params_; }
+  // The beat-level part (optional): how much the chord changes from one beat to the next, as the cosine
+  // distance d between the two beats' mean chroma. Chords change at bar lines far more than within bars,
+  // at whatever tempo, so this tells a downbeat from beat 3 where onsets cannot. Per kind, and over
+  // every beat (the background), the share of beats in each of kChangeBins equal bins of log(d + 0.001),
+  // counted from annotated music with one added to every bin: a beat of kind k adds log(share_k /
+  // background share) of its bin to a path (interpolated between the bins' centres, so that a slightly
+  // different encoding of the same song moves it a little, not a bin), the evidence for its kind against
+  // any beat's. A histogram rather than a fitted curve: a change unlike those heard in training (the
+  // identical beats of a click track, say) then weighs next to nothing, not what a curve's far tail says.
+  static constexpr int kChangeBins = 12;
+  // Where d falls, in bins: bin b spans [b, b + 1).
+  static double change_position(double distance) {
+    const double y = std::log(distance + 1e-3), lo = std::log(1e-3), hi = std::log(1 + 1e-3);
+    return std::clamp((y - lo) / (hi - lo) * kChangeBins, 0.0, kChangeBins - 1e-9);
+  }
+  static int change_bin(double distance) { return static_cast<int>(change_position(distance)); }
+  // The log ratio at a position, linear between the bins' centres (flat beyond the outer ones).
+  double beat_change_log_ratio_at(int kind, double position) const {
+    const double x = std::clamp(position - 0.5, 0.0, kChangeBins - 1.0);
+    const int b = std::min(static_cast<int>(x), kChangeBins - 2);
+    const double w = x - b;
+    return (1 - w) * beat_change_log_ratio(kind, b) + w * beat_change_log_ratio(kind, b + 1);
+  }
+  bool has_beat_change() const { return !beat_change_.empty(); }
+  // Shares per kind, then the background's: (kinds() + 1) x kChangeBins.
+  const std::vector<float>& beat_change() const { return beat_change_; }
+  void set_beat_change(std::vector<float> shares);
+  float beat_change_log_ratio(int kind, int bin) const { return change_llr_[static_cast<size_t>(kind * kChangeBins + bin)]; }
   static bool positive_definite(const float* cov_upper_triangle);
 
  private:
@@ -61,6 +91,7 @@ class RhythmModel {
   double offset_s_ = 0;
   std::vector<Meter> meters_;
   std::vector<Component> params_;  // [kind][cell][component]
+  std::vector<float> beat_change_, change_llr_;  // the shares, and per kind and bin the log ratio
   // What log_likelihoods reads: per component slot, rows of kSoaRows numbers (the mean, the log weight
   // less log|2 pi C| / 2, the inverse covariance's upper triangle), each row over the classes.
   static constexpr int kSoaRows = kDim + 1 + kCov;

@@ -11,6 +11,7 @@
 
 #include "offline/bar_beat_tracker.hpp"
 #include "offline/rhythm_training.hpp"
+#include "rt/beat/beat_change.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 #include "rt/core/error.hpp"
 #include "rt/live/event_queue.hpp"
@@ -326,42 +327,131 @@ TEST(RhythmModel, LikelihoodsAreTheMixtureDensity) {
   EXPECT_GE(compared, 3 * m.classes());  // most pairs had a reference
 }
 
+// What parsing `text` says: its error, or "accepted".
+std::string parse_message(const std::string& text) {
+  try {
+    RhythmModel::parse(text, "m.txt");
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return std::string("accepted");
+}
+
+// Bands in `meter` at 110, 130 and 150 bpm with their annotated beats.
+std::vector<TrainingClip> bar_clips(int meter) {
+  std::vector<TrainingClip> clips;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    std::vector<double> beats, downs;
+    const auto s = test::bar_pattern(90 + 20 * seed, meter, 30, 0.4, kRate, &beats, &downs, seed);
+    TrainingClip c{flux_features_of_samples(s), {}};
+    for (size_t i = 0; i < beats.size(); ++i) c.beats.push_back({beats[i], static_cast<int>(i % static_cast<size_t>(meter)) + 1});
+    clips.push_back(std::move(c));
+  }
+  return clips;
+}
+
 TEST(RhythmModel, MalformedFilesAreClearErrors) {
   const std::string good = RhythmModel::builtin().to_text();
-  auto message = [](const std::string& text) {
-    try {
-      RhythmModel::parse(text, "m.txt");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
-  EXPECT_NE(message("hello\n").find("m.txt:1"), std::string::npos);
-  EXPECT_NE(message("d2m-rhythm-model 2\ncells 99 components 4 kinds 7\n").find("m.txt:2"), std::string::npos);
+  EXPECT_NE(parse_message("hello\n").find("m.txt:1"), std::string::npos);
+  EXPECT_NE(parse_message("d2m-rhythm-model 2\ncells 99 components 4 kinds 7\n").find("m.txt:2"), std::string::npos);
   // A meter naming a kind the model has not.
   std::string bad_kind = good;
   bad_kind.replace(bad_kind.find("meter "), 0, "meter 2 kinds 0 40\n");
-  EXPECT_NE(message(bad_kind).find("kind the model does not have"), std::string::npos);
+  EXPECT_NE(parse_message(bad_kind).find("kind the model does not have"), std::string::npos);
   // Cut short: fewer components than the header promises.
-  EXPECT_NE(message(good.substr(0, good.rfind('\n', good.size() / 2) + 1)).find("ends after"), std::string::npos);
+  EXPECT_NE(parse_message(good.substr(0, good.rfind('\n', good.size() / 2) + 1)).find("ends after"), std::string::npos);
   // A covariance that is not positive definite.
   std::string lines = good;
   const size_t row = lines.find('\n', lines.find("meter 4"));
   const size_t end = lines.find('\n', row + 1);
   lines.replace(row + 1, end - row - 1, "0.5 0 0 0 -1 0 0 -1 0 -1");
-  EXPECT_NE(message(lines).find("not positive definite"), std::string::npos);
+  EXPECT_NE(parse_message(lines).find("not positive definite"), std::string::npos);
+}
+
+// A model whose downbeat of 4/4 expects its chord to differ from the beat before, and whose other kinds
+// expect nothing in particular (shares equal to the background's).
+RhythmModel model_with_downbeat_change() {
+  RhythmModel m = RhythmModel::builtin();
+  const int bins = RhythmModel::kChangeBins;
+  std::vector<float> shares(static_cast<size_t>((m.kinds() + 1) * bins), 1.0f / static_cast<float>(bins));
+  const int down = m.meters().back().kinds.front();  // the built-in model's last meter is 4/4
+  float z = 0;
+  for (int b = 0; b < bins; ++b) z += static_cast<float>(b + 1);
+  for (int b = 0; b < bins; ++b) shares[static_cast<size_t>(down * bins + b)] = static_cast<float>(b + 1) / z;
+  m.set_beat_change(shares);
+  return m;
+}
+
+// The beat that brings a new chord is weighed as its kind expects, measured over its own length against
+// the beat before it; while the beat before reaches back before the first frame, nothing is weighed.
+TEST(BeatChange, WeighsTheBeatThatBringsANewChord) {
+  const RhythmModel m = model_with_downbeat_change();
+  const int down = m.meters().back().kinds.front(), other = down + 1, p = 20;
+  BeatChange bc(m, 10, 40);
+  auto chord = [](int pitch_class) {
+    Chroma c{};
+    c.fill(0.05f);
+    c[static_cast<size_t>(pitch_class)] = 1.0f;
+    return c;
+  };
+  for (int t = 0; t < 60; ++t) {
+    bc.push(chord(0));
+    if (t == 2 * p - 2) {
+      EXPECT_EQ(bc.log_ratio(down, p), 0.0) << "the beat before reaches back before the first frame";
+    }
+  }
+  EXPECT_LT(bc.log_ratio(down, p), -0.5) << "the same chord two beats running: not the downbeat's";
+  EXPECT_NEAR(bc.log_ratio(other, p), 0.0, 1e-6);
+  for (int t = 60; t < 80; ++t) bc.push(chord(7));
+  EXPECT_GT(bc.log_ratio(down, p), 0.5) << "a beat of a new chord after a beat of the old one";
+  EXPECT_NEAR(bc.log_ratio(other, p), 0.0, 1e-6);
+  EXPECT_LT(bc.log_ratio(down, 30), bc.log_ratio(down, p)) << "a longer beat that still holds the old chord in part";
+  bc.reset();
+  EXPECT_EQ(bc.log_ratio(down, p), 0.0);
+}
+
+TEST(RhythmModel, BeatChangeSurvivesItsTextAndBadSharesAreErrors) {
+  const RhythmModel m = model_with_downbeat_change();
+  const RhythmModel back = RhythmModel::parse(m.to_text(), "m.txt");
+  ASSERT_TRUE(back.has_beat_change());
+  ASSERT_EQ(back.beat_change().size(), m.beat_change().size());
+  for (size_t i = 0; i < m.beat_change().size(); ++i) EXPECT_NEAR(back.beat_change()[i], m.beat_change()[i], 1e-5);
+  EXPECT_FALSE(RhythmModel::builtin().has_beat_change());
+  const std::string text = m.to_text();
+  const size_t at = text.find("beat-change");
+  ASSERT_NE(at, std::string::npos);
+  std::string zero = text;
+  zero.replace(zero.find(' ', at + 15), 0, " 0");  // a share of zero: its log ratio would be infinite
+  EXPECT_NE(parse_message(zero).find("outside (0, 1]"), std::string::npos);
+  EXPECT_NE(parse_message(text.substr(0, text.rfind(' '))).find("shares per kind"), std::string::npos) << "one share short";
+  EXPECT_NE(parse_message(text + "beat-change 12 0.5\n").find("at most one"), std::string::npos);
+}
+
+// Training measures the chord change as the decoder does: on bands whose chords change only at bar
+// lines, the downbeat's changes are larger than any other beat's.
+TEST(RhythmTraining, LearnsThatChordsChangeOnTheDownbeat) {
+  const std::vector<TrainingClip> clips = bar_clips(4);
+  RhythmTraining how;
+  how.meters = {4};
+  how.min_bars = 20;
+  how.beat_change = true;
+  const RhythmModel m = train_rhythm_model(clips, how);
+  ASSERT_TRUE(m.has_beat_change());
+  const int bins = RhythmModel::kChangeBins;
+  auto mean_bin = [&](int kind) {
+    double s = 0;
+    for (int b = 0; b < bins; ++b) s += b * m.beat_change()[static_cast<size_t>(kind * bins + b)];
+    return s;
+  };
+  const auto& kinds = m.meters()[0].kinds;
+  for (size_t k = 1; k < kinds.size(); ++k) EXPECT_GT(mean_bin(kinds[0]), mean_bin(kinds[k]) + 1.0) << k;
+  how.beat_change = false;
+  EXPECT_FALSE(train_rhythm_model(clips, how).has_beat_change());
 }
 
 // Training learns what it is shown: a model trained only on bands in 3 knows only meter 3, and finds it.
 TEST(RhythmTraining, LearnsTheMetersOfItsClips) {
-  std::vector<TrainingClip> clips;
-  for (unsigned seed = 1; seed <= 3; ++seed) {
-    std::vector<double> beats, downs;
-    const auto s = test::bar_pattern(90 + 20 * seed, 3, 30, 0.4, kRate, &beats, &downs, seed);
-    TrainingClip c{flux_features_of_samples(s), {}};
-    for (size_t i = 0; i < beats.size(); ++i) c.beats.push_back({beats[i], static_cast<int>(i % 3) + 1});
-    clips.push_back(std::move(c));
-  }
+  const std::vector<TrainingClip> clips = bar_clips(3);
   RhythmTraining how;
   how.meters = {3, 4};
   how.min_bars = 20;
