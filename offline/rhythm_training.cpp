@@ -209,7 +209,7 @@ RhythmModel train_rhythm_model(const std::vector<TrainingClip>& clips, const Rhy
   // decoder measures it (two windows of the beat's length in frames, from the frame where it begins).
   constexpr auto kBins = static_cast<size_t>(RhythmModel::kChangeBins);
   std::vector<std::vector<double>> change(static_cast<size_t>(kinds) + 1, std::vector<double>(kBins, 0.0));
-  for (size_t ci = 0; ci < clips.size(); ++ci) {
+  for (size_t ci = 0; ci < clips.size() && how.beat_change; ++ci) {
     const TrainingClip& c = clips[ci];
     const auto& ch = c.features.chroma;
     if (ch.size() != c.features.frames.size() || ch.empty()) continue;
