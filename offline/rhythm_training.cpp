@@ -147,6 +147,47 @@ double click_offset(const RhythmModel& model) {
 }
 }  // namespace
 
+namespace {
+// The beat-level part (RhythmModel::beat_change): each annotated beat's chord change from the beat
+// before, measured as the decoder measures it (two windows of the beat's length in frames, from the frame
+// where it begins), counted per kind and over all, one added to every bin.
+std::vector<float> beat_change_shares(const std::vector<TrainingClip>& clips, const std::vector<std::vector<int>>& bar_len,
+                                      const std::vector<RhythmModel::Meter>& meters, int kinds) {
+  constexpr auto kBins = static_cast<size_t>(RhythmModel::kChangeBins);
+  std::vector<std::vector<double>> change(static_cast<size_t>(kinds) + 1, std::vector<double>(kBins, 0.0));
+  for (size_t ci = 0; ci < clips.size(); ++ci) {
+    const TrainingClip& c = clips[ci];
+    const auto& ch = c.features.chroma;
+    if (ch.size() != c.features.frames.size() || ch.empty()) continue;
+    std::vector<double> sums((ch.size() + 1) * 12, 0.0);  // sums[k * 12 + j]: frames before k
+    for (size_t k = 0; k < ch.size(); ++k)
+      for (size_t j = 0; j < 12; ++j) sums[(k + 1) * 12 + j] = sums[k * 12 + j] + ch[k][j];
+    const auto at = [&](long k) { return &sums[static_cast<size_t>(k) * 12]; };
+    const auto frame_at = [&](double s) { return static_cast<long>(std::ceil((s - c.features.time_offset) * c.features.frame_rate)); };
+    for (size_t i = 0; i + 1 < c.beats.size(); ++i) {
+      int kind = -1;
+      for (const auto& m : meters)
+        if (m.beats == bar_len[ci][i]) kind = m.kinds[static_cast<size_t>(c.beats[i].position - 1)];
+      if (kind < 0) continue;
+      const long t0 = frame_at(c.beats[i].time_s);
+      const long p = std::lround((c.beats[i + 1].time_s - c.beats[i].time_s) * c.features.frame_rate);
+      if (p < 2 || t0 - p < 0 || t0 + p > static_cast<long>(ch.size())) continue;
+      const double d = BeatChange::distance_of_sums(at(t0 + p), at(t0), at(t0 - p));
+      if (std::isnan(d)) continue;
+      const auto bin = static_cast<size_t>(RhythmModel::change_bin(d));
+      ++change[static_cast<size_t>(kind)][bin];
+      ++change.back()[bin];
+    }
+  }
+  std::vector<float> shares;
+  for (const auto& v : change) {
+    const double n = std::accumulate(v.begin(), v.end(), 0.0);
+    for (double k : v) shares.push_back(static_cast<float>((k + 1) / (n + static_cast<double>(kBins))));
+  }
+  return shares;
+}
+}  // namespace
+
 RhythmModel train_rhythm_model(const std::vector<TrainingClip>& clips, const RhythmTraining& how) {
   const int cells = how.cells, components = how.components;
   if (cells < 2 || cells > 64 || components < 1 || components > 16) throw InputError("rhythm model: cells 2-64, components 1-16");
@@ -205,42 +246,10 @@ RhythmModel train_rhythm_model(const std::vector<TrainingClip>& clips, const Rhy
     const auto m = fit_mixture(std::move(d), components);
     params.insert(params.end(), m.begin(), m.end());
   }
-  // The beat-level part: each annotated beat's chord change from the beat before, measured as the
-  // decoder measures it (two windows of the beat's length in frames, from the frame where it begins).
-  constexpr auto kBins = static_cast<size_t>(RhythmModel::kChangeBins);
-  std::vector<std::vector<double>> change(static_cast<size_t>(kinds) + 1, std::vector<double>(kBins, 0.0));
-  for (size_t ci = 0; ci < clips.size() && how.beat_change; ++ci) {
-    const TrainingClip& c = clips[ci];
-    const auto& ch = c.features.chroma;
-    if (ch.size() != c.features.frames.size() || ch.empty()) continue;
-    std::vector<double> sums((ch.size() + 1) * 12, 0.0);  // sums[(k + 1) * 12 + j]: frames 0..k
-    for (size_t k = 0; k < ch.size(); ++k)
-      for (size_t j = 0; j < 12; ++j) sums[(k + 1) * 12 + j] = sums[k * 12 + j] + ch[k][j];
-    const auto frame_at = [&](double s) { return static_cast<long>(std::ceil((s - c.features.time_offset) * c.features.frame_rate)); };
-    for (size_t i = 0; i + 1 < c.beats.size(); ++i) {
-      if (bar_len[ci][i] == 0) continue;
-      int kind = -1;
-      for (const auto& m : meters)
-        if (m.beats == bar_len[ci][i]) kind = m.kinds[static_cast<size_t>(c.beats[i].position - 1)];
-      if (kind < 0) continue;
-      const long t0 = frame_at(c.beats[i].time_s);
-      const long p = std::lround((c.beats[i + 1].time_s - c.beats[i].time_s) * c.features.frame_rate);
-      if (p < 2 || t0 - p < 0 || t0 + p > static_cast<long>(ch.size())) continue;
-      const auto at = [&](long k, size_t j) -> const double& { return sums[static_cast<size_t>(k) * 12 + j]; };  // frames before k
-      const double d = BeatChange::distance_of_sums(&at(t0 + p, 0), &at(t0, 0), &at(t0 - p, 0));
-      if (std::isnan(d)) continue;
-      const auto bin = static_cast<size_t>(RhythmModel::change_bin(d));
-      ++change[static_cast<size_t>(kind)][bin];
-      ++change.back()[bin];
-    }
-  }
-  std::vector<float> beat_change;
-  for (const auto& v : change) {
-    const double n = std::accumulate(v.begin(), v.end(), 0.0);
-    for (double c : v) beat_change.push_back(static_cast<float>((c + 1) / (n + static_cast<double>(kBins))));
-  }
+  std::vector<float> shares;
+  if (how.beat_change) shares = beat_change_shares(clips, bar_len, meters, kinds);
   RhythmModel model(cells, components, std::move(meters), std::move(params));
-  if (how.beat_change) model.set_beat_change(std::move(beat_change));
+  model.set_beat_change(std::move(shares));
   model.set_offset_s(click_offset(model));
   return model;
 }
