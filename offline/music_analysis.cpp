@@ -8,6 +8,7 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "rt/audio/audio_file.hpp"
@@ -145,33 +146,32 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   flux_features.frame_rate = flux.frame_rate();
   flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
   // The beat path's forward pass and the analysis CQT run on a second thread as the samples come: the
-  // read and the band flux on one core, the rest on the other.
+  // read, the band flux and the halving of the signal for the CQT on one core, the rest on the other
+  // (about even). The worker first builds the beat path's state space while the reader opens the file
+  // and makes the CQT's kernels.
   const RhythmModel& model = RhythmModel::builtin();
-  const BarPointerSpace space(bar_pointer_config_for(flux_features.frame_rate), model);
-  BarPointerViterbi viterbi(space, model);
-  viterbi.reserve(static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
+  std::optional<BarPointerSpace> space;
+  std::optional<BarPointerViterbi> viterbi;
   const ConstantQConfig cfg = analysis_cq_config();
-  ConstantQ cq(cfg);
+  std::optional<ConstantQ> cq;
   HalfbandDecimator half[3];  // 44.1 to 22.05, 11.025 and 5.5125 kHz
-  const int bins = cq.bins();
+  const int bins = cfg.bins;
   const int c4 = 12, c6 = bins - 1;  // C4 is one octave above C3
   out.intensity_hop_s = cfg.hop / cfg.sample_rate;
-  // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
-  const double first_time = (static_cast<double>(cfg.hop) - cq.latency_samples()) / cfg.sample_rate -
-                            HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
+  double first_time = 0;         // of CQT frame 0 (below, once the CQT is made)
   std::vector<float> cq_frames;  // frames x bins, from the first centred at t >= 0, give or take the decimator
   long cq_first = -1;            // the first kept frame's index
   cq_frames.reserve(static_cast<size_t>(out.duration_s / out.intensity_hop_s + 2) * static_cast<size_t>(bins));
   const size_t flux_hop = static_cast<size_t>(fc.hop), cq_block = 8 * static_cast<size_t>(cfg.hop);
   // The reading thread halves the signal three times; the worker's CQT takes it a hop at a time (its
-  // state is the worker's alone until worker.finish()).
+  // state and the frames are the worker's alone until worker.finish()).
   const auto cq_hop = static_cast<size_t>(cfg.hop);
   std::vector<float> cq_in(cq_block), cq_half(cq_block / 2), mags(static_cast<size_t>(bins));
   size_t cq_fill = 0;
   long cq_frame = 0;
   auto analysis_frames = [&](const std::vector<float>& hops) {
     for (size_t h = 0; h + cq_hop <= hops.size(); h += cq_hop) {
-      cq.process(&hops[h], mags.data());
+      cq->process(&hops[h], mags.data());
       // The curve's value k is at k hops: it starts with the frame centred nearest 0.
       if (first_time + static_cast<double>(cq_frame) * out.intensity_hop_s > -0.5 * out.intensity_hop_s) {
         if (cq_first < 0) cq_first = cq_frame;
@@ -189,12 +189,21 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     half[2].process(cq_half.data(), cq_block / 4, halved.data() + halved.size() - cq_hop);
   };
   OrderedWorker worker;  // after everything its jobs use: stopped before any of it goes
+  worker.post([&] {
+    space.emplace(bar_pointer_config_for(flux_features.frame_rate), model);
+    viterbi.emplace(*space, model);
+    viterbi->reserve(static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
+  });
+  cq.emplace(cfg);
+  // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
+  first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
+               HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
   std::vector<FluxFrame> batch;
   std::vector<Chroma> batch_chroma;
   auto hand_over = [&] {
     if (batch.empty()) return;
     worker.post([&viterbi, frames = std::move(batch), chroma = std::move(batch_chroma)] {
-      for (size_t i = 0; i < frames.size(); ++i) viterbi.push(frames[i], &chroma[i]);
+      for (size_t i = 0; i < frames.size(); ++i) viterbi->push(frames[i], &chroma[i]);
     });
     batch.clear();
     batch_chroma.clear();
@@ -251,7 +260,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
   worker.finish();
-  const BarBeats beats = bar_beats_of_path(flux_features, viterbi.finish(), model);
+  const BarBeats beats = bar_beats_of_path(flux_features, viterbi->finish(), model);
   report(0.95);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;
