@@ -116,6 +116,33 @@ void BM_ViterbiFrames(benchmark::State& st) {
   st.counters["ns_per_frame"] = benchmark::Counter(static_cast<double>(f.frames.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// What every analysis builds before its first frame: the beat path's state space, its decoder, the
+// analysis CQT's kernels. On a short clip they are a part of the time worth watching.
+void BM_BarPointerSpace(benchmark::State& st) {
+  const RhythmModel& model = RhythmModel::builtin();
+  for (auto _ : st) {
+    const BarPointerSpace space(bar_pointer_config_for(44100.0 / 512), model);
+    benchmark::DoNotOptimize(space.arcs().data());
+  }
+}
+void BM_ViterbiConstruct(benchmark::State& st) {
+  const RhythmModel& model = RhythmModel::builtin();
+  const BarPointerSpace space(bar_pointer_config_for(44100.0 / 512), model);
+  for (auto _ : st) {
+    BarPointerViterbi viterbi(space, model);
+    benchmark::DoNotOptimize(&viterbi);
+  }
+}
+void BM_AnalysisCqtConstruct(benchmark::State& st) {
+  for (auto _ : st) {
+    ConstantQ cq(analysis_cq_config());
+    benchmark::DoNotOptimize(&cq);
+  }
+}
+
+BENCHMARK(BM_BarPointerSpace)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ViterbiConstruct)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalysisCqtConstruct)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(sliding_hop, beat_cqt, beat_cq_config());
 BENCHMARK_CAPTURE(sliding_hop, analysis_cqt, analysis_cq_config());
 BENCHMARK(BM_ViterbiFrames)->Unit(benchmark::kMillisecond);

@@ -16,11 +16,24 @@ namespace {
 constexpr int kHarmonicLags[] = {0, 12, 19, 24, 29};
 constexpr double kHarmonicWeight = 0.05;
 
-// The values of ranks k[0] and k[1] (0 = smallest) among the non-negative floats that visit_all(f)
-// passes to f, as std::nth_element would find them, without a copy of them: non-negative floats order
-// as their bit patterns, so two counting passes, over the high and then the low 16 bits, find them.
+// The values of ranks k[0] and k[1] (0 = smallest) among the `count` non-negative floats that
+// visit_all(f) passes to f, as std::nth_element would find them. A long song's are not copied (an hour
+// has 40 million): non-negative floats order as their bit patterns, so two counting passes, over the
+// high and then the low 16 bits, find them. A short song's are: the counts (1.5 MB) would be most of
+// the memory its analysis touches, and fresh pages are not free.
 template <class VisitAll>
-std::array<float, 2> select_ranks(const VisitAll& visit_all, std::array<size_t, 2> k) {
+std::array<float, 2> select_ranks(const VisitAll& visit_all, size_t count, std::array<size_t, 2> k) {
+  if (count <= (size_t{1} << 16)) {
+    std::vector<float> all;
+    all.reserve(count);
+    visit_all([&](float v) { all.push_back(v); });
+    std::array<float, 2> out{};
+    for (int r = 0; r < 2; ++r) {
+      std::nth_element(all.begin(), all.begin() + static_cast<long>(k[r]), all.end());
+      out[r] = all[k[r]];
+    }
+    return out;
+  }
   std::vector<size_t> high_counts(65536), low_counts[2] = {std::vector<size_t>(65536), std::vector<size_t>(65536)};
   const auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
   const auto bucket_of_rank = [](const std::vector<size_t>& counts, size_t& rank) {
@@ -179,7 +192,7 @@ StructureResult analyze_structure(const std::vector<float>& frames, int bins, co
     return res;
   }
   const size_t q = std::min(count - 1, static_cast<size_t>(p.threshold_quantile * static_cast<double>(count)));
-  const std::array<float, 2> quantiles = select_ranks(admissible, {q, count / 2});
+  const std::array<float, 2> quantiles = select_ranks(admissible, count, {q, count / 2});
   const float thr = quantiles[0], low = quantiles[1];
   std::vector<float> beside[3];  // the filtered values at lags l - 1, l, l + 1
   for (int l = p.min_lag; l < n; ++l) {

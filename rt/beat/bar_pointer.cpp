@@ -40,11 +40,12 @@ BarPointerSpace::BarPointerSpace(const BarPointerConfig& c, const RhythmModel& m
       class_[static_cast<size_t>(b.offset + j)] = static_cast<std::uint8_t>(kind * cells + pos * cells / b.period);
     }
   }
-  for (int st = 0; st < states_; ++st)
-    if (runs_.empty() || runs_.back().cls != class_[static_cast<size_t>(st)] || st == blocks_[static_cast<size_t>(block_of(st))].offset)
-      runs_.push_back({st, st + 1, class_[static_cast<size_t>(st)]});
-    else
-      runs_.back().end = st + 1;
+  for (const Block& b : blocks_)
+    for (int st = b.offset; st < b.offset + b.length; ++st)
+      if (st == b.offset || runs_.back().cls != class_[static_cast<size_t>(st)])
+        runs_.push_back({st, st + 1, class_[static_cast<size_t>(st)]});
+      else
+        runs_.back().end = st + 1;
   // Start: the tempo prior over blocks, meters alike, uniform over positions.
   double z = 0;
   for (const Block& b : blocks_) z += std::exp(log_tempo_prior(c, bpm_of_period(b.period)));
@@ -56,34 +57,40 @@ BarPointerSpace::BarPointerSpace(const BarPointerConfig& c, const RhythmModel& m
   // m = m' except at a bar end. Each source's outgoing probabilities sum to one.
   const int nb = static_cast<int>(blocks_.size());
   const int np = pmax_ - pmin_ + 1;
-  std::vector<std::vector<Arc>> into(static_cast<size_t>(states_));
+  // The arcs into each beat start, by the beat's index in entries_ (block by block, beat by beat).
+  std::vector<int> first_entry(static_cast<size_t>(nb) + 1, 0);
+  for (int b = 0; b < nb; ++b) first_entry[static_cast<size_t>(b) + 1] = first_entry[static_cast<size_t>(b)] + blocks_[static_cast<size_t>(b)].meter;
+  std::vector<std::vector<Arc>> into(static_cast<size_t>(first_entry.back()));
   for (int s = 0; s < nb; ++s) {
     const Block& from = blocks_[static_cast<size_t>(s)];
     const int meter_first = s - (from.period - pmin_);  // the first block of this meter
     for (int beat = 0; beat < from.meter; ++beat) {
       const int exit = from.offset + (beat + 1) * from.period - 1;
       const bool bar_end = beat + 1 == from.meter;
-      std::vector<std::pair<int, double>> out;  // (entry state, log p)
+      struct Out {
+        int block, entry;  // the beat start's block, and its index in entries_
+        double log_p;
+      };
+      std::vector<Out> out;
       double sum = 0;
       for (int d = meter_first; d < meter_first + np; ++d) {
         const Block& to = blocks_[static_cast<size_t>(d)];
         double lp = -c.transition_lambda * std::abs(static_cast<double>(to.period) / from.period - 1.0);
         if (lp < kMinLogTransition) continue;
-        out.emplace_back(to.offset + (bar_end ? 0 : (beat + 1) * to.period), lp);
+        out.push_back({d, first_entry[static_cast<size_t>(d)] + (bar_end ? 0 : beat + 1), lp});
       }
       if (bar_end && c.meter_change > 0)
         for (int d = 0; d < nb; ++d) {  // another meter, at the same tempo
           const Block& to = blocks_[static_cast<size_t>(d)];
           if (to.meter != from.meter && to.period == from.period)
-            out.emplace_back(to.offset, std::log(c.meter_change));
+            out.push_back({d, first_entry[static_cast<size_t>(d)], std::log(c.meter_change)});
         }
-      for (auto& o : out) sum += std::exp(o.second);
-      for (auto [e, lp] : out) {
+      for (const Out& o : out) sum += std::exp(o.log_p);
+      for (const Out& o : out) {
         // The tempo preference is a cost per beat, outside the normalisation: normalised, it would only
         // tilt each step among neighbouring tempi and never weigh one tempo octave against another.
-        const int to_block = block_of(e);
-        const double l = lp - std::log(sum) + c.prior_weight * log_tempo_prior(c, bpm_of_period(blocks_[static_cast<size_t>(to_block)].period));
-        into[static_cast<size_t>(e)].push_back({exit, static_cast<float>(l), static_cast<float>(std::exp(l))});
+        const double l = o.log_p - std::log(sum) + c.prior_weight * log_tempo_prior(c, bpm_of_period(blocks_[static_cast<size_t>(o.block)].period));
+        into[static_cast<size_t>(o.entry)].push_back({exit, static_cast<float>(l), static_cast<float>(std::exp(l))});
       }
     }
   }
@@ -91,7 +98,7 @@ BarPointerSpace::BarPointerSpace(const BarPointerConfig& c, const RhythmModel& m
     const Block& blk = blocks_[static_cast<size_t>(b)];
     for (int beat = 0; beat < blk.meter; ++beat) {
       const int st = blk.offset + beat * blk.period;
-      auto& v = into[static_cast<size_t>(st)];
+      auto& v = into[static_cast<size_t>(first_entry[static_cast<size_t>(b)] + beat)];
       if (v.size() > 255) throw InputError("bar pointer: too many tempo transitions into one state");
       entries_.push_back({st, b, beat, static_cast<int>(arcs_.size()), static_cast<int>(arcs_.size() + v.size())});
       arcs_.insert(arcs_.end(), v.begin(), v.end());
