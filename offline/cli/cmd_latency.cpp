@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "stage_commands.hpp"
 #include "offline/latency/click_track.hpp"
 #include "offline/latency/latency_analysis.hpp"
 #include "offline/latency/latency_report.hpp"
@@ -236,7 +237,7 @@ void run_latency(const Options& o) {
 }  // namespace
 
 void add_latency(CLI::App& app) {
-  auto* cmd = app.add_subcommand("latency", "Measure your rig and d2m on it: round trip, beat detection and prediction, callback load");
+  auto* cmd = app.add_subcommand("latency", stage_about("latency"));
   static Options o;
   cmd->add_flag("--jack", o.jack, "Measure through JACK (the server must be running)");
   cmd->add_option("--device", o.device, "Or measure a PortAudio device (index or name, see d2m devices): a loopback cable from its first output to its first input");

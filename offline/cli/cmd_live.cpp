@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "stage_commands.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/core/error.hpp"
 #include "rt/audio/file_source.hpp"
@@ -32,7 +33,7 @@ void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms
 }  // namespace
 
 void add_live(CLI::App& app) {
-  auto* cmd = app.add_subcommand("live", "Dance live to a JACK port, an audio device or a file played in real time");
+  auto* cmd = app.add_subcommand("live", stage_about("live"));
   static bool jack = false, freewheel = false, headless = false, quiet = false;
   static std::string connect, device, file, motions, events, record, client = "d2m-live";
   static std::optional<double> fps;
@@ -281,7 +282,7 @@ void add_live(CLI::App& app) {
 }
 
 void add_play(CLI::App& app) {
-  auto* cmd = app.add_subcommand("play", "Play a song into JACK in real time (a player client for tests and rehearsals)");
+  auto* cmd = app.add_subcommand("play", stage_about("play"));
   static bool jack = false;
   static std::string song, connect, client = "d2m-play";
   cmd->add_option("song", song, "Audio file")->required()->check(CLI::ExistingFile);
@@ -300,7 +301,7 @@ void add_play(CLI::App& app) {
 }
 
 void add_devices(CLI::App& app) {
-  auto* cmd = app.add_subcommand("devices", "List the audio devices and host APIs PortAudio sees");
+  auto* cmd = app.add_subcommand("devices", stage_about("devices"));
   static bool verbose = false;
   cmd->add_flag("--verbose", verbose, "Also show ALSA's and JACK's own messages");
   cmd->callback([] {

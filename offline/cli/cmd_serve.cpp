@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "stage_commands.hpp"
 #include "offline/serve/http_server.hpp"
 
 namespace d2m::cli {
@@ -22,7 +23,7 @@ std::string default_data_dir() {
 }  // namespace
 
 void add_serve(CLI::App& app) {
-  auto* cmd = app.add_subcommand("serve", "Web application: upload a song, watch the dance with it, download the BVH");
+  auto* cmd = app.add_subcommand("serve", stage_about("serve"));
   static serve::ServeOptions opt;
   opt.data_dir = default_data_dir();
   cmd->add_option("--host", opt.host, "Address to listen on")->capture_default_str();
@@ -50,6 +51,7 @@ void add_serve(CLI::App& app) {
       serve::stop_server();
     });
     watcher.detach();
+    opt.job_exe = executable_beside("d2m");  // the jobs run d2m serve-job: the offline commands' executable
     serve::run_server(opt, [](const std::string& url) {
       std::printf("d2m serve: listening on %s (data in %s)\n", url.c_str(), opt.data_dir.c_str());
       std::fflush(stdout);

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "stage_commands.hpp"
 #include "offline/bvh_reader.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/audio/audio_player.hpp"
@@ -20,7 +21,7 @@
 namespace d2m::cli {
 
 void add_view(CLI::App& app) {
-  auto* cmd = app.add_subcommand("view", "Watch a BVH dance (with its song), or render it to PNG without a screen");
+  auto* cmd = app.add_subcommand("view", stage_about("view"));
   static std::string bvh, audio, screenshot, frames_dir;
   static double at = 0, fps = 30, motion_fps = 0, duration = 0;
   static bool fullscreen = false, no_hud = false;

@@ -11,6 +11,8 @@
 
 namespace d2m::cli {
 
+inline constexpr const char* kVersion = "d2m 0.1.0";
+
 inline std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", v);

@@ -244,5 +244,34 @@ TEST(Cli, FfmpegIsLoadedOnlyForTheFilesThatNeedIt) {
   std::filesystem::remove_all(dir);
 }
 
+// The stage commands live in d2m-stage (offline/cli/stage_commands.hpp): an offline command loads none of
+// their libraries, a stage command gets them and its own help and exit codes through d2m, and a d2m
+// without d2m-stage beside it says so.
+TEST(Cli, StageLibrariesAreLoadedOnlyByTheStageCommands) {
+  const auto dir = test::temp_dir("stage-split");
+  const std::string wav = (dir / "song.wav").string();
+  ASSERT_EQ(test::run_d2m("demo-song -o " + wav).exit_code, 0);
+  const auto opened = [](const std::string& args) { return test::run_shell("LD_DEBUG=files " + std::string(D2M_BINARY) + " " + args + " 2>&1"); };
+  const auto offline = opened("beats " + wav);
+  EXPECT_EQ(offline.exit_code, 0);
+  EXPECT_NE(offline.output.find("libsndfile"), std::string::npos) << offline.output.substr(0, 2000);
+  for (const char* lib : {"libjack", "libportaudio", "libasound", "libglfw", "libOpenGL", "libX11", "liblo", "libssl"})
+    EXPECT_EQ(offline.output.find(lib), std::string::npos) << "d2m beats loaded " << lib;
+  const auto live = opened("live --help");
+  EXPECT_EQ(live.exit_code, 0);
+  EXPECT_NE(live.output.find("libjack"), std::string::npos);
+  EXPECT_NE(live.output.find("--jack"), std::string::npos) << "not live's own help";
+  const auto bad = test::run_d2m("view --bvh x.bvh --no-such-option");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("no-such-option"), std::string::npos) << bad.output;
+  const std::string alone = (dir / "d2m").string();
+  std::filesystem::copy_file(D2M_BINARY, alone);
+  const auto lost = test::run_shell(alone + " live --help 2>&1");
+  EXPECT_EQ(lost.exit_code, 1);
+  EXPECT_NE(lost.output.find("d2m-stage"), std::string::npos) << lost.output;
+  EXPECT_EQ(test::run_shell(alone + " beats " + wav + " > /dev/null").exit_code, 0) << "the offline commands need no d2m-stage";
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace d2m
