@@ -127,28 +127,26 @@ std::string fmt_minutes(double s) {
 
 MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress) {
   MusicAnalysis out;
-  {
-    AudioFileReader probe(path, 22050);
-    out.sample_rate = probe.source_rate();
-    out.duration_s = probe.duration_s();
-  }
+  // One read at 44.1 kHz feeds both streams: the beat tracker's band flux at that rate, and the analysis
+  // CQT on the signal halved three times, kept frame by frame until the beats say where each belongs.
+  const BandFluxConfig fc;
+  AudioFileReader reader(path, fc.sample_rate);
+  out.sample_rate = reader.source_rate();
+  out.duration_s = reader.duration_s();
   if (out.duration_s > kMaxSongSeconds)
     throw InputError(path + ": " + fmt_minutes(out.duration_s) + " long; the full-song analysis takes songs up to " + fmt_minutes(kMaxSongSeconds) +
                      " (cut it, or dance to it with d2m live --file SONG --freewheel)");
   auto report = [&](double f) {
     if (progress) progress(f);
   };
-  // One read at 44.1 kHz feeds both streams: the beat tracker's band flux at that rate, and the analysis
-  // CQT on the signal halved three times, kept frame by frame until the beats say where each belongs.
-  const BandFluxConfig fc;
   BandFlux flux(fc);
   FluxFeatures flux_features;
   flux_features.frame_rate = flux.frame_rate();
   flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
   // The beat path's forward pass and the analysis CQT run on a second thread as the samples come: the
   // read, the band flux and the halving of the signal for the CQT on one core, the rest on the other
-  // (about even). The worker first builds the beat path's state space while the reader opens the file
-  // and makes the CQT's kernels.
+  // (about even). The worker first builds the beat path's state space and the CQT's kernels while the
+  // first samples are read.
   const RhythmModel& model = RhythmModel::builtin();
   std::optional<BarPointerSpace> space;
   std::optional<BarPointerViterbi> viterbi;
@@ -158,7 +156,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   const int bins = cfg.bins;
   const int c4 = 12, c6 = bins - 1;  // C4 is one octave above C3
   out.intensity_hop_s = cfg.hop / cfg.sample_rate;
-  double first_time = 0;         // of CQT frame 0 (below, once the CQT is made)
+  double first_time = 0;         // of CQT frame 0 (the worker's, once it has made the CQT)
   std::vector<float> cq_frames;  // frames x bins, from the first centred at t >= 0, give or take the decimator
   long cq_first = -1;            // the first kept frame's index
   cq_frames.reserve(static_cast<size_t>(out.duration_s / out.intensity_hop_s + 2) * static_cast<size_t>(bins));
@@ -193,11 +191,11 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     space.emplace(bar_pointer_config_for(flux_features.frame_rate), model);
     viterbi.emplace(*space, model);
     viterbi->reserve(static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
+    cq.emplace(cfg);
+    // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
+    first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
+                 HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
   });
-  cq.emplace(cfg);
-  // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
-  first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
-               HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
   std::vector<FluxFrame> batch;
   std::vector<Chroma> batch_chroma;
   auto hand_over = [&] {
@@ -217,19 +215,24 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     flux_features.frames.push_back(flux.process(hop));
     batch.push_back(flux_features.frames.back());
     batch_chroma.push_back(flux.chroma());
-    if (batch.size() >= 256) hand_over();
+    if (batch.size() >= 64) hand_over();  // small batches: the worker starts soon and ends soon after the read
   };
   {
     std::vector<float> flux_in(flux_hop);
     size_t flux_fill = 0;
     double sq = 0;
     size_t done = 0;
-    AudioFileReader r(path, fc.sample_rate);
     const double total = std::max(1.0, out.duration_s * fc.sample_rate);
     std::vector<float> block(8192);
     for (;;) {
-      const size_t k = r.read(block.data(), block.size());
-      for (size_t i = 0; i < k; ++i) sq += static_cast<double>(block[i]) * block[i];
+      const size_t k = reader.read(block.data(), block.size());
+      // Four partial sums of squares: one chain of additions would wait on itself at every sample.
+      double part[4] = {0, 0, 0, 0};
+      size_t s = 0;
+      for (; s + 4 <= k; s += 4)
+        for (size_t j = 0; j < 4; ++j) part[j] += static_cast<double>(block[s + j]) * block[s + j];
+      for (; s < k; ++s) part[0] += static_cast<double>(block[s]) * block[s];
+      sq += (part[0] + part[1]) + (part[2] + part[3]);
       // The block into both streams' frames, a run at a time.
       const auto feed = [&](std::vector<float>& frame, size_t& fill, auto&& full) {
         for (size_t i = 0; i < k;) {
