@@ -144,9 +144,9 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   flux_features.frame_rate = flux.frame_rate();
   flux_features.time_offset = (fc.hop - flux.latency_samples()) / fc.sample_rate;
   // The beat path's forward pass and the analysis CQT run on a second thread as the samples come: the
-  // read, the band flux and the halving of the signal for the CQT on one core, the rest on the other
-  // (about even). The worker first builds the beat path's state space and the CQT's kernels while the
-  // first samples are read.
+  // read, the band flux, the rhythm model's likelihoods and the halving of the signal for the CQT on one
+  // core, the rest on the other (about even). The worker first builds the beat path's state space while
+  // the reader makes the CQT's kernels and reads the first samples.
   const RhythmModel& model = RhythmModel::builtin();
   std::optional<BarPointerSpace> space;
   std::optional<BarPointerViterbi> viterbi;
@@ -156,7 +156,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   const int bins = cfg.bins;
   const int c4 = 12, c6 = bins - 1;  // C4 is one octave above C3
   out.intensity_hop_s = cfg.hop / cfg.sample_rate;
-  double first_time = 0;         // of CQT frame 0 (the worker's, once it has made the CQT)
+  double first_time = 0;         // of CQT frame 0 (below, once the CQT is made)
   std::vector<float> cq_frames;  // frames x bins, from the first centred at t >= 0, give or take the decimator
   long cq_first = -1;            // the first kept frame's index
   cq_frames.reserve(static_cast<size_t>(out.duration_s / out.intensity_hop_s + 2) * static_cast<size_t>(bins));
@@ -191,17 +191,18 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     space.emplace(bar_pointer_config_for(flux_features.frame_rate), model);
     viterbi.emplace(*space, model);
     viterbi->reserve(static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
-    cq.emplace(cfg);
-    // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
-    first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
-                 HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
   });
-  std::vector<FluxFrame> batch;
+  cq.emplace(cfg);
+  // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
+  first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
+               HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
+  const auto classes = static_cast<size_t>(model.classes());
+  std::vector<float> batch;  // per frame, its log-likelihood under each class of the model
   std::vector<Chroma> batch_chroma;
   auto hand_over = [&] {
     if (batch.empty()) return;
-    worker.post([&viterbi, frames = std::move(batch), chroma = std::move(batch_chroma)] {
-      for (size_t i = 0; i < frames.size(); ++i) viterbi->push(frames[i], &chroma[i]);
+    worker.post([&viterbi, classes, scores = std::move(batch), chroma = std::move(batch_chroma)] {
+      for (size_t i = 0; i < chroma.size(); ++i) viterbi->push_scored(&scores[i * classes], &chroma[i]);
     });
     batch.clear();
     batch_chroma.clear();
@@ -213,9 +214,10 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   };
   auto flux_frame = [&](const float* hop) {
     flux_features.frames.push_back(flux.process(hop));
-    batch.push_back(flux_features.frames.back());
+    batch.resize(batch.size() + classes);
+    model.log_likelihoods(flux_features.frames.back(), batch.data() + batch.size() - classes);
     batch_chroma.push_back(flux.chroma());
-    if (batch.size() >= 64) hand_over();  // small batches: the worker starts soon and ends soon after the read
+    if (batch_chroma.size() >= 64) hand_over();  // small batches: the worker starts soon and ends soon after the read
   };
   {
     std::vector<float> flux_in(flux_hop);

@@ -172,8 +172,12 @@ double BarPointerViterbi::along(size_t e, long t0, int upto) const {
 }
 
 void BarPointerViterbi::push(const FluxFrame& frame, const Chroma* chroma) {
-  const auto kappa = static_cast<float>(sp_.config().observation_weight);
   model_.log_likelihoods(frame, ll_.data());
+  push_scored(ll_.data(), chroma);
+}
+
+void BarPointerViterbi::push_scored(const float* ll, const Chroma* chroma) {
+  const auto kappa = static_cast<float>(sp_.config().observation_weight);
   const long t = frames_++;
   const bool change = model_.has_beat_change() && chroma != nullptr;
   {
@@ -182,7 +186,7 @@ void BarPointerViterbi::push(const FluxFrame& frame, const Chroma* chroma) {
     // A log-likelihood that is not a finite number (a frame of NaN samples) counts as very unlikely: an
     // infinity in a running sum would make every difference across it NaN.
     for (size_t c = 0; c < classes_; ++c) {
-      const float l = ll_[c] * kappa;
+      const float l = ll[c] * kappa;
       sum[c] = before[c] + (l > -1e30f && l < 1e30f ? static_cast<double>(l) : -1e30);
     }
     double* diff = &pair_diff_[slot(t) * pairs_];

@@ -107,6 +107,9 @@ class BarPointerViterbi {
   // `chroma` (BandFlux::chroma() of the same frame) feeds the model's beat-level part, when it has one;
   // without it, or with a null one, that part is left out.
   void push(const FluxFrame& frame, const Chroma* chroma = nullptr);
+  // The same with the frame's log-likelihoods under each of the model's classes already computed
+  // (RhythmModel::log_likelihoods; they may come from another thread).
+  void push_scored(const float* log_likelihoods, const Chroma* chroma = nullptr);
   // The beats of the best path through every frame pushed; the decoder is spent.
   std::vector<DecodedBeat> finish();
 
