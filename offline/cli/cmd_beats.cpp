@@ -23,6 +23,11 @@ void add_beats(CLI::App& app) {
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--lambda", bar_cfg.transition_lambda, "Tempo transition lambda: higher keeps the tempo steadier")->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--observation-weight", bar_cfg.observation_weight, "Scale of the observations' log-likelihoods")->check(CLI::Range(0.01, 10.0));
+  static OnlineBarConfig online_cfg;
+  cmd->add_option("--level-change-s", online_cfg.level_change_s, "With --online: how long a new tempo octave must lead before the tracker takes it")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  cmd->add_option("--meter-change-s", online_cfg.meter_change_s, "With --online: the same for a new meter")->check(CLI::Range(0.0, 60.0))->capture_default_str();
   cmd->callback([] {
     const RhythmModel model = model_path.empty() ? RhythmModel::builtin() : RhythmModel::load(model_path);
     auto print = [](double t, int in_bar) {
@@ -30,7 +35,7 @@ void add_beats(CLI::App& app) {
       else std::printf("%.3f\n", t);
     };
     if (online) {
-      OnlineBarConfig cfg;
+      OnlineBarConfig cfg = online_cfg;
       cfg.space = bar_cfg;
       OnlineBarTracker tracker(cfg, model);
       AudioFileReader reader(song, cfg.sample_rate);
