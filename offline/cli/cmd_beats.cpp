@@ -7,6 +7,7 @@
 #include "offline/bar_beat_tracker.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
+#include "rt/live/live_analyzer.hpp"
 
 namespace d2m::cli {
 
@@ -35,21 +36,29 @@ void add_beats(CLI::App& app) {
       else std::printf("%.3f\n", t);
     };
     if (online) {
-      OnlineBarConfig cfg = online_cfg;
-      cfg.space = bar_cfg;
-      OnlineBarTracker tracker(cfg, model);
-      AudioFileReader reader(song, cfg.sample_rate);
-      std::vector<float> hop(static_cast<size_t>(cfg.hop));
+      // The live engine's analysis, as `d2m live` runs it (silence gate included), on the file as fast
+      // as it can be read.
+      LiveAnalyzerConfig cfg;
+      cfg.tracker = online_cfg;
+      cfg.tracker.space = bar_cfg;
+      cfg.input_rate = cfg.tracker.sample_rate;
+      LiveEventQueue events;
+      LiveAnalyzer live(cfg, events, model);
+      AudioFileReader reader(song, cfg.input_rate);
+      std::vector<float> hop(static_cast<size_t>(cfg.tracker.hop));
       MusicEvent e;
       size_t n = 0;
       for (;;) {
         const size_t got = reader.read(hop.data(), hop.size());
         if (got == 0) break;
-        std::fill(hop.begin() + static_cast<long>(got), hop.end(), 0.0f);
-        if (tracker.process(hop.data(), &e)) print(e.time_s, e.beat_in_bar), ++n;
+        const float* channels[1] = {hop.data()};
+        live.process(channels, 1, static_cast<int>(got));
+        while (events.pop(e))
+          if (e.kind == MusicEvent::Kind::Beat) print(e.time_s, e.beat_in_bar), ++n;
       }
+      const OnlineBarTracker& tracker = live.tracker();
       std::fprintf(stderr, "%zu beats committed online, tempo %.1f bpm, %d beats a bar, %d level changes, latency %d samples\n", n,
-                   tracker.bpm(), tracker.meter(), tracker.level_changes(), tracker.latency_samples());
+                   tracker.bpm(), tracker.meter(), tracker.level_changes(), live.latency_samples());
       return;
     }
     const BarBeats r = track_bar_beats(flux_features_of_file(song), model, bar_cfg);

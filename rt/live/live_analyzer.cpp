@@ -34,8 +34,8 @@ double measure_delay(int converter, double ratio, double input_rate) {
 
 }  // namespace
 
-LiveAnalyzer::LiveAnalyzer(const LiveAnalyzerConfig& c, LiveEventQueue& out)
-    : cfg_(c), out_(out), tracker_(c.tracker) {
+LiveAnalyzer::LiveAnalyzer(const LiveAnalyzerConfig& c, LiveEventQueue& out, const RhythmModel& model)
+    : cfg_(c), out_(out), tracker_(c.tracker, model) {
   if (c.input_rate < 8000 || c.input_rate > 384000) throw InputError("unsupported input sample rate " + std::to_string(c.input_rate));
   ratio_ = c.tracker.sample_rate / c.input_rate;
   mono_.assign(static_cast<size_t>(c.max_period), 0.0f);
@@ -127,7 +127,7 @@ void LiveAnalyzer::run_hop() {
   hop_power_at_ = (hop_power_at_ + 1) % hop_power_.size();
   level_db_ = 10.0 * std::log10(*std::max_element(hop_power_.begin(), hop_power_.end()) + 1e-12);
   const bool quiet = level_db_ <= cfg_.silence_dbfs;
-  if (quiet && !quiet_) tracker_.reset();
+  if (quiet_ && !quiet) tracker_.reset();  // the sound after a quiet: a song starts
   quiet_ = quiet;
   MusicEvent e, level;
   bool level_changed = false;

@@ -2,7 +2,8 @@
 // Everything the audio callback does, in one object: mix the period's channels to mono, resample to the
 // tracker's rate (libsamplerate, when the device rate differs), run the causal beat tracker hop by hop,
 // measure live intensity, and push beat, downbeat, tempo and intensity events to the lock-free queue. A
-// pause (1.5 s below silence_dbfs) ends a song: the tracker starts afresh on what comes next.
+// pause (1.5 s below silence_dbfs) ends a song, and the tracker starts afresh on the sound that ends
+// the quiet: what it heard of the silence (dither, hum) says nothing of the song to come.
 //
 // Everything is allocated at construction. process() allocates nothing, takes no lock, makes no system
 // call, and its work per period is bounded by the period's length (longer periods than max_period
@@ -30,7 +31,8 @@ struct LiveAnalyzerConfig {
 
 class LiveAnalyzer {
  public:
-  LiveAnalyzer(const LiveAnalyzerConfig& config, LiveEventQueue& out);
+  // The model must outlive the analyzer.
+  LiveAnalyzer(const LiveAnalyzerConfig& config, LiveEventQueue& out, const RhythmModel& model = RhythmModel::builtin());
   ~LiveAnalyzer();
   LiveAnalyzer(const LiveAnalyzer&) = delete;
   LiveAnalyzer& operator=(const LiveAnalyzer&) = delete;
@@ -55,6 +57,7 @@ class LiveAnalyzer {
   double input_rate() const { return cfg_.input_rate; }
   double bpm() const { return tracker_.bpm(); }
   double level_dbfs() const { return level_db_; }
+  const OnlineBarTracker& tracker() const { return tracker_; }
 
  private:
   void process_chunk(const float* const* channels, int channel_count, int frames);

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "builtin_db.hpp"
+#include "rt/live/live_analyzer.hpp"
 #include "rt/live/live_engine.hpp"
 #include "rt/live/pose_bus.hpp"
 #include "synth_audio.hpp"
@@ -122,6 +123,42 @@ TEST(LiveEngine, IdlesThroughSilenceAndLocksInAgain) {
   for (double k : locked_after) on += nearest(clicks, k) < 0.04;
   EXPECT_GE(on, 0.8 * static_cast<double>(locked_after.size()));
   EXPECT_NEAR(static_cast<double>(r.recorded_frames), 4000.0, 3.0);
+}
+
+// A song after digital silence (16-bit dither, -90 dBFS) is tracked from its first sound, as if nothing
+// had come before: the tracker starts afresh when the quiet ends, so the dither it heard (which its
+// level-free features would take for onsets) leaves nothing behind. Same beats, shifted by the silence.
+TEST(LiveAnalyzer, ASongAfterSilenceIsTrackedFromItsFirstSound) {
+  const int rate = 44100, hop = 512;
+  const auto song = test::click_track(110, 20, 0.3, rate);
+  const size_t quiet = 129 * hop;  // 1.5 s, whole hops: the song's hops are the same samples either way
+  std::vector<float> late(quiet, 0.0f);
+  std::uint32_t seed = 1;
+  for (auto& v : late) seed = seed * 1664525u + 1013904223u, v = 3.0e-5f * (static_cast<float>(seed >> 8) / 16777216.0f - 0.5f);
+  late.insert(late.end(), song.begin(), song.end());
+  const auto beats_of = [&](const std::vector<float>& x) {
+    LiveAnalyzerConfig cfg;
+    cfg.input_rate = rate;
+    LiveEventQueue q;
+    LiveAnalyzer an(cfg, q);
+    std::vector<MusicEvent> out;
+    MusicEvent e;
+    for (size_t i = 0; i + hop <= x.size(); i += hop) {
+      const float* ch[1] = {&x[i]};
+      an.process(ch, 1, hop);
+      while (q.pop(e))
+        if (e.kind == MusicEvent::Kind::Beat) out.push_back(e);
+    }
+    return out;
+  };
+  const auto alone = beats_of(song), after = beats_of(late);
+  ASSERT_GT(alone.size(), 25u);
+  ASSERT_EQ(after.size(), alone.size());
+  const double shift = static_cast<double>(quiet) / rate;
+  for (size_t i = 0; i < alone.size(); ++i) {
+    EXPECT_NEAR(after[i].time_s - shift, alone[i].time_s, 1e-6) << i;
+    EXPECT_EQ(after[i].beat_in_bar, alone[i].beat_in_bar) << i;
+  }
 }
 
 TEST(LiveEngine, OutputLatencyShowsPosesEarlyWithoutMovingTheBeat) {
