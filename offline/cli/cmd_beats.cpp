@@ -29,6 +29,9 @@ void add_beats(CLI::App& app) {
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
   cmd->add_option("--meter-change-s", online_cfg.meter_change_s, "With --online: the same for a new meter")->check(CLI::Range(0.0, 60.0))->capture_default_str();
+  cmd->add_option("--first-beat-mass", online_cfg.first_beat_mass, "With --online: the share of the posterior the tempo hypothesis must hold before the first beat")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->callback([] {
     const RhythmModel model = model_path.empty() ? RhythmModel::builtin() : RhythmModel::load(model_path);
     auto print = [](double t, int in_bar) {

@@ -48,6 +48,7 @@ void OnlineBarTracker::reset() {
   bpm_ = 0;
   last_beat_s_ = -1e9, next_beat_s_ = -1, disagree_s_ = 0;
   bar_ = 0;
+  started_s_ = static_cast<double>(samples_) / cfg_.sample_rate;
 }
 
 double OnlineBarTracker::frame_time(std::int64_t f) const {
@@ -91,6 +92,9 @@ int OnlineBarTracker::update_hypothesis(double hop_s) {
   } else {
     rival_s_ = 0;
   }
+  double total = 0;
+  for (double m : period_mass_) total += m;
+  hypothesis_mass_ = total > 0 ? group(period_) / total : 0.0;
   // The meter within the tempo hypothesis, with the same patience.
   std::fill(meter_mass_.begin(), meter_mass_.end(), 0.0);
   const auto& meters = model_.meters();
@@ -236,6 +240,12 @@ bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* l
   const double period_s = period * hop_s;
   const double predicted = frame_time(frame_) + (sm > 0 ? sd / sm : mode) * hop_s + model_.offset_s();
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
+  // Not sure enough of a tempo for a first beat: no schedule yet (the first one starts from the
+  // prediction of the hop that is sure).
+  if (last_beat_s_ < -1e8 && hypothesis_mass_ < cfg_.first_beat_mass && now - started_s_ < cfg_.meter_change_s) {
+    next_beat_s_ = -1;
+    return false;
+  }
   // A schedule: the next beat follows the prediction while the two agree within a quarter period, so
   // that a prediction already moving on to the beat after (as the posterior's peak passes) does not
   // skip the one due; when they disagree for a whole period, the prediction's phase is taken.

@@ -5,7 +5,8 @@
 // hypothesis is advanced along its deterministic path to where its next beat begins, and the most
 // probable of those instants is the next beat, committed in the hop before it happens.
 //
-// The hypothesis (tempo level and meter) changes only when another one has held more of the posterior
+// The first beat waits until one tempo hypothesis is all but certain (first_beat_mass). From then on the
+// hypothesis (tempo level and meter) changes only when another one has held more of the posterior
 // for level_change_s (meter_change_s): a change of level (a period 1.25 times the current one or more,
 // or 0.8 or less: 4:3, 3:2, 2:1) needs sustained evidence, and Tempo events say when one happens. Within
 // a level the tempo is followed at once.
@@ -37,6 +38,11 @@ struct OnlineBarConfig {
   // A prediction that disagrees with the schedule this many periods running re-phases it (on the
   // reference clips, in-sample online F: 1 0.733, 2 0.727, 4 0.737 -- no real difference).
   double rephase_periods = 1.0;
+  // The first beat (after the start, or a reset) waits until the tempo hypothesis holds this share of
+  // the posterior, or meter_change_s has passed: committed from the prior's spread, the first beats
+  // land at any tempo, and the level they fix takes seconds to mend (chosen by cross-validation, see
+  // bench/rhythm_model_experiments.md).
+  double first_beat_mass = 0.95;
 };
 
 class OnlineBarTracker {
@@ -106,6 +112,8 @@ class OnlineBarTracker {
   int meter_ = 0;
   int rival_period_ = 0;  // a hypothesis outside the current one that holds more of the posterior
   double rival_s_ = 0;
+  double hypothesis_mass_ = 0;  // the posterior's share in the tempo hypothesis (update_hypothesis)
+  double started_s_ = 0;        // when the tracker last started (construction or reset), in seconds
   int rival_meter_ = 0;
   double rival_meter_s_ = 0;
   int level_changes_ = 0, meter_changes_ = 0;

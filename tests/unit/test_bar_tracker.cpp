@@ -203,7 +203,25 @@ TEST_P(OnlineClicks, LocksWithinThreeSecondsAndCommitsAhead) {
   EXPECT_GE(test::share_on_grid(times(ev), first, 60 / bpm / level, 3.0, 20), 0.95);
 }
 
+// The first beats are the song's: the tracker waits to be sure of a tempo before its first beat, rather
+// than commit one from the first clicks and mend the tempo it guessed seconds later.
+class OnlineFirstBeats : public ::testing::TestWithParam<double> {};
+
+TEST_P(OnlineFirstBeats, AreOnTheClicks) {
+  const double bpm = GetParam(), first = 0.3;
+  std::vector<double> truth;
+  const auto ev = online(test::click_track(bpm, 12, first, kRate, &truth));
+  ASSERT_GE(ev.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    double off = 1e9;
+    for (double c : truth) off = std::min(off, std::abs(ev[i].time_s - c));
+    EXPECT_LE(off, 0.05) << "beat " << i << " at " << ev[i].time_s << " s";
+  }
+  EXPECT_LT(ev.front().time_s, first + 3.0) << "and it is sure within seconds";
+}
+
 INSTANTIATE_TEST_SUITE_P(Tempi, OnlineClicks, ::testing::Values(90.0, 120.0, 140.0));
+INSTANTIATE_TEST_SUITE_P(Tempi, OnlineFirstBeats, ::testing::Values(90.0, 100.0, 120.0, 128.0, 140.0, 150.0));
 
 // An audio callback spreads a hop's work over the periods before the next hop (work()); what the
 // tracker gives must not depend on that: the same beats, bars and intensity transform, hop for hop.
