@@ -58,6 +58,13 @@ target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KISSFFT ${CMAKE_DL_LIBS}
   PRIVATE ZLIB::ZLIB PkgConfig::SNDFILE PkgConfig::SAMPLERATE PkgConfig::JACK PkgConfig::PORTAUDIO PkgConfig::LIBLO PkgConfig::ALSA Ableton::Link)
 
+# The files that call JACK, PortAudio, ALSA and liblo stay out of the unity batches: batched with the
+# others, any offline command that needs one file of a batch would link the whole batch, and with it
+# libraries it never uses (d2m links --as-needed: offline/cli/stage_commands.hpp).
+set_source_files_properties(audio/jack_client.cpp audio/jack_duplex.cpp audio/jack_source.cpp audio/portaudio_devices.cpp
+  audio/portaudio_duplex.cpp audio/portaudio_source.cpp audio/audio_player.cpp audio/library_messages.cpp output/osc_output.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 # FFmpeg's decoder as a module, loaded only when a file needs it (rt/audio/decoded_audio.hpp): beside the
 # d2m executable, at the top of the build tree, and found there by the tests and benches too.
 add_library(d2m_ffmpeg MODULE audio/ffmpeg_decoder.cpp audio/ffmpeg_module.cpp)

@@ -23,4 +23,7 @@ add_library(d2m_serve STATIC
   web_assets.cpp
 )
 target_include_directories(d2m_serve PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+# Out of the unity batch, so that d2m serve-job, which needs the rest, does not link cpp-httplib
+# (rt/CMakeLists.txt says why).
+set_source_files_properties(http_server.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(d2m_serve PUBLIC d2m_offline PRIVATE PkgConfig::HTTPLIB)
