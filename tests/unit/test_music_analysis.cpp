@@ -9,12 +9,36 @@
 #include "offline/bar_structure.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/music_analysis.hpp"
+#include "offline/select_ranks.hpp"
 #include "offline/structure.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "test_support.hpp"
 
 namespace d2m {
 namespace {
+
+// The structure's threshold and median: both ways of selecting them (a copy for a short song, two
+// counting passes for a long one) give what std::nth_element gives, ties and zeros included.
+TEST(SelectRanks, CopyAndCountingPassesAgreeWithNthElement) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (size_t n : {1u, 2u, 17u, 5000u, 200000u}) {
+    std::vector<float> v(n);
+    for (size_t i = 0; i < n; ++i) v[i] = i % 7 == 0 ? 0.0f : i % 5 == 0 ? 0.5f : u(rng) * u(rng);
+    const std::array<size_t, 2> k = {std::min(n - 1, static_cast<size_t>(0.85 * static_cast<double>(n))), n / 2};
+    std::array<float, 2> want{};
+    for (int r = 0; r < 2; ++r) {
+      std::vector<float> w = v;
+      std::nth_element(w.begin(), w.begin() + static_cast<long>(k[r]), w.end());
+      want[r] = w[k[r]];
+    }
+    const auto visit = [&](auto&& f) {
+      for (float x : v) f(x);
+    };
+    EXPECT_EQ(select_ranks(visit, n, k, n), want) << n << " values, copied";
+    EXPECT_EQ(select_ranks(visit, n, k, 0), want) << n << " values, counted";
+  }
+}
 
 // Harmonic spectrum (in semitone bins) of one note: harmonics at +12, +19, +24, +28 with given weights.
 std::vector<float> note_spectrum(int bins, int root, const std::vector<float>& harmonics) {
