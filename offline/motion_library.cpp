@@ -13,6 +13,7 @@
 #include "procedural_dancer.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/core/error.hpp"
+#include "rt/core/executable_path.hpp"
 
 namespace d2m {
 namespace fs = std::filesystem;
@@ -77,7 +78,7 @@ MotionDatabase builtin_motion_db() { return build_motion_db(builtin_clips()); }
 
 std::optional<std::string> default_library_dir() {
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path exe = executable_path();
   for (const fs::path& dir : {exe.parent_path() / "data" / "motions" / "cmu-salsa", fs::path(D2M_DEFAULT_MOTIONS_DIR)})
     if (!dir.empty() && fs::is_regular_file(dir / "d2m-manifest.json", ec)) return dir.string();
   return std::nullopt;
@@ -110,7 +111,7 @@ std::string cache_path_for(const std::string& dir) {
     while (in.read(buf, sizeof buf) || in.gcount() > 0) crc = crc32(crc, reinterpret_cast<const Bytef*>(buf), static_cast<uInt>(in.gcount()));
   }
   // The binary's identity: a rebuilt d2m may analyse differently.
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path exe = executable_path();
   const auto exe_size = fs::file_size(exe, ec);
   const auto exe_time = fs::last_write_time(exe, ec).time_since_epoch().count();
   const std::string id = std::to_string(crc) + "-" + std::to_string(exe_size) + "-" + std::to_string(exe_time);

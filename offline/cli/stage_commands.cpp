@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "rt/core/error.hpp"
+#include "rt/core/executable_path.hpp"
 
 namespace d2m::cli {
 
@@ -20,9 +21,8 @@ const char* stage_about(std::string_view name) {
 }
 
 std::string executable_beside(const std::string& name) {
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the running executable (/proc/self/exe): " + ec.message());
+  const auto self = executable_path();
+  if (self.empty()) throw std::runtime_error("cannot find the running executable (/proc/self/exe)");
   return (self.parent_path() / name).string();
 }
 

@@ -15,6 +15,7 @@
 #include "motion_catalogue.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
+#include "rt/core/executable_path.hpp"
 #include "web_assets.hpp"
 
 // Last: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses as a name.
@@ -150,8 +151,7 @@ void run_server(const ServeOptions& opt, const std::function<void(const std::str
   const JobStore store(opt.data_dir);
   const MotionCatalogue catalogue(opt.motions, (std::filesystem::path(opt.data_dir) / "libraries").string());
   const int workers = opt.workers > 0 ? opt.workers : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  std::error_code ec;
-  const std::string exe = opt.job_exe.empty() ? std::filesystem::read_symlink("/proc/self/exe", ec).string() : opt.job_exe;
+  const std::string exe = opt.job_exe.empty() ? executable_path().string() : opt.job_exe;
   if (exe.empty()) throw InputError("cannot find the d2m binary to run jobs with (/proc/self/exe)");
   JobRunner runner(store, catalogue, workers, static_cast<size_t>(opt.max_queue), exe, opt.job_timeout_s);
   const int resumed = runner.resume();

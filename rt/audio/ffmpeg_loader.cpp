@@ -4,11 +4,11 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
-#include <climits>
 #include <mutex>
 #include <string>
 
 #include "decoded_audio.hpp"
+#include "rt/core/executable_path.hpp"
 
 #ifndef D2M_FFMPEG_MODULE
 #define D2M_FFMPEG_MODULE ""
@@ -19,21 +19,13 @@ namespace d2m {
 namespace {
 using OpenFn = DecodedAudio* (*)(const std::string&);
 
-std::string executable_dir() {
-  char buf[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return {};
-  const std::string exe(buf, static_cast<size_t>(n));
-  return exe.substr(0, exe.rfind('/') + 1);
-}
-
 // The entry point, or null with the reason.
 OpenFn load(std::string& why) {
   static std::once_flag once;
   static OpenFn fn = nullptr;
   static std::string error;
   std::call_once(once, [] {
-    for (const std::string& path : {executable_dir() + "d2m_ffmpeg.so", std::string(D2M_FFMPEG_MODULE)}) {
+    for (const std::string& path : {(executable_path().parent_path() / "d2m_ffmpeg.so").string(), std::string(D2M_FFMPEG_MODULE)}) {
       if (path.empty() || path == "d2m_ffmpeg.so" || access(path.c_str(), R_OK) != 0) continue;
       void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
       if (!h) {
