@@ -4,25 +4,23 @@
 #include "stage_commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"d2m: makes a 3D character dance to music, live or offline"};
   using namespace d2m::cli;
-  app.require_subcommand(1);
-  app.set_version_flag("--version", kVersion);
-  add_motion_db(app);
-  add_motion_plot(app);
-  add_builtin_library(app);
-  add_stage_command(app, "demo", argv);
-  add_beats(app);
-  add_demo_song(app);
-  add_analyze(app);
-  add_dance(app);
-  add_stage_command(app, "live", argv);
-  add_stage_command(app, "play", argv);
-  add_stage_command(app, "devices", argv);
-  add_stage_command(app, "view", argv);
-  add_rhythm_model(app);
-  add_stage_command(app, "serve", argv);
-  add_serve_job(app);
-  add_stage_command(app, "latency", argv);
-  return run_cli(app, argc, argv);
+  return run_cli("d2m: makes a 3D character dance to music, live or offline", argc, argv, [argv](CLI::App& app) {
+    add_motion_db(app);
+    add_motion_plot(app);
+    add_builtin_library(app);
+    add_stage_command(app, "demo", argv);
+    add_beats(app);
+    add_demo_song(app);
+    add_analyze(app);
+    add_dance(app);
+    add_stage_command(app, "live", argv);
+    add_stage_command(app, "play", argv);
+    add_stage_command(app, "devices", argv);
+    add_stage_command(app, "view", argv);
+    add_rhythm_model(app);
+    add_stage_command(app, "serve", argv);
+    add_serve_job(app);
+    add_stage_command(app, "latency", argv);
+  });
 }

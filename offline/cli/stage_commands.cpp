@@ -11,6 +11,7 @@
 
 #include "rt/core/error.hpp"
 #include "rt/core/executable_path.hpp"
+#include "commands.hpp"
 
 namespace d2m::cli {
 
@@ -39,7 +40,11 @@ void add_stage_command(CLI::App& app, const char* name, char** argv) {
   });
 }
 
-int run_cli(CLI::App& app, int argc, char** argv) {
+int run_cli(const char* about, int argc, char** argv, const std::function<void(CLI::App&)>& add) {
+  CLI::App app{about};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", kVersion);
+  add(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

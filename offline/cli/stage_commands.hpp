@@ -5,6 +5,7 @@
 // the analysis of a ten-second song takes. d2m lists them in its help and, when one is called, hands
 // the whole command line over to d2m-stage (exec: same process, same exit code and signals).
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -30,7 +31,8 @@ const char* stage_about(std::string_view name);
 void add_stage_command(CLI::App& app, const char* name, char** argv);
 // The file `name` in the running executable's folder.
 std::string executable_beside(const std::string& name);
-// Parses and runs, with d2m's exit codes: 0 ok, 2 bad usage or bad input, 1 internal failure.
-int run_cli(CLI::App& app, int argc, char** argv);
+// d2m's top level (one subcommand required, --version), with the subcommands `add` registers, parsed
+// and run with d2m's exit codes: 0 ok, 2 bad usage or bad input, 1 internal failure.
+int run_cli(const char* about, int argc, char** argv, const std::function<void(CLI::App&)>& add);
 
 }  // namespace d2m::cli

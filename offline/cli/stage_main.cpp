@@ -4,16 +4,14 @@
 #include "stage_commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"d2m: makes a 3D character dance to music, live or offline (the stage commands)"};
   using namespace d2m::cli;
-  app.require_subcommand(1);
-  app.set_version_flag("--version", kVersion);
-  add_demo(app);
-  add_live(app);
-  add_play(app);
-  add_devices(app);
-  add_view(app);
-  add_serve(app);
-  add_latency(app);
-  return run_cli(app, argc, argv);
+  return run_cli("d2m: makes a 3D character dance to music, live or offline (the stage commands)", argc, argv, [](CLI::App& app) {
+    add_demo(app);
+    add_live(app);
+    add_play(app);
+    add_devices(app);
+    add_view(app);
+    add_serve(app);
+    add_latency(app);
+  });
 }
