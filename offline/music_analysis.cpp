@@ -197,8 +197,12 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
                HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
   const auto classes = static_cast<size_t>(model.classes());
+  // Small batches: the worker starts soon and ends soon after the read.
+  constexpr size_t kBatch = 64;
   std::vector<float> batch;  // per frame, its log-likelihood under each class of the model
   std::vector<Chroma> batch_chroma;
+  batch.reserve(kBatch * classes);
+  batch_chroma.reserve(kBatch);
   auto hand_over = [&] {
     if (batch.empty()) return;
     worker.post([&viterbi, classes, scores = std::move(batch), chroma = std::move(batch_chroma)] {
@@ -206,6 +210,8 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     });
     batch.clear();
     batch_chroma.clear();
+    batch.reserve(kBatch * classes);  // moved away with its memory: room for the next batch at once
+    batch_chroma.reserve(kBatch);
   };
   auto hand_over_halved = [&] {
     if (halved.empty()) return;
@@ -217,7 +223,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     batch.resize(batch.size() + classes);
     model.log_likelihoods(flux_features.frames.back(), batch.data() + batch.size() - classes);
     batch_chroma.push_back(flux.chroma());
-    if (batch_chroma.size() >= 64) hand_over();  // small batches: the worker starts soon and ends soon after the read
+    if (batch_chroma.size() >= kBatch) hand_over();
   };
   {
     std::vector<float> flux_in(flux_hop);
