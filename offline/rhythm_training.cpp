@@ -145,9 +145,7 @@ double click_offset(const RhythmModel& model) {
   std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
   return -d[d.size() / 2];
 }
-}  // namespace
 
-namespace {
 // The beat-level part (RhythmModel::beat_change): each annotated beat's chord change from the beat
 // before, measured as the decoder measures it (two windows of the beat's length in frames, from the frame
 // where it begins), counted per kind and over all, one added to every bin.
