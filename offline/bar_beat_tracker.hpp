@@ -40,5 +40,10 @@ BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfi
 // Its second half, for a caller that decoded the path itself (BarPointerViterbi, beside the reading):
 // beats, bars and tempo from the decoded path and the features it came from.
 BarBeats bar_beats_of_path(const FluxFeatures& features, const std::vector<DecodedBeat>& path, const RhythmModel& model = RhythmModel::builtin());
+// The last step of track_bar_beats: when the decoded beats repeat at the lags of a meter other than the
+// one decoded (offline/bar_repetition_meter), the song is decoded again knowing only that meter, for
+// its downbeats. `features` needs its chroma.
+BarBeats in_repeating_meter(const FluxFeatures& features, BarBeats decoded, const RhythmModel& model = RhythmModel::builtin(),
+                            const BarPointerConfig& config = {});
 
 }  // namespace d2m

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "offline/bar_beat_tracker.hpp"
+#include "offline/bar_repetition_meter.hpp"
 #include "offline/rhythm_training.hpp"
 #include "rt/beat/beat_change.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
@@ -481,6 +482,46 @@ TEST(RhythmTraining, LearnsTheMetersOfItsClips) {
   EXPECT_GE(recall(r.downbeats, downs, 3.0), 0.9);
   how.min_bars = 100000;
   EXPECT_THROW(train_rhythm_model(clips, how), InputError);
+}
+
+// A band's beats are alike a bar, two bars and four bars apart: its meter is the one whose lags
+// repeat, in 3 as in 4, whatever the tempo; too few bars give no answer.
+TEST(BarRepetitionMeter, FindsTheMeterABandRepeatsIn) {
+  for (int meter : {3, 4})
+    for (double bpm : {90.0, 150.0}) {
+      std::vector<double> beats;
+      const FluxFeatures f = flux_features_of_samples(test::bar_pattern(bpm, meter, 60, 0.5, kRate, &beats));
+      const MeterScores r = bar_repetition_meter(f, beats, {3, 4});
+      EXPECT_EQ(r.best, meter) << bpm << " bpm";
+      ASSERT_EQ(r.scores.size(), 2u);
+      EXPECT_GT(r.scores[meter - 3], r.scores[4 - meter] + 0.1) << bpm << " bpm";
+      beats.resize(60);
+      EXPECT_EQ(bar_repetition_meter(f, beats, {3, 4}).best, 0) << "15 bars of 4";
+    }
+}
+
+// Decoded in the wrong meter, a song gets the bars of the meter it repeats in, and keeps its beats.
+TEST(BarRepetitionMeter, GivesADecodeInTheWrongMeterTheBarsTheSongRepeats) {
+  std::vector<double> beats, downs;
+  const FluxFeatures f = flux_features_of_samples(test::bar_pattern(120, 4, 40, 0.5, kRate, &beats, &downs));
+  BarBeats wrong;
+  wrong.beats = beats;
+  wrong.meter = 3;
+  for (size_t i = 0; i < beats.size(); ++i) {
+    wrong.beat_in_bar.push_back(static_cast<int>(i % 3) + 1);
+    if (i % 3 == 0) wrong.downbeats.push_back(beats[i]);
+  }
+  const BarBeats r = in_repeating_meter(f, wrong);
+  EXPECT_EQ(r.meter, 4);
+  EXPECT_EQ(r.beats, beats);
+  ASSERT_EQ(r.beat_in_bar.size(), beats.size());
+  EXPECT_GE(recall(r.downbeats, downs, 3.0), 0.9);
+  EXPECT_GE(recall(downs, r.downbeats, 3.0), 0.9) << "downbeats where the band has none";
+  // Decoded in the meter it repeats in, it is left as it was.
+  BarBeats right = wrong;
+  right.meter = 4;
+  const BarBeats same = in_repeating_meter(f, right);
+  EXPECT_EQ(same.beat_in_bar, right.beat_in_bar);
 }
 
 TEST(EventQueue, FullQueueDropsAndCounts) {
