@@ -3,6 +3,7 @@ add_library(d2m_offline STATIC
   analysis_json.cpp
   bar_beat_tracker.cpp
   bar_repetition_meter.cpp
+  chord_change_phase.cpp
   onset_curve.cpp
   rhythm_training.cpp
   bvh_reader.cpp

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "offline/bar_repetition_meter.hpp"
+#include "offline/chord_change_phase.hpp"
 #include "rt/audio/audio_file.hpp"
 
 namespace d2m {
@@ -63,34 +64,22 @@ BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfi
 BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const BarPointerConfig& config) {
   if (nothing_to_track(f)) return bar_beats_of_path(f, {}, model);
   const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
-  return in_repeating_meter(f, bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames, &f.chroma), model), model, config);
+  return with_song_bars(f, bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames, &f.chroma), model), model);
 }
 
-BarBeats in_repeating_meter(const FluxFeatures& f, BarBeats decoded, const RhythmModel& model, const BarPointerConfig& config) {
-  if (decoded.silent || model.meters().size() < 2) return decoded;
+BarBeats with_song_bars(const FluxFeatures& f, BarBeats decoded, const RhythmModel& model) {
+  if (decoded.silent) return decoded;
   std::vector<int> meters;
   for (const RhythmModel::Meter& m : model.meters()) meters.push_back(m.beats);
-  const int repeating = bar_repetition_meter(f, decoded.beats, meters).best;
-  if (repeating == 0 || repeating == decoded.meter) return decoded;
-  const RhythmModel only = model.with_meter_only(repeating);
-  const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), only);
-  const BarBeats bars = bar_beats_of_path(f, bar_pointer_decode(space, only, f.frames, &f.chroma), only);
-  // The bars from the second decode, the beats from the first: a meter the song does not keep everywhere
-  // (a 5/4 song decoded in 4/4 or 3/4) would otherwise bend the beats to fit it. A beat takes the place
-  // of the second decode's beat nearest it, when that is within a quarter of a beat, and otherwise counts
-  // on from the beat before.
-  decoded.meter = repeating;
+  const int repeating = meters.size() > 1 ? bar_repetition_meter(f, decoded.beats, meters).best : 0;
+  const int meter = repeating > 0 ? repeating : decoded.meter;
+  const int phase = chord_change_phase(f, decoded.beats, meter);
+  if (phase < 0) return decoded;
+  decoded.meter = meter;
   decoded.downbeats.clear();
-  size_t j = 0;
   for (size_t i = 0; i < decoded.beats.size(); ++i) {
-    const double t = decoded.beats[i];
-    while (j + 1 < bars.beats.size() && std::abs(bars.beats[j + 1] - t) <= std::abs(bars.beats[j] - t)) ++j;
-    const double quarter = 0.25 * (i + 1 < decoded.beats.size() ? decoded.beats[i + 1] - t : i > 0 ? t - decoded.beats[i - 1] : 0.0);
-    if (!bars.beats.empty() && std::abs(bars.beats[j] - t) <= quarter)
-      decoded.beat_in_bar[i] = bars.beat_in_bar[j];
-    else
-      decoded.beat_in_bar[i] = i > 0 ? decoded.beat_in_bar[i - 1] % repeating + 1 : 1;
-    if (decoded.beat_in_bar[i] == 1) decoded.downbeats.push_back(t);
+    decoded.beat_in_bar[i] = static_cast<int>((i + static_cast<size_t>(meter - phase)) % static_cast<size_t>(meter)) + 1;
+    if (decoded.beat_in_bar[i] == 1) decoded.downbeats.push_back(decoded.beats[i]);
   }
   return decoded;
 }

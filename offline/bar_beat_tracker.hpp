@@ -40,10 +40,10 @@ BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfi
 // Its second half, for a caller that decoded the path itself (BarPointerViterbi, beside the reading):
 // beats, bars and tempo from the decoded path and the features it came from.
 BarBeats bar_beats_of_path(const FluxFeatures& features, const std::vector<DecodedBeat>& path, const RhythmModel& model = RhythmModel::builtin());
-// The last step of track_bar_beats: when the decoded beats repeat at the lags of a meter other than the
-// one decoded (offline/bar_repetition_meter), the song is decoded again knowing only that meter, for
-// its downbeats. `features` needs its chroma.
-BarBeats in_repeating_meter(const FluxFeatures& features, BarBeats decoded, const RhythmModel& model = RhythmModel::builtin(),
-                            const BarPointerConfig& config = {});
+// The last step of track_bar_beats: the bars from song-level evidence, on the decoded beats. The meter
+// is the one the song repeats in (offline/bar_repetition_meter; the decoded one when the song is too
+// short to say), the bar lines where its chords change most (offline/chord_change_phase). The bar
+// pointer's own bars are kept when there is no chroma to go by. `features` needs its chroma.
+BarBeats with_song_bars(const FluxFeatures& features, BarBeats decoded, const RhythmModel& model = RhythmModel::builtin());
 
 }  // namespace d2m

@@ -272,7 +272,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
   worker.finish();
-  const BarBeats beats = in_repeating_meter(flux_features, bar_beats_of_path(flux_features, viterbi->finish(), model), model);
+  const BarBeats beats = with_song_bars(flux_features, bar_beats_of_path(flux_features, viterbi->finish(), model), model);
   report(0.95);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;

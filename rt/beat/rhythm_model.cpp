@@ -25,15 +25,6 @@ RhythmModel::RhythmModel(int cells, int components, std::vector<Meter> meters, s
   prepare();
 }
 
-RhythmModel RhythmModel::with_meter_only(int beats) const {
-  RhythmModel out = *this;
-  out.meters_.clear();
-  for (const Meter& m : meters_)
-    if (m.beats == beats) out.meters_.push_back(m);
-  if (out.meters_.empty()) throw InputError("rhythm model: no meter of " + std::to_string(beats) + " beats");
-  return out;
-}
-
 namespace {
 using Mat = Eigen::Matrix<double, RhythmModel::kDim, RhythmModel::kDim>;
 Mat full(const float* tri) {

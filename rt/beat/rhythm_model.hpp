@@ -50,9 +50,6 @@ class RhythmModel {
   int components() const { return components_; }
   int kinds() const { return kinds_; }
   const std::vector<Meter>& meters() const { return meters_; }
-  // The same model knowing only the meter of `beats` per bar (which it must know): a decoder given it
-  // keeps that meter throughout.
-  RhythmModel with_meter_only(int beats) const;
   // Observation classes: kind * cells + cell.
   int classes() const { return kinds_ * cells_; }
   // Log-likelihood of `f` under each class, into out[classes()]. Allocates nothing.

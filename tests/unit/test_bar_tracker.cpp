@@ -11,6 +11,7 @@
 
 #include "offline/bar_beat_tracker.hpp"
 #include "offline/bar_repetition_meter.hpp"
+#include "offline/chord_change_phase.hpp"
 #include "offline/rhythm_training.hpp"
 #include "rt/beat/beat_change.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
@@ -500,28 +501,38 @@ TEST(BarRepetitionMeter, FindsTheMeterABandRepeatsIn) {
     }
 }
 
-// Decoded in the wrong meter, a song gets the bars of the meter it repeats in, and keeps its beats.
-TEST(BarRepetitionMeter, GivesADecodeInTheWrongMeterTheBarsTheSongRepeats) {
+// The band changes chord on every downbeat, in 3 as in 4: the phase is where the beats that start
+// with one fall, wherever the beats given begin.
+TEST(ChordChangePhase, FindsTheBeatWhereChordsChange) {
+  for (int meter : {3, 4}) {
+    std::vector<double> beats;
+    const FluxFeatures f = flux_features_of_samples(test::bar_pattern(110, meter, 30, 0.5, kRate, &beats));
+    for (int skip = 0; skip < meter; ++skip) {
+      const std::vector<double> from(beats.begin() + skip, beats.end());
+      EXPECT_EQ(chord_change_phase(f, from, meter), (meter - skip) % meter) << meter << " skip " << skip;
+    }
+    EXPECT_EQ(chord_change_phase(f, std::vector<double>(beats.begin(), beats.begin() + meter + 2), meter), -1) << "under two bars";
+  }
+}
+
+// Decoded in the wrong meter and phase, a song gets the bars it repeats in and changes chords on, and
+// keeps its beats.
+TEST(SongBars, MendADecodeInTheWrongMeterAndPhase) {
   std::vector<double> beats, downs;
   const FluxFeatures f = flux_features_of_samples(test::bar_pattern(120, 4, 40, 0.5, kRate, &beats, &downs));
   BarBeats wrong;
   wrong.beats = beats;
   wrong.meter = 3;
   for (size_t i = 0; i < beats.size(); ++i) {
-    wrong.beat_in_bar.push_back(static_cast<int>(i % 3) + 1);
-    if (i % 3 == 0) wrong.downbeats.push_back(beats[i]);
+    wrong.beat_in_bar.push_back(static_cast<int>((i + 1) % 3) + 1);
+    if (wrong.beat_in_bar.back() == 1) wrong.downbeats.push_back(beats[i]);
   }
-  const BarBeats r = in_repeating_meter(f, wrong);
+  const BarBeats r = with_song_bars(f, wrong);
   EXPECT_EQ(r.meter, 4);
   EXPECT_EQ(r.beats, beats);
   ASSERT_EQ(r.beat_in_bar.size(), beats.size());
-  EXPECT_GE(recall(r.downbeats, downs, 3.0), 0.9);
-  EXPECT_GE(recall(downs, r.downbeats, 3.0), 0.9) << "downbeats where the band has none";
-  // Decoded in the meter it repeats in, it is left as it was.
-  BarBeats right = wrong;
-  right.meter = 4;
-  const BarBeats same = in_repeating_meter(f, right);
-  EXPECT_EQ(same.beat_in_bar, right.beat_in_bar);
+  EXPECT_EQ(recall(r.downbeats, downs, 0.0), 1.0);
+  EXPECT_EQ(recall(downs, r.downbeats, 0.0), 1.0) << "downbeats where the band has none";
 }
 
 TEST(EventQueue, FullQueueDropsAndCounts) {
