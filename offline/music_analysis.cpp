@@ -71,6 +71,11 @@ class OrderedWorker {
     }
     ready_.notify_one();
   }
+  // Jobs posted and not yet started.
+  size_t backlog() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return queue_.size();
+  }
   // Waits for every job posted.
   void finish() {
     stop();
@@ -197,21 +202,34 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   first_time = (static_cast<double>(cfg.hop) - cq->latency_samples()) / cfg.sample_rate -
                HalfbandDecimator::kDelay * (1.0 + 2.0 + 4.0) / fc.sample_rate;
   const auto classes = static_cast<size_t>(model.classes());
-  // Small batches: the worker starts soon and ends soon after the read.
+  // Small batches: the worker starts soon and ends soon after the read. The rhythm model's likelihoods
+  // are computed by whichever thread is ahead: by the reader while the worker has more than a batch's
+  // work waiting, else by the worker. Which side is slower depends on the machine (the FFTs and the
+  // decoding on one, the Viterbi on the other); the numbers are the same either way.
   constexpr size_t kBatch = 64;
-  std::vector<float> batch;  // per frame, its log-likelihood under each class of the model
+  std::vector<float> batch;  // per frame, its log-likelihood under each class (when the reader scores)
+  std::vector<FluxFrame> batch_frames;  // or the frames, for the worker to score
   std::vector<Chroma> batch_chroma;
+  bool reader_scores = false;
   batch.reserve(kBatch * classes);
+  batch_frames.reserve(kBatch);
   batch_chroma.reserve(kBatch);
   auto hand_over = [&] {
-    if (batch.empty()) return;
-    worker.post([&viterbi, classes, scores = std::move(batch), chroma = std::move(batch_chroma)] {
+    if (batch_chroma.empty()) return;
+    worker.post([&viterbi, &model, classes, scores = std::move(batch), frames = std::move(batch_frames), chroma = std::move(batch_chroma)]() mutable {
+      if (scores.empty()) {
+        scores.resize(frames.size() * classes);
+        for (size_t i = 0; i < frames.size(); ++i) model.log_likelihoods(frames[i], &scores[i * classes]);
+      }
       for (size_t i = 0; i < chroma.size(); ++i) viterbi->push_scored(&scores[i * classes], &chroma[i]);
     });
     batch.clear();
+    batch_frames.clear();
     batch_chroma.clear();
     batch.reserve(kBatch * classes);  // moved away with its memory: room for the next batch at once
+    batch_frames.reserve(kBatch);
     batch_chroma.reserve(kBatch);
+    reader_scores = worker.backlog() > 5;  // a batch and the four blocks of samples that came with it
   };
   auto hand_over_halved = [&] {
     if (halved.empty()) return;
@@ -220,8 +238,12 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   };
   auto flux_frame = [&](const float* hop) {
     flux_features.frames.push_back(flux.process(hop));
-    batch.resize(batch.size() + classes);
-    model.log_likelihoods(flux_features.frames.back(), batch.data() + batch.size() - classes);
+    if (reader_scores) {
+      batch.resize(batch.size() + classes);
+      model.log_likelihoods(flux_features.frames.back(), batch.data() + batch.size() - classes);
+    } else {
+      batch_frames.push_back(flux_features.frames.back());
+    }
     batch_chroma.push_back(flux.chroma());
     flux_features.chroma.push_back(flux.chroma());
     if (batch_chroma.size() >= kBatch) hand_over();
