@@ -69,6 +69,9 @@ BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const 
 
 BarBeats with_song_bars(const FluxFeatures& f, BarBeats decoded, const RhythmModel& model) {
   if (decoded.silent) return decoded;
+  // The bar lengths considered are the model's meters. Nested ones (2 and 4, 3 and 6) are told apart
+  // by phrases rather than bars: the longer wins wherever the harmony moves in two-bar phrases, as a
+  // waltz with a chord a bar in a four-bar cycle came out in 6 (bench/rhythm_model_experiments.md).
   std::vector<int> meters;
   for (const RhythmModel::Meter& m : model.meters()) meters.push_back(m.beats);
   const int repeating = meters.size() > 1 ? bar_repetition_meter(f, decoded.beats, meters).best : 0;

@@ -8,6 +8,7 @@ namespace d2m {
 
 namespace {
 constexpr int kQuarters = 4;
+constexpr size_t kMaxLag = 24;  // beats: six bars of 4/4, eight of 3/4
 constexpr int kDim = 12 + 2 * kQuarters;  // chroma, then low and high flux per quarter of the beat
 using BeatVector = std::array<double, kDim>;
 
@@ -53,25 +54,13 @@ std::vector<BeatVector> beat_vectors(const FluxFeatures& f, const std::vector<do
   return out;
 }
 
-// Per beat, its mean cosine similarity with the beats 1, 2 and 4 bars of `meter` later, over the beats
-// that have all three lags for every meter up to `longest`. A lag that is also a whole number of another
-// meter's bars is left out: 12 beats are four bars of 3/4 and three of 4/4, and say nothing between them
-// (a song in 4/4 that repeats bar by bar would otherwise lend 3/4 a third of its score).
-std::vector<double> repetition_of(const std::vector<BeatVector>& v, int meter, const std::vector<int>& meters, int longest) {
-  const size_t n = v.size() - 4 * static_cast<size_t>(longest);
-  std::vector<int> lags;
-  for (int bars : {1, 2, 4}) {
-    bool shared = false;
-    for (int o : meters) shared |= o != meter && (bars * meter) % o == 0;
-    if (!shared) lags.push_back(bars * meter);
-  }
-  std::vector<double> out(n, 0.0);
+// Mean cosine similarity of beats `lag` apart, over the beats that have every lag up to `longest`.
+double similarity_at(const std::vector<BeatVector>& v, size_t lag, size_t longest) {
+  const size_t n = v.size() - longest;
+  double s = 0;
   for (size_t i = 0; i < n; ++i)
-    for (int lag : lags) {
-      const size_t j = i + static_cast<size_t>(lag);
-      for (size_t d = 0; d < kDim; ++d) out[i] += v[i][d] * v[j][d] / static_cast<double>(lags.size());
-    }
-  return out;
+    for (size_t d = 0; d < kDim; ++d) s += v[i][d] * v[i + lag][d];
+  return s / static_cast<double>(n);
 }
 }  // namespace
 
@@ -79,16 +68,20 @@ MeterScores bar_repetition_meter(const FluxFeatures& f, const std::vector<double
   MeterScores out;
   out.meters = meters;
   const std::vector<BeatVector> v = beat_vectors(f, beats);
-  int longest = 0;
-  for (int m : meters) longest = std::max(longest, m);
-  // The four-bar lag compared over twelve bars at least.
-  if (longest < 1 || v.size() < static_cast<size_t>(16 * longest)) return out;
+  // Lags up to 24 beats, compared over 40 beats at least.
+  if (v.size() < 64) return out;
+  std::vector<double> similarity(kMaxLag + 1, 0.0);
+  for (size_t lag = 1; lag <= kMaxLag; ++lag) similarity[lag] = similarity_at(v, lag, kMaxLag);
   double best = -1e300;
   for (int m : meters) {
-    const std::vector<double> r = repetition_of(v, m, meters, longest);
-    double s = 0;
-    for (double x : r) s += x;
-    out.scores.push_back(s / static_cast<double>(r.size()));
+    double bar = 0, other = 0;
+    int bars = 0, others = 0;
+    for (size_t lag = 1; lag <= kMaxLag; ++lag)
+      if (m > 0 && lag % static_cast<size_t>(m) == 0)
+        bar += similarity[lag], ++bars;
+      else
+        other += similarity[lag], ++others;
+    out.scores.push_back(bars > 0 && others > 0 ? bar / bars - other / others : -1e300);
     if (out.scores.back() > best) best = out.scores.back(), out.best = m;
   }
   return out;

@@ -485,19 +485,23 @@ TEST(RhythmTraining, LearnsTheMetersOfItsClips) {
   EXPECT_THROW(train_rhythm_model(clips, how), InputError);
 }
 
-// A band's beats are alike a bar, two bars and four bars apart: its meter is the one whose lags
-// repeat, in 3 as in 4, whatever the tempo; too few bars give no answer.
+// A band's beats are alike whole bars apart: its meter is the one whose bars repeat, in 3, 4 or 5,
+// whatever the tempo; too few beats give no answer.
 TEST(BarRepetitionMeter, FindsTheMeterABandRepeatsIn) {
-  for (int meter : {3, 4})
+  const std::vector<int> candidates = {3, 4, 5};
+  for (int meter : candidates)
     for (double bpm : {90.0, 150.0}) {
       std::vector<double> beats;
       const FluxFeatures f = flux_features_of_samples(test::bar_pattern(bpm, meter, 60, 0.5, kRate, &beats));
-      const MeterScores r = bar_repetition_meter(f, beats, {3, 4});
+      const MeterScores r = bar_repetition_meter(f, beats, candidates);
       EXPECT_EQ(r.best, meter) << bpm << " bpm";
-      ASSERT_EQ(r.scores.size(), 2u);
-      EXPECT_GT(r.scores[meter - 3], r.scores[4 - meter] + 0.1) << bpm << " bpm";
+      ASSERT_EQ(r.scores.size(), candidates.size());
+      for (size_t k = 0; k < candidates.size(); ++k) {
+        if (candidates[k] == meter) continue;
+        EXPECT_GT(r.scores[static_cast<size_t>(meter - 3)], r.scores[k] + 0.05) << meter << " against " << candidates[k] << ", " << bpm << " bpm";
+      }
       beats.resize(60);
-      EXPECT_EQ(bar_repetition_meter(f, beats, {3, 4}).best, 0) << "15 bars of 4";
+      EXPECT_EQ(bar_repetition_meter(f, beats, candidates).best, 0) << "60 beats";
     }
 }
 
