@@ -24,7 +24,7 @@ void normalise(double* v, int n) {
 // the other whatever the mix.
 std::vector<BeatVector> beat_vectors(const FluxFeatures& f, const std::vector<double>& beats) {
   std::vector<BeatVector> out;
-  const auto frames = static_cast<long>(f.frames.size());
+  const auto frames = static_cast<long>(std::min(f.frames.size(), f.chroma.size()));  // no chroma: no vectors
   const auto frame_of = [&](double t) { return std::clamp(static_cast<long>(std::lround((t - f.time_offset) * f.frame_rate)), 0L, frames); };
   for (size_t i = 0; i + 1 < beats.size(); ++i) {
     const long a = frame_of(beats[i]), b = std::max(frame_of(beats[i + 1]), a + kQuarters);

@@ -537,6 +537,12 @@ TEST(SongBars, MendADecodeInTheWrongMeterAndPhase) {
   ASSERT_EQ(r.beat_in_bar.size(), beats.size());
   EXPECT_EQ(recall(r.downbeats, downs, 0.0), 1.0);
   EXPECT_EQ(recall(downs, r.downbeats, 0.0), 1.0) << "downbeats where the band has none";
+  // Without chroma there is nothing to go by: the decoded bars stand.
+  FluxFeatures bare = f;
+  bare.chroma.clear();
+  const BarBeats kept = with_song_bars(bare, wrong);
+  EXPECT_EQ(kept.meter, 3);
+  EXPECT_EQ(kept.beat_in_bar, wrong.beat_in_bar);
 }
 
 TEST(EventQueue, FullQueueDropsAndCounts) {
