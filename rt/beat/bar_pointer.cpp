@@ -148,7 +148,8 @@ BarPointerViterbi::BarPointerViterbi(const BarPointerSpace& sp, const RhythmMode
   while (ring < static_cast<size_t>(sp.max_period()) + 2) ring *= 2;
   mask_ = ring - 1;
   sums_.assign(ring * classes_, 0.0);
-  pair_diff_.assign(ring * pairs_, 0.0);
+  pair_diff_.assign(2 * ring * pairs_, 0.0);
+  for (const Meet& m : meets_) meet_offset_.push_back((m.pos - 1) * static_cast<int>(pairs_) + m.pair);
   arc_score_.resize(arc_log_p_.size());
   began_.resize(ring * entries_);
   for (size_t r = 0; r < ring; ++r) std::copy(initial_.begin(), initial_.end(), began_.begin() + static_cast<long>(r * entries_));
@@ -190,7 +191,8 @@ void BarPointerViterbi::push_scored(const float* ll, const Chroma* chroma) {
       sum[c] = before[c] + (l > -1e30f && l < 1e30f ? static_cast<double>(l) : -1e30);
     }
     double* diff = &pair_diff_[slot(t) * pairs_];
-    for (size_t q = 0; q < pairs_; ++q) diff[q] = sum[pair_classes_[q].first] - sum[pair_classes_[q].second];
+    double* twin = diff + (mask_ + 1) * pairs_;
+    for (size_t q = 0; q < pairs_; ++q) twin[q] = diff[q] = sum[pair_classes_[q].first] - sum[pair_classes_[q].second];
   }
   back_.resize(back_.size() + entries_);
   double* began_now = &began_[slot(t) * entries_];
@@ -207,9 +209,11 @@ void BarPointerViterbi::push_scored(const float* ll, const Chroma* chroma) {
     const long t0 = t - period_[e];
     double v0 = began_[slot(t0) * entries_ + e], v1 = last[last_class_[e]];
     double v2 = -sums_[slot(t0 - 1) * classes_ + static_cast<size_t>(first_class_[e])], v3 = 0.0;
-    const Meet* mt = meets_.data() + meet_begin_[e];
+    // The beat's rows of differences run on from t0's without wrapping: the ring is stored twice over.
+    const double* rows = &pair_diff_[slot(t0) * pairs_];
+    const int* off = meet_offset_.data() + meet_begin_[e];
     const int n = meet_begin_[e + 1] - meet_begin_[e];
-    const auto diff = [&](int m) { return pair_diff_[slot(t0 + mt[m].pos - 1) * pairs_ + static_cast<size_t>(mt[m].pair)]; };
+    const auto diff = [&](int m) { return rows[off[m]]; };
     int m = 0;
     for (; m + 4 <= n; m += 4) v0 += diff(m), v1 += diff(m + 1), v2 += diff(m + 2), v3 += diff(m + 3);
     for (; m < n; ++m) v0 += diff(m);

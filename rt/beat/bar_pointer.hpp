@@ -125,7 +125,8 @@ class BarPointerViterbi {
   std::vector<float> ll_;
   // Rings over time: per class the running sum of its observations (0 before the first frame); per
   // pair of classes that meet inside a beat, the first's sum less the second's; per beat start, the
-  // score it began with (the start distribution before the first frame).
+  // score it began with (the start distribution before the first frame). The differences' ring is held
+  // twice, one copy after the other, so that a beat's rows are one run from where it began.
   std::vector<double> sums_, pair_diff_, began_;
   std::vector<double> initial_, ended_;
   std::vector<std::pair<int, int>> pair_classes_;
@@ -136,6 +137,7 @@ class BarPointerViterbi {
   };
   std::vector<int> period_, first_class_, last_class_, meet_begin_;
   std::vector<Meet> meets_;
+  std::vector<int> meet_offset_;  // per meet, where its difference is from the beat's first row
   std::vector<int> arc_beat_;       // per arc, the beat whose end it leaves from
   std::vector<double> arc_log_p_, arc_score_;
   std::vector<std::uint8_t> back_;  // per frame, per beat start: which arc won
