@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <cstring>
 #include <vector>
 
 namespace d2m {
@@ -45,17 +46,38 @@ class HalfbandDecimator {
   // Output j of a chunk sees the kTaps samples x_[2j + 1 .. 2j + kTaps]. A half-band filter's taps are
   // zero at even distances from the centre (except the centre), so only the centre and the taps at odd
   // distances are summed: the odd-indexed samples against taps 0, 2, 4 ..., the centre an even-indexed
-  // one. The two phases are split first, and the sum runs tap by tap over all outputs at once (each
-  // output's additions in the same order as one at a time, so the result is the same to the bit).
+  // one. The two phases are split first; then kBlock outputs at a time are summed tap by tap in
+  // registers (side by side, so the additions vectorise; each output's in the same order as one at a
+  // time, so the result is the same to the bit), and stored once.
   void run(size_t c, float* out) {
     const size_t outs = c / 2, phase = (kHistory + c) / 2;
     for (size_t i = 0; i < phase; ++i) even_[i] = x_[2 * i], odd_[i] = x_[2 * i + 1];
     const float centre = taps_[kDelay];
-    for (size_t j = 0; j < outs; ++j) out[j] = centre * even_[j + kDelay / 2 + 1];
-    for (size_t m = 0; m < static_cast<size_t>(kTaps + 1) / 2; ++m) {
-      const float t = taps_[2 * m];
-      const float* o = odd_.data() + m;
-      for (size_t j = 0; j < outs; ++j) out[j] += t * o[j];
+    constexpr size_t kOdd = static_cast<size_t>(kTaps + 1) / 2, kBlock = 16;
+    using v4 = float __attribute__((vector_size(16)));
+    const auto at = [](const float* p) {
+      v4 v;
+      std::memcpy(&v, p, sizeof v);
+      return v;
+    };
+    size_t j0 = 0;
+    for (; j0 + kBlock <= outs; j0 += kBlock) {
+      const float* e = even_.data() + j0 + kDelay / 2 + 1;
+      v4 a0 = centre * at(e), a1 = centre * at(e + 4), a2 = centre * at(e + 8), a3 = centre * at(e + 12);
+      for (size_t m = 0; m < kOdd; ++m) {
+        const float t = taps_[2 * m];
+        const float* o = odd_.data() + m + j0;
+        a0 += t * at(o), a1 += t * at(o + 4), a2 += t * at(o + 8), a3 += t * at(o + 12);
+      }
+      std::memcpy(out + j0, &a0, sizeof a0);
+      std::memcpy(out + j0 + 4, &a1, sizeof a1);
+      std::memcpy(out + j0 + 8, &a2, sizeof a2);
+      std::memcpy(out + j0 + 12, &a3, sizeof a3);
+    }
+    for (size_t j = j0; j < outs; ++j) {
+      float acc = centre * even_[j + kDelay / 2 + 1];
+      for (size_t m = 0; m < kOdd; ++m) acc += taps_[2 * m] * odd_[j + m];
+      out[j] = acc;
     }
   }
 

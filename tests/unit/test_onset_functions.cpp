@@ -1,6 +1,7 @@
 // The complex spectral difference and the half-band decimator that feeds the constant-Q transform.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -27,6 +28,27 @@ TEST(Halfband, PassesTheLowerHalfAndStopsTheUpper) {
   EXPECT_NEAR(tone_gain(8000, 44100), 1.0, 0.02);
   EXPECT_LT(20 * std::log10(tone_gain(16000, 44100)), -40.0) << "16 kHz would alias to 6 kHz";
   EXPECT_LT(20 * std::log10(tone_gain(20000, 44100)), -40.0);
+}
+
+// The filter sums many outputs at once; fed two samples at a time it makes one output per call, one at a
+// time. Both must give the same numbers to the bit, whatever the split of the input.
+TEST(Halfband, SameOutputsToTheBitHoweverTheInputIsSplit) {
+  const size_t n = 4096;
+  std::vector<float> in(n);
+  for (size_t i = 0; i < n; ++i) in[i] = static_cast<float>(std::sin(0.37 * static_cast<double>(i)) + 0.3 * std::cos(0.011 * static_cast<double>(i * i % 977)));
+  HalfbandDecimator whole, pairs, uneven;
+  std::vector<float> a(n / 2), b(n / 2), c(n / 2);
+  whole.process(in.data(), n, a.data());
+  for (size_t i = 0; i < n; i += 2) pairs.process(&in[i], 2, &b[i / 2]);
+  for (size_t i = 0, k = 6; i < n; i += k, k = k % 90 + 38) {
+    const size_t m = std::min(k, n - i);
+    uneven.process(&in[i], m, &c[i / 2]);
+  }
+  for (size_t j = 0; j < n / 2; ++j) {
+    ASSERT_EQ(a[j], b[j]) << "output " << j;
+    ASSERT_EQ(a[j], c[j]) << "output " << j;
+  }
+  EXPECT_GT(*std::max_element(a.begin(), a.end()), 0.5f);
 }
 
 // The beat tracker's features: a bass thump moves the low region, a bright burst the high one, a steady
