@@ -25,6 +25,9 @@ option(D2M_UNITY_BUILD "Compile each target's files in batches" ON)
 set(CMAKE_UNITY_BUILD ${D2M_UNITY_BUILD})
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
+# Nothing here reads errno after a math function: without the promise to set it, a square root is one
+# instruction and a loop of them vectorises (the spectra's magnitudes), with the same results.
+add_compile_options(-fno-math-errno)
 if(D2M_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -92,9 +92,11 @@ void ConstantQ::transform(const float* frame, std::complex<double>* out) {
 void ConstantQ::process(const float* hop_samples, float* magnitudes) {
   const size_t n = ring_.size();
   const auto hop = static_cast<size_t>(cfg_.hop);
-  for (size_t i = 0; i < hop; ++i) {
-    ring_[write_] = hop_samples[i];
-    write_ = (write_ + 1) % n;
+  for (size_t i = 0; i < hop;) {  // in runs up to the ring's end
+    const size_t run = std::min(hop - i, n - write_);
+    std::copy(hop_samples + i, hop_samples + i + run, ring_.begin() + static_cast<long>(write_));
+    i += run;
+    write_ = (write_ + run) % n;
   }
   // Unroll the ring oldest-first into the FFT input.
   std::copy(ring_.begin() + static_cast<long>(write_), ring_.end(), window_.begin());
