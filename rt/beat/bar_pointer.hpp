@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "beat_change.hpp"
+#include "rt/core/prefaulted_allocator.hpp"
 #include "rhythm_model.hpp"
 
 namespace d2m {
@@ -127,7 +128,8 @@ class BarPointerViterbi {
   // pair of classes that meet inside a beat, the first's sum less the second's; per beat start, the
   // score it began with (the start distribution before the first frame). The differences' ring is held
   // twice, one copy after the other, so that a beat's rows are one run from where it began.
-  std::vector<double> sums_, pair_diff_, began_;
+  std::vector<double> sums_, pair_diff_;
+  std::vector<double, PrefaultedAllocator<double>> began_;
   std::vector<double> initial_, ended_;
   std::vector<std::pair<int, int>> pair_classes_;
   // Per beat: its length, the classes of its first and last cells, and where each later cell begins
@@ -140,7 +142,7 @@ class BarPointerViterbi {
   std::vector<int> meet_offset_;  // per meet, where its difference is from the beat's first row
   std::vector<int> arc_beat_;       // per arc, the beat whose end it leaves from
   std::vector<double> arc_log_p_, arc_score_;
-  std::vector<std::uint8_t> back_;  // per frame, per beat start: which arc won
+  std::vector<std::uint8_t, PrefaultedAllocator<std::uint8_t>> back_;  // per frame, per beat start: which arc won
   BeatChange change_;         // the model's beat-level part, when it has one
   std::vector<int> kind_;      // per beat start, its kind
   long frames_ = 0;
