@@ -195,7 +195,9 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   worker.post([&] {
     space.emplace(bar_pointer_config_for(flux_features.frame_rate), model);
     viterbi.emplace(*space, model);
-    viterbi->reserve(static_cast<size_t>(out.duration_s * flux_features.frame_rate) + 16);
+    // Room for the song as its header says, up to six minutes: the room is mapped at once, and a
+    // header's length is only a claim until the samples are there (a longer song grows it).
+    viterbi->reserve(static_cast<size_t>(std::min(out.duration_s, 360.0) * flux_features.frame_rate) + 16);
   });
   cq.emplace(cfg);
   // Frame f's window ends hop * (f + 1) samples in, at the CQT's rate, and each decimator delays it.
