@@ -157,10 +157,10 @@ TEST(PrefaultedAllocator, BigBlocksFillWithoutPageFaultsAndSmallOnesWork) {
   plain.reserve(n);
   long before = faults();
   for (std::size_t i = 0; i < n; ++i) big.push_back(static_cast<std::uint8_t>(i * 7));
-  const long prefaulted = faults() - before;
+  [[maybe_unused]] const long prefaulted = faults() - before;
   before = faults();
   for (std::size_t i = 0; i < n; ++i) plain.push_back(static_cast<std::uint8_t>(i * 7));
-  const long one_by_one = faults() - before;
+  [[maybe_unused]] const long one_by_one = faults() - before;
 #if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)  // their shadow memory faults too
   EXPECT_LT(prefaulted, 50) << "page faults while filling 4 MB (" << one_by_one << " from operator new)";
 #endif
