@@ -1,6 +1,6 @@
 #pragma once
 // An allocator for the few buffers of megabytes that the analysis fills as it goes (the beat path's
-// back pointers, a byte per beat start per frame, reserved for the whole song): each fresh page touched
+// back pointers, a byte per beat start per frame, reserved for the song): each fresh page touched
 // one at a time costs a page fault, about 8 µs on a virtual machine, and a 90-s song's back pointers took
 // 900 of them. Blocks of at least kMinBytes are mapped with all their pages at once (MAP_POPULATE: one
 // call, no fault per page); smaller blocks come from operator new.
