@@ -370,14 +370,16 @@ TEST(Osc, VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt) {
         EXPECT_GT(phase[i - 1].second, 0.9);
         double nearest = 1e9;
         for (double b : beat_at) nearest = std::min(nearest, std::abs(b - phase[i].first));
-        unexplained += nearest > 0.010;
+        // A wrap goes out with the first 10 ms tick at or after the beat; half a tick more for the two
+        // messages' delivery, which oscdump stamps on arrival (a busy 2-core CI machine once gave 11.8 ms).
+        unexplained += nearest > 0.015;
         worst = std::max(worst, nearest);
       } else if (dv < -0.02) {
         ++falls;
       }
     }
     EXPECT_GE(wraps, static_cast<int>(beat_at.size()) - 2);
-    EXPECT_EQ(unexplained, 0) << "phase wraps more than one 10 ms tick from a beat message";
+    EXPECT_EQ(unexplained, 0) << "phase wraps more than one 10 ms tick (and delivery) from a beat message";
     std::cout << "[ osc ] lead " << lead_ms << " ms: the furthest phase wrap from a beat message " << worst * 1000 << " ms\n";
     EXPECT_LE(falls, 2) << "the phase falls back between beats";
     lead_of[lead_ms] = median(leads);
