@@ -371,7 +371,7 @@ TEST(Osc, VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt) {
         double nearest = 1e9;
         for (double b : beat_at) nearest = std::min(nearest, std::abs(b - phase[i].first));
         // A wrap goes out with the first 10 ms tick at or after the beat; half a tick more for the two
-        // messages' delivery, which oscdump stamps on arrival (a busy 2-core CI machine once gave 11.8 ms).
+        // messages' delivery, which oscdump stamps on arrival and a busy machine delays.
         unexplained += nearest > 0.015;
         worst = std::max(worst, nearest);
       } else if (dv < -0.02) {
