@@ -3,11 +3,13 @@
 // mid-run and coming back, and `d2m view` playing a song through JACK on JACK's clock (under Xvfb).
 #include <gtest/gtest.h>
 #include <jack/jack.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -26,6 +28,26 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
+// JACK's clients share a Berkeley DB for port metadata (/dev/shm/jack_db-UID). A client killed while it
+// held the database's lock (tests stop servers and clients mid-run) leaves the lock held, and every later
+// server and client of this user waits on it for ever. With no JACK server running nothing has the
+// database open, so a server about to start removes it and the first client makes it afresh.
+bool a_jackd_runs() {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream comm(e.path() / "comm");
+    std::string name;
+    if (std::getline(comm, name) && name == "jackd") return true;
+  }
+  return false;
+}
+void clear_stale_jack_metadata() {
+  if (a_jackd_runs()) return;  // another test's server: the database may be in use
+  std::error_code ec;
+  fs::remove_all("/dev/shm/jack_db-" + std::to_string(::getuid()), ec);
+}
+
 // A private JACK server per test. Each test has its own fixed name (0 to 8, each used by one test only),
 // so tests running side by side do not meet, and a server that died without unregistering leaves a registry entry the next one of that name
 // reclaims (JACK keeps at most 8 entries, and a name per process would use them up run after run).
@@ -37,6 +59,7 @@ class JackServer {
     ::setenv("JACK_NO_AUDIO_RESERVATION", "1", 1);
   }
   bool start() {
+    clear_stale_jack_metadata();
     proc_ = std::make_unique<test::Process>("jackd --no-realtime -n " + name_ + " -d dummy -r 48000 -p " + std::to_string(period_), log_);
     for (int i = 0; i < 100; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
