@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <numbers>
 #include <cstring>
+#include <numbers>
 #include <vector>
 
 namespace d2m {

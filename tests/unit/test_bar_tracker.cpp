@@ -140,8 +140,6 @@ std::vector<DecodedBeat> full_state_viterbi(const BarPointerSpace& sp, const Rhy
   return {rev.rbegin(), rev.rend()};
 }
 
-// The decoder's running sums give the path of the plain Viterbi, beat for beat: a band that changes
-// meter and tempo halfway (3/4 at 100 bpm, then 4/4 at 126), so that the path crosses meters and tempi.
 // The decoder's back pointers come in megabytes and are filled a frame at a time: a block that size
 // comes with its pages already there, so filling it faults no page in (one by one, 4 MB took about 1,000).
 TEST(PrefaultedAllocator, BigBlocksFillWithoutPageFaultsAndSmallOnesWork) {
@@ -175,6 +173,8 @@ TEST(PrefaultedAllocator, BigBlocksFillWithoutPageFaultsAndSmallOnesWork) {
   EXPECT_EQ(big[1000], 3);
 }
 
+// The decoder's running sums give the path of the plain Viterbi, beat for beat: a band that changes
+// meter and tempo halfway (3/4 at 100 bpm, then 4/4 at 126), so that the path crosses meters and tempi.
 TEST(OfflineBeats, DecoderTakesThePathOfThePlainViterbi) {
   auto s = test::bar_pattern(100, 3, 9, 0.5, kRate);
   const auto second = test::bar_pattern(126, 4, 9, 0.0, kRate);
