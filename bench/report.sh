@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # One report of the engine's figures, each beside its peers measured in the same run, with the machine it
-# ran on: beats offline and live (aubio, Queen Mary, madmom, BTrack; bench/beat_accuracy.sh), the live
+# ran on: beats offline and live (aubio, Queen Mary, madmom, BTrack; bench/beat_accuracy.sh) and on generated
+# songs no model has heard (bench/heldout_music.sh), the live
 # alignment, structure, dance quality, analysis speed against the peers' beats-only runs on the same song,
 # the live callback's CPU at 64 / 128 / 256 frames, the latency path on a dummy JACK server, hostile files,
 # and memory over a long run. Writes Markdown (each bench's own table, verbatim) and exits non-zero if any
 # bench failed (the report says which: a failed bench is never a score of 0).
 # Usage: bench/report.sh [-o REPORT.md] [--only LIST] [BUILD_DIR]
-#   LIST: comma-separated sections of machine,speed,clipspeed,callback,latency,crafted,beats,live,structure,dance,soak
+#   LIST: comma-separated sections of machine,speed,clipspeed,callback,latency,crafted,beats,heldout,live,structure,dance,soak
 #   (the default, all, takes hours on 2 cores: beats trains four cross-validation models).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -92,6 +93,7 @@ section callback "Live callback CPU at 64 / 128 / 256 frames, pacing (bench/live
 section latency "Latency path on a dummy JACK server, software loop (d2m latency)" latency
 section crafted "Hostile files (bench/crafted_files.sh)" bench/crafted_files.sh "$build"
 section beats "Beats, offline and live, with aubio, Queen Mary, madmom and BTrack (bench/beat_accuracy.sh)" bench/beat_accuracy.sh "$build"
+section heldout "Beats, downbeats and meters on generated songs no model has heard, with aubio and Queen Mary (bench/heldout_music.sh)" bench/heldout_music.sh "$build"
 section live "Live alignment: beat-locked keyframes against the true beats, with aubio (bench/live_alignment.sh)" bench/live_alignment.sh "$build"
 section structure "Structure against repeated bars, beside two baselines (bench/structure_accuracy.sh)" bench/structure_accuracy.sh "$build"
 section dance "Dance quality, matched against random selection (bench/dance_quality.sh)" bench/dance_quality.sh "$build"

@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """Scores a folder of beat files against the reference clips with mir_eval, in one process.
-Usage: score_dir.py DATA_AUDIO_DIR EST_DIR [--per-clip]
+Usage: score_dir.py DATA_AUDIO_DIR EST_DIR [--per-clip] [--by-meter]
 EST_DIR/X.beats has `time` or `time<TAB>beat_in_bar` lines; EST_DIR/X.levels, if present, the number of
 metrical-level changes the tracker made. Prints per-clip rows (with --per-clip) and the means: beat F, CMLt,
 AMLt; off-beat share (estimated beats half a period from the nearest true beat); downbeat F (when positions
 are given) and whether the meter (most common bar length) matches the reference's; lock-in (seconds from the
 first true beat to the first of 4 estimated beats in a row within 70 ms of true ones; median over clips);
-and the median number of level changes."""
+and the median number of level changes. --by-meter adds the means over the clips of each reference meter."""
 import collections
 import glob
 import os
@@ -61,7 +61,7 @@ def lock_in(ref, est):
 def main():
     data, est_dir = sys.argv[1], sys.argv[2]
     per_clip = "--per-clip" in sys.argv
-    rows = []
+    rows, meters = [], []
     for ref_path in sorted(glob.glob(os.path.join(data, "*", "*.beats"))):
         name = os.path.basename(ref_path)[:-6]
         est_path = os.path.join(est_dir, name + ".beats")
@@ -84,6 +84,7 @@ def main():
         lv_path = os.path.join(est_dir, name + ".levels")
         levels = float(open(lv_path).read().strip() or "nan") if os.path.exists(lv_path) else float("nan")
         rows.append((name, f, cmlt, amlt, off, df, mok, lock, levels))
+        meters.append(meter_of(rp))
         if per_clip:
             print(f"{name:45s} F {f:.3f} CMLt {cmlt:.3f} AMLt {amlt:.3f} off {off:.3f} down {df:.3f} meter {mok:.0f} "
                   f"({meter_of(ep)}/{meter_of(rp)}) lockin {lock:.2f} levels {levels:.0f}")
@@ -94,6 +95,13 @@ def main():
         med_levels = np.nanmedian(a[:, 7]) if len(a) and not np.all(np.isnan(a[:, 7])) else float("nan")
     print(f"mean over {len(rows)} clips: F {m[0]:.3f} CMLt {m[1]:.3f} AMLt {m[2]:.3f} off-beat {m[3]:.3f} downbeat F {m[4]:.3f} "
           f"meter {m[5]:.3f} lock-in median {med_lock:.2f} s level changes median {med_levels:.0f}")
+    if "--by-meter" in sys.argv:
+        for meter in sorted(set(meters)):
+            b = a[[i for i, x in enumerate(meters) if x == meter]]
+            with np.errstate(all="ignore"):
+                bm = np.nanmean(b, axis=0)
+            print(f"  reference meter {meter}: {len(b)} clips, F {bm[0]:.3f} AMLt {bm[2]:.3f} off-beat {bm[3]:.3f} "
+                  f"downbeat F {bm[4]:.3f} meter {bm[5]:.3f}")
 
 
 main()
