@@ -23,6 +23,7 @@ d2m_test(d2m_unit_tests
   unit/test_music_analysis.cpp
   unit/test_dance.cpp
   unit/test_bar_tracker.cpp
+  unit/test_prefaulted_allocator.cpp
   unit/test_live_engine.cpp
   unit/test_stage_outputs.cpp
   unit/test_foot_lock.cpp
