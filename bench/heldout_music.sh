@@ -17,6 +17,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/ref/generated"
 ln -s "$(realpath "$music")"/*.beats "$tmp/ref/generated/"
+for m in "$(realpath "$music")"/*.meter; do [ -f "$m" ] && ln -s "$m" "$tmp/ref/generated/"; done  # time signatures, for --by-meter
 run() {  # run NAME COMMAND...: per song, COMMAND SONG > NAME/SONG.beats
   local name=$1; shift
   mkdir -p "$tmp/$name"

@@ -6,7 +6,9 @@ metrical-level changes the tracker made. Prints per-clip rows (with --per-clip) 
 AMLt; off-beat share (estimated beats half a period from the nearest true beat); downbeat F (when positions
 are given) and whether the meter (most common bar length) matches the reference's; lock-in (seconds from the
 first true beat to the first of 4 estimated beats in a row within 70 ms of true ones; median over clips);
-and the median number of level changes. --by-meter adds the means over the clips of each reference meter."""
+and the median number of level changes. --by-meter adds the means over the clips of each reference meter,
+or of each time signature where a reference clip has one in X.meter beside X.beats (the generated songs:
+their beats files say two beats a bar for 2/4 and 6/8 alike)."""
 import collections
 import glob
 import os
@@ -84,7 +86,8 @@ def main():
         lv_path = os.path.join(est_dir, name + ".levels")
         levels = float(open(lv_path).read().strip() or "nan") if os.path.exists(lv_path) else float("nan")
         rows.append((name, f, cmlt, amlt, off, df, mok, lock, levels))
-        meters.append(meter_of(rp))
+        sig_path = ref_path[:-6] + ".meter"
+        meters.append(open(sig_path).read().strip() if os.path.exists(sig_path) else str(meter_of(rp)))
         if per_clip:
             print(f"{name:45s} F {f:.3f} CMLt {cmlt:.3f} AMLt {amlt:.3f} off {off:.3f} down {df:.3f} meter {mok:.0f} "
                   f"({meter_of(ep)}/{meter_of(rp)}) lockin {lock:.2f} levels {levels:.0f}")

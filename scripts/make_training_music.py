@@ -4,8 +4,8 @@ charts in many meters and styles, arranged by MMA (Musical MIDI Accompaniment, D
 library has waltzes, 6/8 marches and ballads in 2, rock, swing, latin, reggae, folk, ...) and rendered with
 FluidSynth and the FluidR3 GM soundfont (`fluidsynth`, `fluid-soundfont-gm`).
 
-Each song X gets X.wav and X.beats (`time<TAB>position in bar`, exact: MMA plays on a fixed tempo grid from
-time 0). Deterministic for a seed. Nothing here is committed: it is made where it is needed.
+Each song X gets X.wav, X.beats (`time<TAB>position in bar`, exact: MMA plays on a fixed tempo grid from
+time 0) and X.meter (its time signature: 2/4, 3/4, 4/4 or 6/8). Deterministic for a seed. Nothing here is committed: it is made where it is needed.
 
 Usage: make_training_music.py OUT_DIR [--songs N] [--seed S] [--jobs J]
 """
@@ -76,6 +76,10 @@ def make(job):
         period = 60.0 / tempo
         for k in range(bars * beats_per_bar):
             f.write(f"{k * period:.4f}\t{k % beats_per_bar + 1}\n")
+    # The time signature: the beats file says two beats a bar for 2/4 and for 6/8 alike, and the
+    # rhythm model learns its bars of two from 6/8 only (scripts/training_songs.sh).
+    with open(os.path.join(out_dir, name + ".meter"), "w") as f:
+        f.write(("6/8" if sub == 3 else f"{beats_per_bar}/4") + "\n")
     return name
 
 
