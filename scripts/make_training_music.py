@@ -5,7 +5,7 @@ library has waltzes, 6/8 marches and ballads in 2, rock, swing, latin, reggae, f
 FluidSynth and the FluidR3 GM soundfont (`fluidsynth`, `fluid-soundfont-gm`).
 
 Each song X gets X.wav, X.beats (`time<TAB>position in bar`, exact: MMA plays on a fixed tempo grid from
-time 0) and X.meter (its time signature: 2/4, 3/4, 4/4 or 6/8). Deterministic for a seed. Nothing here is committed: it is made where it is needed.
+time 0) and X.meter (its time signature, as its groove file gives it: 3/4, 4/4 or 6/8). Deterministic for a seed. Nothing here is committed: it is made where it is needed.
 
 Usage: make_training_music.py OUT_DIR [--songs N] [--seed S] [--jobs J]
 """
@@ -50,13 +50,18 @@ def grooves():
             continue
         names = [g for g in re.findall(r"^DefGroove\s+(\S+)", text, re.M) if not SKIP.search(g)]
         n = int(m.group(1))
+        # The time signature: six eighths are 6/8; a groove in 2 says which (the library's one, 68march,
+        # is 6/8 counted in two); others are in quarters (some files' Timesig lines disagree with their
+        # Time, which is what MMA plays).
+        sig = re.search(r"^Timesig\s+(\d+)\s*/?\s*(\d+)", text, re.M)
+        signature = "6/8" if n == 6 else f"{sig.group(1)}/{sig.group(2)}" if n == 2 and sig else f"{n}/4"
         if names:
-            out.append((path, 2, 3, names) if n == 6 else (path, n, 1, names))
+            out.append((path, 2, 3, names, signature) if n == 6 else (path, n, 1, names, signature))
     return out
 
 
 def make(job):
-    out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh, seed = job
+    out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh, seed, signature = job
     mma_path = os.path.join(out_dir, name + ".mma")
     # MMA humanises (random velocities and timing, where a groove asks for them) from an unseeded
     # generator unless told a seed: without one, the same chart renders differently on every run.
@@ -76,10 +81,9 @@ def make(job):
         period = 60.0 / tempo
         for k in range(bars * beats_per_bar):
             f.write(f"{k * period:.4f}\t{k % beats_per_bar + 1}\n")
-    # The time signature: the beats file says two beats a bar for 2/4 and for 6/8 alike, and the
-    # rhythm model learns its bars of two from 6/8 only (scripts/training_songs.sh).
+    # The time signature, as the groove file gives it (the beats file says two beats a bar for 6/8).
     with open(os.path.join(out_dir, name + ".meter"), "w") as f:
-        f.write(("6/8" if sub == 3 else f"{beats_per_bar}/4") + "\n")
+        f.write(signature + "\n")
     return name
 
 
@@ -102,14 +106,14 @@ def main():
         order += [files[i % len(files)] for i in range(round(a.songs * share))]
     rng.shuffle(order)
     jobs = []
-    for i, (path, n, sub, names) in enumerate(order):
+    for i, (path, n, sub, names, signature) in enumerate(order):
         base = os.path.splitext(os.path.basename(path))[0]
         picks = rng.sample(names, min(2, len(names)))
         lo, hi = (50, 120) if n == 2 else (72, 180)
         tempo = round(lo * (hi / lo) ** rng.random())
         bars = max(8, round(40.0 / (n * 60.0 / tempo)))  # about 40 s
         jobs.append((a.out, f"mma{i:03d}_{base}", picks, n, sub, tempo, rng.choice(KEYS), rng.choice(PROGRESSIONS), bars,
-                     rng.random() < 0.5, a.seed * 100003 + i))
+                     rng.random() < 0.5, a.seed * 100003 + i, signature))
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
         done = list(ex.map(make, jobs))
     print(f"{len(done)} songs in {a.out}")
