@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Beats, downbeats and meters on generated songs no model of d2m's has heard: the same generator as the
 # rhythm model's training music (scripts/make_training_music.py: MMA arrangements rendered by FluidSynth,
-# exact annotations) with another seed, so other grooves, tempi, keys and chord charts in meters 2 (2/4,
-# and 6/8 felt in two), 3 and 4. The built-in model was trained on seed 1 and the reference clips; these
+# exact annotations) with another seed, so other grooves, tempi, keys and chord charts in 6/8 (felt in
+# two), 3/4 and 4/4. The built-in model was trained on seed 1 and the reference clips; these
 # are seed 2. A check on music outside ../shared/data, and the only one here with songs in two (the
 # reference set has none). Unseen songs, not unseen styles: the grooves come from the same library.
 # d2m offline and live beside aubio and Queen Mary in one run, scored by bench/score_dir.py, by meter.

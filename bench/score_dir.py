@@ -8,7 +8,7 @@ are given) and whether the meter (most common bar length) matches the reference'
 first true beat to the first of 4 estimated beats in a row within 70 ms of true ones; median over clips);
 and the median number of level changes. --by-meter adds the means over the clips of each reference meter,
 or of each time signature where a reference clip has one in X.meter beside X.beats (the generated songs:
-their beats files say two beats a bar for 2/4 and 6/8 alike)."""
+their beats files count 6/8 in two beats a bar)."""
 import collections
 import glob
 import os

@@ -97,7 +97,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rng = random.Random(a.seed)
     gs = grooves()
-    # Half the songs in 4, a quarter in 3 and a quarter in 2 (6/8 felt in 2, 2/4), whatever the library's
+    # Half the songs in 4, a quarter in 3 and a quarter in 2 (6/8 felt in 2), whatever the library's
     # shares: every meter needs bars to learn from. Within a meter, its groove files in turn, shuffled.
     by_meter = {n: [g for g in gs if g[1] == n] for n in (2, 3, 4)}  # in 2: the 6/8 march and the files in six
     order = []
