@@ -5,7 +5,8 @@ library has waltzes, 6/8 marches and ballads in 2, rock, swing, latin, reggae, f
 FluidSynth and the FluidR3 GM soundfont (`fluidsynth`, `fluid-soundfont-gm`).
 
 Each song X gets X.wav, X.beats (`time<TAB>position in bar`, exact: MMA plays on a fixed tempo grid from
-time 0) and X.meter (its time signature, as its groove file gives it: 3/4, 4/4 or 6/8). Deterministic for a seed. Nothing here is committed: it is made where it is needed.
+time 0) and X.meter (its time signature: 3/4, 4/4 or 6/8). Deterministic for a seed. Nothing here is
+committed: it is made where it is needed.
 
 Usage: make_training_music.py OUT_DIR [--songs N] [--seed S] [--jobs J]
 """
