@@ -5,7 +5,12 @@
 //              per period (mean, max), the planner's step time, and beat events' lead over the beat.
 //   hour     - freewheel through one hour of audio (the demo song looped); resident memory every 10 min.
 //   The pacing run can be longer, at one period: `live_stream pacing 600 64` (issue 12's 10 minutes).
+//   Beside the callback, each period also runs a control: fixed arithmetic on a cached buffer, as long
+//   as the callback's mean, timed the same way. What stalls the machine (an interrupt's work charged to
+//   the running thread, the hypervisor taking the core) stalls the control as often; what the callback
+//   itself does only stalls the callback. Memory is locked first, as `d2m live` does.
 // Usage: live_stream [pacing [SECONDS PERIOD]|hour|all]
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -25,6 +30,7 @@
 
 #include "offline/demo_song.hpp"
 #include "offline/motion_library.hpp"
+#include "rt/core/memory_lock.hpp"
 #include "rt/live/live_engine.hpp"
 
 using namespace d2m;
@@ -36,6 +42,20 @@ double pct(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
+}
+
+double thread_cpu_us() {
+  timespec c{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c);
+  return static_cast<double>(c.tv_sec) * 1e6 + static_cast<double>(c.tv_nsec) / 1e3;
+}
+
+// The control's work: a fixed number of passes of a recurrence over 256 floats (1 KiB, always in cache).
+float control_work(std::vector<float>& buf, int passes) {
+  float acc = 0;
+  for (int p = 0; p < passes; ++p)
+    for (float& x : buf) x = x * 0.999f + 0.001f, acc += x;
+  return acc;
 }
 
 long rss_kib() {
@@ -50,6 +70,7 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period, double s
   cfg.input_rate = 48000;
   cfg.verbose = false;
   LiveEngine engine(db, cfg);
+  const MemoryLock memory = lock_process_memory();
   engine.start();
   std::atomic<bool> done{false};
   std::vector<double> pub_wall, pub_t;
@@ -66,23 +87,44 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period, double s
     }
   });
   const auto total = static_cast<size_t>(seconds * 48000);
-  std::vector<double> cb_us;
+  std::vector<double> cb_us, control_us;
+  std::vector<float> control_buf(256, 0.5f);
+  volatile float control_sink = 0;
+  // The control's length: passes per microsecond measured once, matched to the callback's mean over the
+  // first two seconds; the control is timed from then on.
+  double passes_per_us = 0;
+  {
+    const double c0 = thread_cpu_us();
+    control_sink = control_sink + control_work(control_buf, 20000);
+    passes_per_us = 20000 / std::max(1.0, thread_cpu_us() - c0);
+  }
+  const size_t calibrate_at = static_cast<size_t>(2.0 * 48000 / period);
+  int control_passes = 0;
   const auto t0 = Clock::now();
   size_t n = 0;
   for (size_t pos = 0; pos + static_cast<size_t>(period) <= total; pos += static_cast<size_t>(period), ++n) {
     const float* ch = &song.samples[pos % (song.samples.size() - static_cast<size_t>(period))];
     // CPU time of this thread, not wall time: a preempted callback is the scheduler's doing, not ours.
-    timespec c0{}, c1{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+    const double c0 = thread_cpu_us();
     engine.audio(&ch, 1, period);
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
-    cb_us.push_back((c1.tv_sec - c0.tv_sec) * 1e6 + (c1.tv_nsec - c0.tv_nsec) / 1e3);
+    cb_us.push_back(thread_cpu_us() - c0);
+    if (n == calibrate_at) {
+      double mean = 0;
+      for (double c : cb_us) mean += c;
+      control_passes = std::max(1, static_cast<int>(std::lround(passes_per_us * mean / static_cast<double>(cb_us.size()))));
+    }
+    if (control_passes > 0) {
+      const double k0 = thread_cpu_us();
+      control_sink = control_sink + control_work(control_buf, control_passes);
+      control_us.push_back(thread_cpu_us() - k0);
+    }
     std::this_thread::sleep_until(t0 + std::chrono::duration<double>((n + 1) * period / 48000.0));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   done = true;
   consumer.join();
   engine.stop();
+  if (memory.locked) munlockall();  // the hour's resident memory is measured unlocked
   std::vector<double> steps, jitter;
   for (size_t i = 1; i < pub_t.size(); ++i) {
     steps.push_back(pub_t[i] - pub_t[i - 1]);
@@ -101,6 +143,25 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period, double s
               jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end()), cb_mean, pct(cb_us, 1.0), pct(cb_us, 0.999),
               100 * cb_mean / (period / 0.048), 100 * pct(cb_us, 1.0) / (period / 0.048), st.planner_mean_us, st.planner_max_us,
               st.min_planned_ahead_s);
+  const double period_us = period / 0.048;
+  const auto over = [&](const std::vector<double>& v, size_t from) {
+    return std::count_if(v.begin() + static_cast<std::ptrdiff_t>(std::min(from, v.size())), v.end(), [&](double c) { return c > 0.1 * period_us; });
+  };
+  double control_mean = 0;
+  for (double c : control_us) control_mean += c;
+  control_mean /= static_cast<double>(std::max<size_t>(1, control_us.size()));
+  std::printf("pacing  period %3d %s\n", period, memory.detail.c_str());
+  std::printf("pacing  period %3d control (fixed work as long as the callback's mean, after it in each period): mean %.1f us, p99.9 %.1f us, max %.1f us "
+              "(%.2f%% / %.2f%% of the period); periods over 10%% since the control started: callback %td, control %td of %zu\n",
+              period, control_mean, pct(control_us, 0.999), pct(control_us, 1.0), 100 * pct(control_us, 0.999) / period_us,
+              100 * pct(control_us, 1.0) / period_us, over(cb_us, calibrate_at + 1), over(control_us, 0), control_us.size());
+  bool first = true;
+  for (size_t i = 0, shown = 0; i < cb_us.size() && shown < 12; ++i) {
+    if (cb_us[i] <= 0.1 * period_us) continue;
+    if (first) std::printf("pacing  period %3d callbacks over 10%%:", period), first = false;
+    std::printf(" %.0f us at %.2f s;", cb_us[i], static_cast<double>(i) * period / 48000), ++shown;
+  }
+  if (!first) std::printf("\n");
 }
 
 void hour(const MotionDatabase& db, const DemoSong& song) {

@@ -11,6 +11,7 @@ pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavut
 add_library(d2m_rt STATIC
   core/atomic_file.cpp
   core/executable_path.cpp
+  core/memory_lock.cpp
   audio/audio_file.cpp
   audio/audio_player.cpp
   beat/band_flux.cpp

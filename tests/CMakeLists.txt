@@ -24,6 +24,7 @@ d2m_test(d2m_unit_tests
   unit/test_dance.cpp
   unit/test_bar_tracker.cpp
   unit/test_prefaulted_allocator.cpp
+  unit/test_memory_lock.cpp
   unit/test_live_engine.cpp
   unit/test_stage_outputs.cpp
   unit/test_foot_lock.cpp

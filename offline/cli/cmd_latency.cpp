@@ -22,6 +22,7 @@
 #include "rt/audio/jack_duplex.hpp"
 #include "rt/audio/portaudio_duplex.hpp"
 #include "rt/core/atomic_file.hpp"
+#include "rt/core/memory_lock.hpp"
 #include "rt/live/live_engine.hpp"
 
 namespace d2m::cli {
@@ -143,6 +144,7 @@ void run_latency(const Options& o) {
     const double engine_ms = it == end ? 0.0 : (now_ns() - cap.period_end_ns[static_cast<size_t>(it - cap.period_end_frame.begin())]) / 1e6;
     beats.push_back({e.frame, e.time_s, engine_ms});
   });
+  const MemoryLock memory = lock_process_memory();  // what d2m live does before its source starts
   engine.start();
 
   size_t played = 0;  // audio thread only
@@ -219,6 +221,7 @@ void run_latency(const Options& o) {
   r.beats = match_beats(track, r.round_trip.frames, beats);
   r.callback_pct.assign(cap.callback_pct.begin(), cap.callback_pct.begin() + static_cast<std::ptrdiff_t>(cap.periods.load()));
   r.xruns = xruns;
+  r.memory_locked = memory.locked;
   const LiveAnalyzer& an = engine.analyzer();
   r.stages = {{"resampler", "beats", an.resampler_delay_s() * 1000.0},
               {"onsets", "beats", an.onset_latency_s() * 1000.0},

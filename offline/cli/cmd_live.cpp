@@ -12,6 +12,7 @@
 #include "stage_commands.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/core/error.hpp"
+#include "rt/core/memory_lock.hpp"
 #include "rt/audio/file_source.hpp"
 #include "rt/audio/jack_source.hpp"
 #include "rt/live/live_engine.hpp"
@@ -172,9 +173,11 @@ void add_live(CLI::App& app) {
     } stop_source{src};
     LiveEngine* eng = engine.get();
     const AudioCallback cb = [eng](const float* const* ch, int n, int frames, std::int64_t capture_us) { eng->audio(ch, n, frames, capture_us); };
+    // Everything is allocated by now; a file read as fast as it decodes has no deadline to keep.
+    const MemoryLock memory = freewheel ? MemoryLock{false, "memory not locked: freewheeling"} : lock_process_memory();
     if (!quiet)
-      std::fprintf(stderr, "d2m live: %s; %zu clips; detection latency %d samples; output latency %.0f ms\n", src->describe().c_str(),
-                   db.clips.size(), engine->latency_samples(), output_latency_ms);
+      std::fprintf(stderr, "d2m live: %s; %zu clips; detection latency %d samples; output latency %.0f ms; %s\n", src->describe().c_str(),
+                   db.clips.size(), engine->latency_samples(), output_latency_ms, memory.detail.c_str());
     g_stop = 0;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

@@ -65,6 +65,7 @@ nlohmann::json latency_json(const LatencyResult& r) {
         {"measured_pipeline_ms", summary_json(summarize(r.beats.pipeline_ms))},
         {"measured_detection_mean_ms", det.mean}}},
       {"xruns", r.xruns},
+      {"memory_locked", r.memory_locked},
       {"callback_cpu_pct", summary_json(summarize(r.callback_pct), true)},
       {"display_ms", r.display_ms},
       {"recommended_output_latency_ms", recommended_output_ms(r)},
@@ -90,8 +91,8 @@ std::string latency_table(const LatencyResult& r) {
   row("prediction error", summarize(r.beats.prediction_ms), "ms, predicted beat - click heard");
   row("engine", summarize(r.beats.engine_ms), "ms, beat event to the planner");
   const Summary cpu = summarize(r.callback_pct);
-  std::snprintf(b, sizeof b, "  %-22s %9.2f p99.9 %6.2f max %6.2f  %% of a period; %llu xruns\n", "callback", cpu.mean, cpu.p999, cpu.max,
-                static_cast<unsigned long long>(r.xruns));
+  std::snprintf(b, sizeof b, "  %-22s %9.2f p99.9 %6.2f max %6.2f  %% of a period; %llu xruns; memory %slocked\n", "callback", cpu.mean, cpu.p999,
+                cpu.max, static_cast<unsigned long long>(r.xruns), r.memory_locked ? "" : "not ");
   out += b;
   std::snprintf(b, sizeof b, "  beats: %d of %d clicks matched, %d beat events off the clicks\n", r.beats.matched, r.beats.clicks,
                 r.beats.unmatched_beats);

@@ -23,6 +23,7 @@ struct LatencyResult {
   BeatFigures beats;
   std::vector<double> callback_pct;  // each period's callback time as % of the period
   std::uint64_t xruns = 0;
+  bool memory_locked = false;  // as d2m live locks it (rt/core/memory_lock)
   std::vector<StageLatency> stages;
 };
 

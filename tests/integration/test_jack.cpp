@@ -3,6 +3,7 @@
 // mid-run and coming back, and `d2m view` playing a song through JACK on JACK's clock (under Xvfb).
 #include <gtest/gtest.h>
 #include <jack/jack.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -343,6 +344,10 @@ TEST(Jack, LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks) {
     for (const char* q : {"mean", "p50", "p90", "max"}) EXPECT_TRUE(rep[k].contains(q)) << k << "." << q;
   for (const char* q : {"mean", "p999", "max"}) EXPECT_TRUE(rep["callback_cpu_pct"].contains(q)) << q;
   EXPECT_TRUE(rep.contains("xruns"));
+  // Memory is locked as d2m live locks it, where that is safe: root, or an unlimited memlock.
+  rlimit memlock{};
+  ASSERT_EQ(getrlimit(RLIMIT_MEMLOCK, &memlock), 0);
+  EXPECT_EQ(rep["memory_locked"].get<bool>(), geteuid() == 0 || memlock.rlim_cur == RLIM_INFINITY);
   EXPECT_GT(rep["beats"]["matched"].get<int>(), rep["beats"]["clicks"].get<int>() / 2) << rep["beats"].dump();
   EXPECT_GT(fs::file_size(dir / "r.png"), 1000u);
   // The stages' declared latencies add up to what was measured, beat by beat, between an event's emission
