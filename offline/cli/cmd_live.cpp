@@ -62,7 +62,7 @@ void add_live(CLI::App& app) {
   cmd->add_option("--duration", duration, "Stop after this many seconds of audio time (0: until the input ends or Ctrl-C)");
   cmd->add_option("--seed", seed, "Seed of the planner's near-equal choices")->capture_default_str();
   cmd->add_flag("--headless", headless, "No window");
-  static bool view = false, fullscreen = false, no_foot_lock = false;
+  static bool view = false, fullscreen = false, no_foot_lock = false, no_memory_lock = false;
   static int monitor = 0;
   static std::string osc, vmc;
   cmd->add_option("--osc", osc, "Send beat phase, bar phase, beats, downbeats, lock, tempo, intensity and segments to HOST:PORT (OSC over UDP; addresses in the README)");
@@ -90,6 +90,9 @@ void add_live(CLI::App& app) {
   static bool library_verbose = false;
   cmd->add_flag("--verbose", library_verbose, "Also show ALSA's and JACK's own messages");
   cmd->add_flag("--no-foot-lock", no_foot_lock, "Let planted feet slide (to compare)");
+  cmd->add_flag("--no-memory-lock", no_memory_lock,
+                "Leave memory unlocked (locked, no page the audio callback touches is read in while it runs; it costs resident memory, "
+                "about 350 MB with the view instead of 140)");
   cmd->callback([] {
     const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
     if (sources != 1) throw InputError("d2m live needs exactly one input: --jack, --device NAME or --file SONG");
@@ -174,7 +177,9 @@ void add_live(CLI::App& app) {
     LiveEngine* eng = engine.get();
     const AudioCallback cb = [eng](const float* const* ch, int n, int frames, std::int64_t capture_us) { eng->audio(ch, n, frames, capture_us); };
     // Everything is allocated by now; a file read as fast as it decodes has no deadline to keep.
-    const MemoryLock memory = freewheel ? MemoryLock{false, "memory not locked: freewheeling"} : lock_process_memory();
+    const MemoryLock memory = freewheel        ? MemoryLock{false, "memory not locked: freewheeling"}
+                              : no_memory_lock ? MemoryLock{false, "memory not locked (--no-memory-lock)"}
+                                               : lock_process_memory();
     if (!quiet)
       std::fprintf(stderr, "d2m live: %s; %zu clips; detection latency %d samples; output latency %.0f ms; %s\n", src->describe().c_str(),
                    db.clips.size(), engine->latency_samples(), output_latency_ms, memory.detail.c_str());

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <sndfile.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <sstream>
 
@@ -168,6 +170,31 @@ TEST(Cli, NoSoundCardIsOneClearLineNotLibraryChatter) {
   const auto [v_code, v_lines] = stderr_lines("devices --verbose");
   EXPECT_EQ(v_code, 0);
   for (const auto& l : v_lines) EXPECT_EQ(l.rfind("d2m:", 0), 0u) << l;
+}
+
+// Before a real-time source starts, d2m live locks its memory where that is safe (root, or an unlimited
+// memlock) and says so; --no-memory-lock leaves it, and a freewheeling file has no deadline to lock it for.
+TEST(Cli, LiveSaysWhetherItLockedItsMemory) {
+  const auto dir = test::temp_dir("memlock");
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(120, 1.0, 0.1, 44100), 44100);
+  const std::string song = (dir / "clicks.wav").string();
+  const auto status = [&](const std::string& extra) {
+    const auto [code, lines] = stderr_lines("live --motions builtin --file " + song + " --headless" + extra);
+    EXPECT_EQ(code, 0) << extra;
+    for (const auto& l : lines)
+      if (l.rfind("d2m live:", 0) == 0) return l;
+    return std::string("(no status line)");
+  };
+  rlimit memlock{};
+  ASSERT_EQ(getrlimit(RLIMIT_MEMLOCK, &memlock), 0);
+  const bool may = geteuid() == 0 || memlock.rlim_cur == RLIM_INFINITY;
+  const std::string plain = status("");
+  EXPECT_NE(plain.find(may ? "; memory locked" : "memory not locked: RLIMIT_MEMLOCK is"), std::string::npos) << plain;
+  const std::string off = status(" --no-memory-lock");
+  EXPECT_NE(off.find("memory not locked (--no-memory-lock)"), std::string::npos) << off;
+  const std::string fw = status(" --freewheel");
+  EXPECT_NE(fw.find("memory not locked: freewheeling"), std::string::npos) << fw;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
