@@ -130,7 +130,7 @@ std::string fmt_minutes(double s) {
 }
 }  // namespace
 
-MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress) {
+MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress, const BarPointerConfig& tracker) {
   MusicAnalysis out;
   // One read at 44.1 kHz feeds both streams: the beat tracker's band flux at that rate, and the analysis
   // CQT on the signal halved three times, kept frame by frame until the beats say where each belongs.
@@ -193,7 +193,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   };
   OrderedWorker worker;  // after everything its jobs use: stopped before any of it goes
   worker.post([&] {
-    space.emplace(bar_pointer_config_for(flux_features.frame_rate), model);
+    space.emplace(bar_pointer_config_for(flux_features.frame_rate, tracker), model);
     viterbi.emplace(*space, model);
     // Room for the song as its header says, up to six minutes: the room is mapped at once, and a
     // header's length is only a claim until the samples are there (a longer song grows it).

@@ -61,8 +61,9 @@ constexpr double kMaxSongSeconds = 3600.0;
 // The bars of a bar structure found on `beats`, in seconds.
 std::vector<MusicBar> bars_in_time(const BarStructure& bars, const std::vector<double>& beats);
 
-// `progress` (may be empty) is called with 0..1. Throws InputError for a file that does not open, is cut
-// short, or is longer than kMaxSongSeconds.
-MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress = {});
+// `progress` (may be empty) is called with 0..1. `tracker` is the beat tracker's configuration (its tempo
+// range: --min-bpm / --max-bpm). Throws InputError for a file that does not open, is cut short, or is
+// longer than kMaxSongSeconds.
+MusicAnalysis analyze_music(const std::string& path, const std::function<void(double)>& progress = {}, const BarPointerConfig& tracker = {});
 
 }  // namespace d2m

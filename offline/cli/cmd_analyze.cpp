@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "commands.hpp"
+#include "tempo_range.hpp"
 #include "offline/analysis_json.hpp"
 #include "offline/music_analysis.hpp"
 #include "offline/music_plot.hpp"
@@ -21,7 +22,10 @@ void add_analyze(CLI::App& app) {
   cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, MP3, AIFF; AAC / M4A and other formats through FFmpeg)")->required();
   cmd->add_option("--json", json_out, "Write the analysis as JSON here (default: print a summary)");
   cmd->add_option("--plots", plots, "Write the paper's Fig. 2 and the onset figure into this folder");
+  static BarPointerConfig tempo;
+  add_tempo_range(cmd, tempo.min_bpm, tempo.max_bpm);
   cmd->callback([] {
+    check_tempo_range(tempo.min_bpm, tempo.max_bpm);
     const bool tty = ::isatty(2);
     auto progress = [tty](double f) {
       if (!tty) return;
@@ -29,7 +33,7 @@ void add_analyze(CLI::App& app) {
       std::fprintf(stderr, "\r[%-40s] %3d%%", std::string(static_cast<size_t>(w), '#').c_str(), static_cast<int>(f * 100));
       if (f >= 1.0) std::fprintf(stderr, "\n");
     };
-    MusicAnalysis a = analyze_music(song, progress);
+    MusicAnalysis a = analyze_music(song, progress, tempo);
     if (!plots.empty()) a.onsets = onset_curve_of_file(song);  // its own read: only the figure needs it
     if (!json_out.empty()) {
       const auto j = analysis_json(a);

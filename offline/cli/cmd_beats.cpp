@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "tempo_range.hpp"
 #include "offline/bar_beat_tracker.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
@@ -24,6 +25,7 @@ void add_beats(CLI::App& app) {
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--lambda", bar_cfg.transition_lambda, "Tempo transition lambda: higher keeps the tempo steadier")->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--observation-weight", bar_cfg.observation_weight, "Scale of the observations' log-likelihoods")->check(CLI::Range(0.01, 10.0));
+  add_tempo_range(cmd, bar_cfg.min_bpm, bar_cfg.max_bpm);
   static OnlineBarConfig online_cfg;
   cmd->add_option("--level-change-s", online_cfg.level_change_s, "With --online: how long a new tempo octave must lead before the tracker takes it")
       ->check(CLI::Range(0.0, 60.0))
@@ -33,6 +35,7 @@ void add_beats(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->callback([] {
+    check_tempo_range(bar_cfg.min_bpm, bar_cfg.max_bpm);
     const RhythmModel model = model_path.empty() ? RhythmModel::builtin() : RhythmModel::load(model_path);
     auto print = [](double t, int in_bar) {
       if (bars) std::printf("%.3f\t%d\n", t, in_bar);

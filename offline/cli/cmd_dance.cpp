@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "commands.hpp"
+#include "tempo_range.hpp"
 #include "offline/dance_synthesis.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/core/atomic_file.hpp"
@@ -44,9 +45,12 @@ void add_dance(CLI::App& app) {
   cmd->add_option("--selection", selection, "matched (the method) or random (the paper's control)")
       ->check(CLI::IsMember({"matched", "random"}))
       ->capture_default_str();
+  static BarPointerConfig tempo;
+  add_tempo_range(cmd, tempo.min_bpm, tempo.max_bpm);
   cmd->callback([] {
+    check_tempo_range(tempo.min_bpm, tempo.max_bpm);
     const MotionDatabase db = open_motion_library(motions, fps);
-    MusicAnalysis music = analyze_music(song);
+    MusicAnalysis music = analyze_music(song, {}, tempo);
     if (!beats_file.empty()) {
       std::ifstream in(beats_file);
       std::vector<double> beats;

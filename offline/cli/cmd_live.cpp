@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "stage_commands.hpp"
+#include "tempo_range.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/core/error.hpp"
 #include "rt/core/memory_lock.hpp"
@@ -90,6 +91,8 @@ void add_live(CLI::App& app) {
   static bool library_verbose = false;
   cmd->add_flag("--verbose", library_verbose, "Also show ALSA's and JACK's own messages");
   cmd->add_flag("--no-foot-lock", no_foot_lock, "Let planted feet slide (to compare)");
+  static double min_bpm = BarPointerConfig{}.min_bpm, max_bpm = BarPointerConfig{}.max_bpm;
+  add_tempo_range(cmd, min_bpm, max_bpm);
   cmd->add_flag("--no-memory-lock", no_memory_lock,
                 "Leave memory unlocked (locked, no page the audio callback touches is read in while it runs; it costs resident memory, "
                 "about 350 MB with the view instead of 140)");
@@ -97,6 +100,7 @@ void add_live(CLI::App& app) {
     const int sources = (jack ? 1 : 0) + (!device.empty() ? 1 : 0) + (!file.empty() ? 1 : 0);
     if (sources != 1) throw InputError("d2m live needs exactly one input: --jack, --device NAME or --file SONG");
     if (freewheel && file.empty()) throw InputError("--freewheel needs --file");
+    check_tempo_range(min_bpm, max_bpm);
     // A range check alone lets NaN through (every comparison with it is false).
     if (!std::isfinite(rate) || rate < 8000 || rate > 384000) throw InputError("--rate must be a sample rate of 8000-384000 Hz");
     if (!std::isfinite(output_latency_ms) || !std::isfinite(duration)) throw InputError("--output-latency and --duration must be finite numbers");
@@ -111,6 +115,7 @@ void add_live(CLI::App& app) {
     cfg.record_until_s = duration;
     cfg.planner.seed = seed;
     cfg.foot_lock = !no_foot_lock;
+    cfg.min_bpm = min_bpm, cfg.max_bpm = max_bpm;
     cfg.verbose = !quiet;
     set_audio_library_verbose(library_verbose);
     if (jack) {

@@ -18,6 +18,8 @@ LiveAnalyzerConfig analyzer_config(const LiveEngineConfig& c) {
   LiveAnalyzerConfig a;
   a.input_rate = c.input_rate;
   a.max_period = c.max_period;
+  a.tracker.space.min_bpm = c.min_bpm;
+  a.tracker.space.max_bpm = c.max_bpm;
   return a;
 }
 

@@ -37,6 +37,7 @@ struct LiveEngineConfig {
   bool freewheel = false;     // the source runs as fast as it can and waits for the engine between periods
   double stall_s = 0.25;      // no audio for this long: holdover on the wall clock
   PlannerConfig planner;
+  double min_bpm = BarPointerConfig{}.min_bpm, max_bpm = BarPointerConfig{}.max_bpm;  // the tempi the tracker considers
   bool foot_lock = true;      // pin planted feet (rt/motion/foot_planter); --no-foot-lock to compare
   std::string events_path;    // --events JSONL, empty for none
   std::string record_path;    // --record BVH, empty for none

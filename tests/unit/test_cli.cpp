@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -227,6 +229,60 @@ double f_measure(const std::vector<double>& ref, const std::vector<double>& est)
 
 // What phones and music stores give people: AAC in M4A, read through FFmpeg's libraries, with the same
 // beats as the WAV it was made from, and the same refusal when it is cut short.
+// --min-bpm / --max-bpm: a user who knows a song's tempo range can say so, and both trackers keep to it.
+// A bare 90-bpm click track says nothing of its level (the built-in model may take it at 180); told
+// 70-130 bpm, offline and live give its own beats. A range that is reversed, too narrow or out of bounds
+// is refused, by every command that takes one.
+TEST(Cli, ATempoRangeHoldsTheTrackersToIt) {
+  const auto dir = test::temp_dir("tempo-range");
+  std::vector<double> clicks;
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(90, 24, 0.5, 44100, &clicks), 44100);
+  const std::string song = (dir / "clicks.wav").string();
+  const auto after5 = [](std::vector<double> v) {
+    v.erase(v.begin(), std::lower_bound(v.begin(), v.end(), 5.0));
+    return v;
+  };
+  // The live engine's beat events, from its event log.
+  const auto live_beats = [&](const std::string& range) {
+    const std::string events = (dir / "events.jsonl").string();
+    std::vector<double> t;
+    if (test::run_d2m("live --motions builtin --file " + song + " --freewheel --headless -q --events " + events + " " + range).exit_code != 0) return t;
+    std::ifstream in(events);
+    for (std::string l; std::getline(in, l);) {
+      const auto j = nlohmann::json::parse(l);
+      if (j["type"] == "beat") t.push_back(j["t"].get<double>());
+    }
+    return t;
+  };
+  const std::string range = "--min-bpm 70 --max-bpm 130";
+  for (const std::string how : {"beats", "beats --online", "live"}) {
+    std::vector<double> est;
+    if (how == "live") {
+      est = live_beats(range);
+    } else {
+      const auto r = test::run_shell(std::string(D2M_BINARY) + " " + how + " " + song + " " + range + " 2>/dev/null");
+      ASSERT_EQ(r.exit_code, 0) << how;
+      est = beat_times(r.output);
+    }
+    ASSERT_GT(est.size(), 10u) << how;
+    std::vector<double> gaps;
+    for (size_t i = 1; i < est.size(); ++i) gaps.push_back(est[i] - est[i - 1]);
+    std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+    EXPECT_NEAR(60.0 / gaps[gaps.size() / 2], 90.0, 2.0) << how;
+    EXPECT_GE(f_measure(after5(clicks), after5(est)), 0.95) << how;
+  }
+  const std::string out = (dir / "d.bvh").string();
+  for (const char* bad : {"--min-bpm 130 --max-bpm 120", "--min-bpm 120 --max-bpm 125", "--max-bpm 300", "--min-bpm nan"})
+    for (const std::string& cmd : {"beats " + song, "beats --online " + song, "analyze " + song, "dance " + song + " -o " + out,
+                                   "live --motions builtin --file " + song + " --freewheel --headless -q"}) {
+      const auto r = test::run_d2m(cmd + " " + bad);
+      EXPECT_EQ(r.exit_code, 2) << cmd << " " << bad << ": " << r.output;
+      EXPECT_NE(r.output.find("bpm"), std::string::npos) << cmd << " " << bad << ": " << r.output;
+    }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, M4aGivesTheBeatsOfItsWavAndACutOneIsRefused) {
   ASSERT_EQ(std::system("command -v ffmpeg > /dev/null"), 0) << "ffmpeg is not installed (scripts/setup.sh installs it)";
   const auto dir = test::temp_dir("m4a");
