@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 
@@ -53,6 +54,20 @@ FluxFeatures flux_features_of_samples(const std::vector<float>& s, const BandFlu
         return k;
       },
       cfg);
+}
+
+std::string tempo_range_problem(double min_bpm, double max_bpm) {
+  const auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  for (double v : {min_bpm, max_bpm})
+    if (!std::isfinite(v) || v < kSlowestUserBpm || v > kFastestUserBpm)
+      return "a tempo range must lie within " + num(kSlowestUserBpm) + "-" + num(kFastestUserBpm) + " bpm, not " + num(min_bpm) + "-" + num(max_bpm);
+  if (!(max_bpm >= 1.1 * min_bpm))
+    return "a tempo range of " + num(min_bpm) + "-" + num(max_bpm) + " bpm is too narrow: the fastest tempo must be at least 10 % above the slowest";
+  return {};
 }
 
 BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfig& config) {

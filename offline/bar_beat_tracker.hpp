@@ -33,6 +33,12 @@ struct BarBeats {
   bool silent = false;
 };
 
+// The tempo range a user may give (--min-bpm / --max-bpm, the web form): within 40-240 bpm, since the
+// state space grows with the slowest period (and with it the live callback's work), and at least 10 %
+// wide, room for a song's own drift. Empty when valid, else what is wrong.
+inline constexpr double kSlowestUserBpm = 40, kFastestUserBpm = 240;
+std::string tempo_range_problem(double min_bpm, double max_bpm);
+
 BarBeats track_bar_beats(const FluxFeatures& features, const RhythmModel& model = RhythmModel::builtin(),
                          const BarPointerConfig& config = {});
 // The configuration track_bar_beats decodes with, at the features' frame rate.

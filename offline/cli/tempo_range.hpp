@@ -5,22 +5,17 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "rt/beat/bar_pointer.hpp"
+#include "offline/bar_beat_tracker.hpp"
 
 namespace d2m::cli {
 
-// Bounds of the range: the state space grows with the slowest period, and with it the live callback's work.
-inline constexpr double kSlowestBpm = 40, kFastestBpm = 240;
-
 inline void add_tempo_range(CLI::App* cmd, double& min_bpm, double& max_bpm) {
-  cmd->add_option("--min-bpm", min_bpm, "Slowest tempo the beat tracker considers")->check(finite_range(kSlowestBpm, kFastestBpm))->capture_default_str();
-  cmd->add_option("--max-bpm", max_bpm, "Fastest tempo the beat tracker considers")->check(finite_range(kSlowestBpm, kFastestBpm))->capture_default_str();
+  cmd->add_option("--min-bpm", min_bpm, "Slowest tempo the beat tracker considers")->check(finite_range(kSlowestUserBpm, kFastestUserBpm))->capture_default_str();
+  cmd->add_option("--max-bpm", max_bpm, "Fastest tempo the beat tracker considers")->check(finite_range(kSlowestUserBpm, kFastestUserBpm))->capture_default_str();
 }
 
-// A range narrower than 10 % leaves no room for a song's own drift.
 inline void check_tempo_range(double min_bpm, double max_bpm) {
-  if (!(max_bpm >= 1.1 * min_bpm))
-    throw InputError("--min-bpm " + num(min_bpm) + " and --max-bpm " + num(max_bpm) + ": the fastest tempo must be at least 10 % above the slowest");
+  if (const std::string why = tempo_range_problem(min_bpm, max_bpm); !why.empty()) throw InputError("--min-bpm / --max-bpm: " + why);
 }
 
 }  // namespace d2m::cli

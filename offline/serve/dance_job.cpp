@@ -19,7 +19,9 @@ namespace fs = std::filesystem;
 void run_dance_job(const DanceJobInput& in, const std::function<void(double, const char*)>& progress) {
   // Progress shares, a rough guide for the bar (not measured): the analysis half, the dances 30 %, the figures the rest.
   progress(0.0, "analysis");
-  const MusicAnalysis music = analyze_music((in.dir / in.song_file).string(), [&](double f) { progress(0.5 * f, "analysis"); });
+  BarPointerConfig tracker;
+  tracker.min_bpm = in.min_bpm, tracker.max_bpm = in.max_bpm;
+  const MusicAnalysis music = analyze_music((in.dir / in.song_file).string(), [&](double f) { progress(0.5 * f, "analysis"); }, tracker);
   const std::string analysis = analysis_json(music).dump();
   write_file_atomically((in.dir / "analysis.json").string(), [&](std::ostream& o) { o << analysis << '\n'; });
   const double per_dance = 0.3 / in.variations;

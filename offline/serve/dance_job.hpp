@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "rt/beat/bar_pointer.hpp"
 #include "rt/motion/motion_db.hpp"
 
 namespace d2m::serve {
@@ -17,6 +18,7 @@ struct DanceJobInput {
   const MotionDatabase* db = nullptr;
   std::uint32_t seed = 1;
   int variations = 1;
+  double min_bpm = BarPointerConfig{}.min_bpm, max_bpm = BarPointerConfig{}.max_bpm;  // the tempi the tracker considers
 };
 
 // Results: analysis.json, dance-K.bvh and report-K.json for K = 1..N, figures/*.png (Fig. 1 of the first

@@ -13,6 +13,7 @@
 #include "job_runner.hpp"
 #include "job_store.hpp"
 #include "motion_catalogue.hpp"
+#include "offline/bar_beat_tracker.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
 #include "rt/core/executable_path.hpp"
@@ -107,6 +108,8 @@ json job_json(const JobRecord& j, int queue_position) {
             {"motions", j.motions},
             {"seed", j.seed},
             {"variations", j.variations},
+            {"min_bpm", j.min_bpm},
+            {"max_bpm", j.max_bpm},
             {"created", j.created},
             {"page_url", "/jobs/" + j.id}};
   const std::string base = "/api/jobs/" + j.id;
@@ -242,6 +245,21 @@ void run_server(const ServeOptions& opt, const std::function<void(const std::str
     } catch (const std::exception&) {
       return fail(res, 400, "seed must be a whole number from 0 to 4294967295 and variations from 1 to " + std::to_string(opt.max_variations));
     }
+    // The tempo range, optional: numbers in bpm (an empty field is the default, as a form sends it).
+    for (auto [part, value] : {std::pair{"min_bpm", &job.min_bpm}, std::pair{"max_bpm", &job.max_bpm}}) {
+      if (!req.has_file(part)) continue;
+      const std::string s = req.get_file_value(part).content;
+      if (s.empty()) continue;
+      size_t used = 0;
+      double v = std::nan("");
+      try {
+        v = std::stod(s, &used);
+      } catch (const std::exception&) {
+      }
+      if (used != s.size() || !std::isfinite(v)) return fail(res, 400, std::string(part) + " must be a number of beats per minute, not " + printable(s));
+      *value = v;
+    }
+    if (const std::string why = tempo_range_problem(job.min_bpm, job.max_bpm); !why.empty()) return fail(res, 400, "min_bpm / max_bpm: " + why);
     job.id = JobStore::new_id();
     job.song_name = display_name(audio.filename);
     job.song_file = "song." + safe_extension(audio.filename);

@@ -113,7 +113,8 @@ void JobRunner::work() {
       const JobProcessResult r = run_job_process(
           job_exe_,
           {"serve-job", "--dir", store_.dir(id).string(), "--song", snapshot.song_file, "--db", lib->db_file, "--seed",
-           std::to_string(snapshot.seed), "--variations", std::to_string(snapshot.variations)},
+           std::to_string(snapshot.seed), "--variations", std::to_string(snapshot.variations), "--min-bpm",
+           std::to_string(snapshot.min_bpm), "--max-bpm", std::to_string(snapshot.max_bpm)},
           job_timeout_s_, [&](double f, const std::string& stage) {
             std::lock_guard<std::mutex> g(mu_);
             jobs_[id].progress = std::clamp(f, 0.0, 1.0);

@@ -33,7 +33,8 @@ JobState state_from(const std::string& s) {
 json to_json(const JobRecord& j) {
   return {{"id", j.id},           {"state", to_string(j.state)}, {"progress", j.progress}, {"stage", j.stage},
           {"error", j.error},     {"song_name", j.song_name},    {"song_file", j.song_file}, {"motions", j.motions},
-          {"seed", j.seed},       {"variations", j.variations},  {"song_s", j.song_s},       {"created", j.created},
+          {"seed", j.seed},       {"variations", j.variations},  {"min_bpm", j.min_bpm},     {"max_bpm", j.max_bpm},
+          {"song_s", j.song_s},   {"created", j.created},
           {"finished", j.finished}, {"interrupted", j.interrupted}};
 }
 
@@ -49,6 +50,8 @@ JobRecord from_json(const json& v) {
   j.motions = v.at("motions").get<std::string>();
   j.seed = v.at("seed").get<std::uint32_t>();
   j.variations = v.at("variations").get<int>();
+  j.min_bpm = v.value("min_bpm", j.min_bpm);  // jobs stored before the range was asked for have the defaults
+  j.max_bpm = v.value("max_bpm", j.max_bpm);
   j.song_s = v.at("song_s").get<double>();
   j.created = v.at("created").get<double>();
   j.finished = v.at("finished").get<double>();

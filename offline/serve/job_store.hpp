@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "rt/beat/bar_pointer.hpp"
+
 namespace d2m::serve {
 
 enum class JobState { queued, running, done, failed };
@@ -23,6 +25,7 @@ struct JobRecord {
   std::string motions;      // the library's name
   std::uint32_t seed = 1;
   int variations = 1;
+  double min_bpm = BarPointerConfig{}.min_bpm, max_bpm = BarPointerConfig{}.max_bpm;  // the tempi the tracker considers
   double song_s = 0;
   double created = 0;       // Unix seconds
   double finished = 0;

@@ -138,6 +138,33 @@ std::string demo_song_wav(const fs::path& dir, double seconds = 0) {
   return file_bytes(p);
 }
 
+// The form's tempo range reaches the tracker: a bare 90-bpm click track, which the tracker alone takes at
+// twice its tempo, is analysed at 90 when the form says 70-130; empty fields are the defaults.
+TEST(Serve, ATempoRangeFromTheFormReachesTheTracker) {
+  const auto dir = test::temp_dir("serve-tempo");
+  Server server(dir, "--workers 1");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  write_wav_mono((dir / "clicks.wav").string(), test::click_track(90, 20, 0.5, 22050), 22050);
+  auto r = post_song(c, file_bytes(dir / "clicks.wav"), "clicks.wav", {{"min_bpm", "70", "", ""}, {"max_bpm", "130", "", ""}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 202) << r->body;
+  const std::string id = json::parse(r->body)["id"];
+  const json job = wait_done(c, id);
+  ASSERT_EQ(job["state"], "done") << job.dump();
+  EXPECT_EQ(job["min_bpm"], 70.0);
+  EXPECT_EQ(job["max_bpm"], 130.0);
+  auto a = c.Get("/api/jobs/" + id + "/analysis.json");
+  ASSERT_TRUE(a && a->status == 200);
+  EXPECT_NEAR(json::parse(a->body)["tempo_bpm"].get<double>(), 90.0, 2.0);
+  auto d = post_song(c, file_bytes(dir / "clicks.wav"), "clicks.wav", {{"min_bpm", "", "", ""}, {"max_bpm", "", "", ""}});
+  ASSERT_TRUE(d);
+  ASSERT_EQ(d->status, 202) << d->body;
+  const json defaults = wait_done(c, json::parse(d->body)["id"]);
+  EXPECT_EQ(defaults["min_bpm"], 55.0);
+  EXPECT_EQ(defaults["max_bpm"], 215.0);
+}
+
 TEST(Serve, AJobGoesFromUploadToEveryResultFile) {
   const auto dir = test::temp_dir("serve-job");
   Server server(dir, "--workers 1");
@@ -235,6 +262,9 @@ TEST(Serve, BadRequestsGetTheirStatusAndReason) {
   expect(post_song(c, short_wav, "a.wav", {{"seed", "-3", "", ""}}), 400, "seed must be");
   expect(post_song(c, short_wav, "a.wav", {{"variations", "99", "", ""}}), 400, "variations from 1 to 8");
   expect(post_song(c, short_wav, "a.wav", {{"motions", "../etc", "", ""}}), 400, "no motion library named ../etc");
+  expect(post_song(c, short_wav, "a.wav", {{"min_bpm", "130", "", ""}, {"max_bpm", "120", "", ""}}), 400, "too narrow");
+  expect(post_song(c, short_wav, "a.wav", {{"max_bpm", "300", "", ""}}), 400, "within 40-240 bpm");
+  expect(post_song(c, short_wav, "a.wav", {{"min_bpm", "fast", "", ""}}), 400, "min_bpm must be a number");
   expect(c.Get("/api/jobs/0123456789abcdef0123456789abcdef"), 404, "no such job");
   expect(c.Get("/api/jobs/0123456789abcdef0123456789abcdef/song"), 404, "no such job");
   expect(c.Get("/api/jobs/0123456789ABCDEF0123456789ABCDEF"), 404, "not found");

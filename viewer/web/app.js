@@ -60,6 +60,9 @@ function upload() {
   data.append('motions', $('motions').value);
   data.append('seed', $('seed').value);
   data.append('variations', $('variations').value);
+  // Left empty, the tracker's own range.
+  if ($('min-bpm').value) data.append('min_bpm', $('min-bpm').value);
+  if ($('max-bpm').value) data.append('max_bpm', $('max-bpm').value);
   showError('');
   $('submit').disabled = true;
   setProgress(0, 'uploading');
