@@ -65,6 +65,7 @@ std::string tempo_range_problem(double min_bpm, double max_bpm) {
   for (double v : {min_bpm, max_bpm})
     if (!std::isfinite(v) || v < kSlowestUserBpm || v > kFastestUserBpm)
       return "a tempo range must lie within " + num(kSlowestUserBpm) + "-" + num(kFastestUserBpm) + " bpm, not " + num(min_bpm) + "-" + num(max_bpm);
+  if (!(max_bpm > min_bpm)) return "in a tempo range of " + num(min_bpm) + "-" + num(max_bpm) + " bpm the fastest tempo is not above the slowest";
   if (!(max_bpm >= 1.1 * min_bpm))
     return "a tempo range of " + num(min_bpm) + "-" + num(max_bpm) + " bpm is too narrow: the fastest tempo must be at least 10 % above the slowest";
   return {};

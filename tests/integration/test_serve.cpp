@@ -262,7 +262,8 @@ TEST(Serve, BadRequestsGetTheirStatusAndReason) {
   expect(post_song(c, short_wav, "a.wav", {{"seed", "-3", "", ""}}), 400, "seed must be");
   expect(post_song(c, short_wav, "a.wav", {{"variations", "99", "", ""}}), 400, "variations from 1 to 8");
   expect(post_song(c, short_wav, "a.wav", {{"motions", "../etc", "", ""}}), 400, "no motion library named ../etc");
-  expect(post_song(c, short_wav, "a.wav", {{"min_bpm", "130", "", ""}, {"max_bpm", "120", "", ""}}), 400, "too narrow");
+  expect(post_song(c, short_wav, "a.wav", {{"min_bpm", "130", "", ""}, {"max_bpm", "120", "", ""}}), 400, "not above the slowest");
+  expect(post_song(c, short_wav, "a.wav", {{"min_bpm", "120", "", ""}, {"max_bpm", "125", "", ""}}), 400, "too narrow");
   expect(post_song(c, short_wav, "a.wav", {{"max_bpm", "300", "", ""}}), 400, "within 40-240 bpm");
   expect(post_song(c, short_wav, "a.wav", {{"min_bpm", "fast", "", ""}}), 400, "min_bpm must be a number");
   expect(c.Get("/api/jobs/0123456789abcdef0123456789abcdef"), 404, "no such job");
