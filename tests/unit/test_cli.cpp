@@ -227,8 +227,6 @@ double f_measure(const std::vector<double>& ref, const std::vector<double>& est)
   return 2.0 * hits / static_cast<double>(ref.size() + est.size());
 }
 
-// What phones and music stores give people: AAC in M4A, read through FFmpeg's libraries, with the same
-// beats as the WAV it was made from, and the same refusal when it is cut short.
 // --min-bpm / --max-bpm: a user who knows a song's tempo range can say so, and both trackers keep to it.
 // A bare 90-bpm click track says nothing of its level (the built-in model may take it at 180); told
 // 70-130 bpm, offline and live give its own beats. A range that is reversed, too narrow or out of bounds
@@ -283,6 +281,8 @@ TEST(Cli, ATempoRangeHoldsTheTrackersToIt) {
   std::filesystem::remove_all(dir);
 }
 
+// What phones and music stores give people: AAC in M4A, read through FFmpeg's libraries, with the same
+// beats as the WAV it was made from, and the same refusal when it is cut short.
 TEST(Cli, M4aGivesTheBeatsOfItsWavAndACutOneIsRefused) {
   ASSERT_EQ(std::system("command -v ffmpeg > /dev/null"), 0) << "ffmpeg is not installed (scripts/setup.sh installs it)";
   const auto dir = test::temp_dir("m4a");
