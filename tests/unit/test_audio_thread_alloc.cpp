@@ -1,16 +1,19 @@
-// The audio-callback discipline, checked: over a whole song, OnlineBarTracker::process() and the live
-// engine's callback (mixing, libsamplerate, tracker, intensity, event queue) allocate nothing. Every
-// operator new in this program is counted while the flag is up, and so is every malloc, calloc and
-// realloc (C libraries such as libsamplerate allocate with those) unless a sanitizer owns malloc.
+// The audio-callback discipline, checked: over a whole song, at the default tempo range and at the
+// widest a user may give, OnlineBarTracker::process() and the live engine's callback (mixing,
+// libsamplerate, tracker, intensity, event queue) allocate nothing. Every operator new in this program
+// is counted while the flag is up, and so is every malloc, calloc and realloc (C libraries such as
+// libsamplerate allocate with those) unless a sanitizer owns malloc.
 #include <gtest/gtest.h>
 
 // The counting operator new below pairs with free() on purpose.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
+#include "offline/bar_beat_tracker.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/live/live_engine.hpp"
@@ -73,11 +76,21 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 namespace d2m {
 namespace {
 
-TEST(AudioThread, OnlineTrackerProcessAllocatesNothing) {
+struct TempoRange {
+  double min_bpm, max_bpm;
+};
+class OnlineTracker : public ::testing::TestWithParam<TempoRange> {};
+
+// At the default tempo range and at the widest a user may ask for, whose state space is about twice
+// as large: every state is allocated at construction either way.
+TEST_P(OnlineTracker, ProcessAllocatesNothing) {
   DemoSongSpec spec;
   spec.rate = 44100;
   const DemoSong song = generate_demo_song(spec);
-  OnlineBarTracker tracker;
+  OnlineBarConfig cfg;
+  cfg.space.min_bpm = GetParam().min_bpm;
+  cfg.space.max_bpm = GetParam().max_bpm;
+  OnlineBarTracker tracker(cfg);
   MusicEvent e;
   int beats = 0;
   g_allocations = 0;
@@ -94,11 +107,12 @@ TEST(AudioThread, OnlineTrackerProcessAllocatesNothing) {
   EXPECT_EQ(g_allocations.load(), 1);
 }
 
-class EngineCallback : public ::testing::TestWithParam<int> {};
+INSTANTIATE_TEST_SUITE_P(Ranges, OnlineTracker,
+                         ::testing::Values(TempoRange{BarPointerConfig{}.min_bpm, BarPointerConfig{}.max_bpm},
+                                           TempoRange{kSlowestUserBpm, kFastestUserBpm}));
 
-// The whole callback of the live engine at 48 kHz, for a song's length, at 64, 128 and 256 frames.
-TEST_P(EngineCallback, AllocatesNothing) {
-  const int period = GetParam();
+// The whole callback of the live engine at 48 kHz for a song's length: the allocations made while it ran.
+long engine_callback_allocations(int period, const TempoRange& range, std::uint64_t* beats) {
   DemoSongSpec spec;
   spec.rate = 48000;
   const DemoSong song = generate_demo_song(spec);
@@ -107,6 +121,8 @@ TEST_P(EngineCallback, AllocatesNothing) {
   cfg.input_rate = 48000;
   cfg.freewheel = true;
   cfg.verbose = false;
+  cfg.min_bpm = range.min_bpm;
+  cfg.max_bpm = range.max_bpm;
   LiveEngine engine(db, cfg);
   engine.start();
   long during = 0;
@@ -120,8 +136,23 @@ TEST_P(EngineCallback, AllocatesNothing) {
     engine.wait_caught_up();  // the engine thread allocates as it likes, but not while we count
   }
   engine.stop();
-  EXPECT_EQ(during, 0);
-  EXPECT_GT(engine.stats().beats, 20u);
+  *beats = engine.stats().beats;
+  return during;
+}
+
+class EngineCallback : public ::testing::TestWithParam<int> {};
+
+// At 64, 128 and 256 frames, the default tempo range.
+TEST_P(EngineCallback, AllocatesNothing) {
+  std::uint64_t beats = 0;
+  EXPECT_EQ(engine_callback_allocations(GetParam(), {BarPointerConfig{}.min_bpm, BarPointerConfig{}.max_bpm}, &beats), 0);
+  EXPECT_GT(beats, 20u);
+}
+
+TEST(EngineCallbackWidestRange, AllocatesNothing) {
+  std::uint64_t beats = 0;
+  EXPECT_EQ(engine_callback_allocations(64, {kSlowestUserBpm, kFastestUserBpm}, &beats), 0);
+  EXPECT_GT(beats, 20u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Periods, EngineCallback, ::testing::Values(64, 128, 256));
