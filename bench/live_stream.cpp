@@ -4,12 +4,14 @@
 //              timestamps' step, the publication interval's jitter (p99, max), the callback's CPU time
 //              per period (mean, max), the planner's step time, and beat events' lead over the beat.
 //   hour     - freewheel through one hour of audio (the demo song looped); resident memory every 10 min.
-//   The pacing run can be longer, at one period: `live_stream pacing 600 64` (issue 12's 10 minutes).
+//   The pacing run can be longer, at one period: `live_stream pacing 600 64` (issue 12's 10 minutes),
+//   and at another tempo range (`live_stream pacing 60 64 40 240`: the widest a user may give, whose
+//   state space is the largest).
 //   Beside the callback, each period also runs a control: fixed arithmetic on a cached buffer, as long
 //   as the callback's mean, timed the same way. What stalls the machine (an interrupt's work charged to
 //   the running thread, the hypervisor taking the core) stalls the control as often; what the callback
 //   itself does only stalls the callback. Memory is locked first, as `d2m live` does.
-// Usage: live_stream [pacing [SECONDS PERIOD]|hour|all]
+// Usage: live_stream [pacing [SECONDS PERIOD [MIN_BPM MAX_BPM]]|hour|all]
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -28,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "offline/bar_beat_tracker.hpp"
 #include "offline/demo_song.hpp"
 #include "offline/motion_library.hpp"
 #include "rt/core/memory_lock.hpp"
@@ -65,10 +68,12 @@ long rss_kib() {
   return rss * (::sysconf(_SC_PAGESIZE) / 1024);
 }
 
-void pacing(const MotionDatabase& db, const DemoSong& song, int period, double seconds) {
+void pacing(const MotionDatabase& db, const DemoSong& song, int period, double seconds, double min_bpm, double max_bpm) {
   LiveEngineConfig cfg;
   cfg.input_rate = 48000;
   cfg.verbose = false;
+  cfg.min_bpm = min_bpm;
+  cfg.max_bpm = max_bpm;
   LiveEngine engine(db, cfg);
   const MemoryLock memory = lock_process_memory();
   engine.start();
@@ -150,7 +155,7 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period, double s
   double control_mean = 0;
   for (double c : control_us) control_mean += c;
   control_mean /= static_cast<double>(std::max<size_t>(1, control_us.size()));
-  std::printf("pacing  period %3d %s\n", period, memory.detail.c_str());
+  std::printf("pacing  period %3d tempo range %.0f-%.0f bpm; %s\n", period, min_bpm, max_bpm, memory.detail.c_str());
   std::printf("pacing  period %3d control (fixed work as long as the callback's mean, after it in each period): mean %.1f us, p99.9 %.1f us, max %.1f us "
               "(%.2f%% / %.2f%% of the period); periods over 10%% since the control started: callback %td, control %td of %zu\n",
               period, control_mean, pct(control_us, 0.999), pct(control_us, 1.0), 100 * pct(control_us, 0.999) / period_us,
@@ -198,16 +203,20 @@ int main(int argc, char** argv) {
   DemoSongSpec spec;
   spec.rate = 48000;
   const DemoSong song = generate_demo_song(spec);
+  const LiveEngineConfig defaults;
   if (what == "pacing" && argc > 3) {
     const double seconds = std::atof(argv[2]);
     const int period = std::atoi(argv[3]);
-    if (!(seconds > 0 && seconds <= 7200) || period < 16 || period > 8192) {
-      std::fprintf(stderr, "live_stream: pacing SECONDS (0-7200] PERIOD [16-8192]\n");
+    const double min_bpm = argc > 5 ? std::atof(argv[4]) : defaults.min_bpm;
+    const double max_bpm = argc > 5 ? std::atof(argv[5]) : defaults.max_bpm;
+    const std::string range_problem = tempo_range_problem(min_bpm, max_bpm);
+    if (!(seconds > 0 && seconds <= 7200) || period < 16 || period > 8192 || !range_problem.empty()) {
+      std::fprintf(stderr, "live_stream: pacing SECONDS (0-7200] PERIOD [16-8192] [MIN_BPM MAX_BPM] %s\n", range_problem.c_str());
       return 2;
     }
-    pacing(db, song, period, seconds);
+    pacing(db, song, period, seconds, min_bpm, max_bpm);
   } else if (what == "pacing" || what == "all") {
-    for (int p : {64, 128, 256}) pacing(db, song, p, 10.0);
+    for (int p : {64, 128, 256}) pacing(db, song, p, 10.0, defaults.min_bpm, defaults.max_bpm);
   }
   if (what == "hour" || what == "all") hour(db, song);
   return 0;

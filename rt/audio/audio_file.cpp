@@ -86,7 +86,11 @@ std::string oversized_chunk(const std::string& path, std::uintmax_t file_size) {
 
 AudioFileReader::AudioFileReader(const std::string& path, double target_rate) : path_(path), target_rate_(target_rate) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such audio file");
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    // A directory or a device exists, and "no such file" would send the user looking for a typo.
+    if (std::filesystem::exists(path, ec)) throw InputError(path + ": not a regular file, so not an audio file");
+    throw InputError(path + ": no such audio file");
+  }
   if (std::filesystem::file_size(path, ec) == 0) throw NotAudioError(path + ": empty file, not audio");
   if (const std::string why = oversized_chunk(path, std::filesystem::file_size(path, ec)); !why.empty())
     throw InputError(path + ": damaged WAV: " + why);

@@ -75,6 +75,16 @@ TEST(Cli, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(i.exit_code, 2);
   EXPECT_NE(i.output.find("bad magic"), std::string::npos) << i.output;
   EXPECT_EQ(test::run_d2m("motion-plot " + (dir / "nothing.bvh").string() + " -o " + (dir / "x.png").string()).exit_code, 2);
+
+  // A song that is not there and a path that is there but is no file are told apart.
+  const auto missing = test::run_d2m("beats " + (dir / "no-song.wav").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("no such audio file"), std::string::npos) << missing.output;
+  for (const std::string& not_file : {dir.string(), std::string("/dev/null")}) {
+    const auto r2 = test::run_d2m("beats " + not_file);
+    EXPECT_EQ(r2.exit_code, 2) << not_file;
+    EXPECT_NE(r2.output.find("not a regular file"), std::string::npos) << r2.output;
+  }
 }
 
 // A song file cut short (a copy or a download that stopped): libsndfile would play what is there, so the
