@@ -167,6 +167,14 @@ void pacing(const MotionDatabase& db, const DemoSong& song, int period, double s
     std::printf(" %.0f us at %.2f s;", cb_us[i], static_cast<double>(i) * period / 48000), ++shown;
   }
   if (!first) std::printf("\n");
+  // The slowest few wherever they fell (the list above stops at the first dozen).
+  std::vector<size_t> order(cb_us.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const size_t top = std::min<size_t>(5, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(top), order.end(), [&](size_t a, size_t b) { return cb_us[a] > cb_us[b]; });
+  std::printf("pacing  period %3d slowest callbacks:", period);
+  for (size_t k = 0; k < top; ++k) std::printf(" %.0f us at %.2f s;", cb_us[order[k]], static_cast<double>(order[k]) * period / 48000);
+  std::printf("\n");
 }
 
 void hour(const MotionDatabase& db, const DemoSong& song) {
