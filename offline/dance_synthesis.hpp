@@ -26,10 +26,7 @@ struct DanceOptions {
   double two_beat_penalty = 8.0;  // for a piece that spans two beats (one beat without a stop)
   // A join of two pieces whose stop is shallow (W rises less than stop_depth median Ws into the keyframe,
   // or out of it, at a seam or within a clip) costs up to stop_weight: the dance would not visibly stop
-  // on the beat. Measured with the salsa
-  // library on the reference songs over three seeds, against none and intensity weight 2: BAS 0.295 ->
-  // 0.307, intensity Spearman 0.513 -> 0.581, beats with a keyframe unchanged (0.73), seam acceleration
-  // p99 46 -> 52 (the source clips' 57.5).
+  // on the beat (measured: bench/parameters.md).
   double stop_weight = 3.0;
   double stop_depth = 0.3;
   double repeat_penalty = 3.0;    // for a piece used among the last 16: no looping between two poses

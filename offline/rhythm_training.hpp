@@ -28,7 +28,7 @@ struct RhythmTraining {
   int cells = 16;       // per beat
   int components = 4;   // Gaussians per cell
   // Beats per bar the model knows. 2 (6/8 felt in 2, from the generated songs in six) is left out by
-  // default: with it, 4/4 songs were taken at 1.5 times their period (cross-validated F 0.796 -> 0.773).
+  // default: with it, 4/4 songs were taken at 1.5 times their period (bench/parameters.md).
   std::vector<int> meters = {3, 4};
   // A meter is modelled (a kind per beat) when the clips hold at least this many of its bars.
   int min_bars = 100;

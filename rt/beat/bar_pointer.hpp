@@ -21,16 +21,16 @@ namespace d2m {
 struct BarPointerConfig {
   double frame_rate = 44100.0 / 512;
   double min_bpm = 55, max_bpm = 215;  // madmom's defaults
-  double transition_lambda = 100;      // madmom's default (cross-validated F at 30 / 100 / 300: 0.749 / 0.796 / 0.769)
+  double transition_lambda = 100;      // madmom's default; the values tried: bench/parameters.md
   double meter_change = 1e-6;          // probability per bar of changing the meter
   // Preferred tempo (van Noorden & Moelants 1999, Moelants 2002: near 120 bpm), a log-normal over
   // tempo `prior_octaves` wide, applied to the start and, raised to prior_weight, to every beat.
-  // Weighed at every beat it fixed no tempo octave without breaking fast songs (cross-validated F at
-  // weight 0, 1, 3, 10: 0.796, 0.796, 0.783, 0.774), so by default it weighs the start only.
+  // Weighed at every beat it fixed no tempo octave without breaking fast songs, so by default it
+  // weighs the start only (bench/parameters.md).
   double prior_bpm = 120, prior_octaves = 1.0, prior_weight = 0.0;
   // The observations' log-likelihoods are scaled by this: neighbouring frames are far from independent
   // (an onset spans several), so unscaled they outweigh the transitions and the tempo preference.
-  // Cross-validated on the reference clips (offline F): 0.1 0.781, 0.2 0.793, 0.3 0.796, 0.5 0.774, 1 0.750.
+  // Chosen by cross-validation (bench/parameters.md).
   double observation_weight = 0.3;
 };
 

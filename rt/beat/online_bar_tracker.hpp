@@ -28,15 +28,15 @@ struct OnlineBarConfig {
   double sample_rate = 44100.0;  // input rate; the constant-Q transform runs at half of it
   int hop = 512;                 // input samples per hop (11.6 ms), one feature frame
   BarPointerConfig space;        // its frame_rate is set from sample_rate / hop
-  // Mixing the start distribution back in every frame lets lost hypotheses regrow, but on the reference
-  // clips (online F, in-sample model) any amount cost accuracy: 1e-4 0.733, 1e-9 0.792, 1e-15 0.829, 0
-  // 0.854, since the off-beat regrows as fast as a new song would. A pause resets instead (reset()).
+  // Mixing the start distribution back in every frame lets lost hypotheses regrow, but any amount cost
+  // accuracy (bench/parameters.md): the off-beat regrows as fast as a new song would. A pause resets
+  // instead (reset()).
   double reset_probability = 0.0;
   double level_change_s = 2.0;   // a new tempo octave must hold more of the posterior this long
   double meter_change_s = 4.0;   // and a new meter this long (bars are slower evidence than beats)
   double tempo_group = 0.08;     // periods within this relative distance are one tempo hypothesis
-  // A prediction that disagrees with the schedule this many periods running re-phases it (on the
-  // reference clips, in-sample online F: 1 0.733, 2 0.727, 4 0.737 -- no real difference).
+  // A prediction that disagrees with the schedule this many periods running re-phases it (1, 2 and 4
+  // made no real difference: bench/parameters.md).
   double rephase_periods = 1.0;
   // The first beat (after the start, or a reset) waits until the tempo hypothesis holds this share of
   // the posterior, or meter_change_s has passed: committed from the prior's spread, the first beats

@@ -2,9 +2,8 @@
 // The onset component of paper eq. 7, frame by frame:
 //   d(t,k) = max(X(t,k), X(t+1,k)) - PrevPow   if min(X(t,k), X(t+1,k)) >= PrevPow, else 0,
 //   PrevPow = max(X(t-1,k), X(t-1,k-1), X(t-1,k+1)),   D(t) = sum_k d(t,k).
-// X is log-compressed CQT magnitude (log(1 + 1000|c|)), so that quiet instruments' onsets count. (Raw
-// magnitudes scored a little higher on the reference clips, F 0.549 against 0.525, but let a loud kick
-// drum on beats 1 and 3 halve the tempo of the demo song; gains 10 and 100 did the same.)
+// X is log-compressed CQT magnitude (log(1 + 1000|c|)), so that quiet instruments' onsets count: with
+// raw magnitudes a loud kick drum on beats 1 and 3 halved the demo song's tempo (bench/parameters.md).
 // Needs X(t+1): D(t) is known one frame after X(t) arrives, a latency of one hop.
 #include <vector>
 

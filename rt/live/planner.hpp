@@ -42,23 +42,20 @@ struct PlannerConfig {
   double seam_weight = 1.0;
   double intensity_weight = 2.0;
   // Per beat beyond the first that a piece spans, and for a warp outside [min_scale, max_scale]: a stop on
-  // every beat is worth a faster piece (on the reference songs, 0.6 and 6 gave 54 % of beats a beat-locked
-  // keyframe, 2 and 2 give 60 %; the fast songs gain most).
+  // every beat is worth a faster piece: the fast songs' beats get more beat-locked keyframes
+  // (bench/parameters.md).
   double extra_beat_penalty = 2.0;
   double fallback_penalty = 2.0;
   double repeat_penalty = 1.5;
   // As offline (offline/dance_synthesis.hpp): a beat-locked join whose stop is shallow (W rises less than
   // stop_depth median Ws out of the keyframe the next piece leaves, or into the keyframe it ends on)
-  // costs up to stop_weight per side: the dancer would glide through the beat. Live with the salsa
-  // library (bench/live_dance_quality.sh) BAS 0.245 without it, 0.257 at 3, 0.244 at 6; the built-in
-  // library's stops are all deep, and its alignment does not move.
+  // costs up to stop_weight per side: the dancer would glide through the beat (bench/parameters.md;
+  // the built-in library's stops are all deep, so it matters for captured libraries).
   double stop_weight = 3.0;
   double stop_depth = 0.3;
   double jitter = 0.05;
-  // Weight of the best next piece's cost in judging a piece (0: greedy, one piece at a time). With the
-  // salsa library live (21 reference songs), true beats with a beat-locked keyframe within 50 ms: 60.8 %
-  // greedy, 65.7 % at 0.25, 68.4 % at 0.5, 67.3 % at 1; unlocked pieces 339 -> 137; BAS 0.257 -> 0.280.
-  // The built-in library fits every beat either way (77.7 %).
+  // Weight of the best next piece's cost in judging a piece (0: greedy, one piece at a time): a piece
+  // that fits this beat but leaves no good way on costs the beats after it (bench/parameters.md).
   double lookahead_weight = 0.5;
   std::uint32_t seed = 1;
 };

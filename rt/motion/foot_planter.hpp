@@ -18,10 +18,8 @@
 
 namespace d2m {
 
-// Measured with bench/live_dance_quality.sh (salsa library, foot skating against the source clips' 0.149
-// sizes/s): offline's own thresholds (0.03 high, 0.08 s, letting go at 0.15) left 0.07-0.12 on moo,
-// armygeddon and linns_basket; these leave 0.025-0.08 (0.23-0.27 without the lock), with the joint
-// accelerations' 99th percentile unchanged.
+// Looser than offline's (offline/foot_lock): with offline's thresholds the live dancer's feet still
+// skated on several songs, and these pin more contacts without stiffening the joints (bench/parameters.md).
 struct FootPlanterOptions {
   double max_height = 0.05;     // above the ankle's lowest point in the clip, in skeleton sizes
   double max_vertical = 0.3;    // vertical speed, sizes per second
