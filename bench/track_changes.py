@@ -18,6 +18,9 @@ import subprocess
 import sys
 
 import numpy as np
+from scipy.io import wavfile
+
+from score_dir import lock_in
 
 RATE = 44100
 
@@ -63,14 +66,8 @@ def make(data, out, fade_s):
         y[:len(xa)] += xa * ga
         y[start:] += xb * gb
         pair = f"{i:02d}_{name_of(a)}__{name_of(b)}"
-        pcm = (np.clip(y, -1, 1) * 32767).astype("<i2")
-        tmp = os.path.join(out, pair + ".wav.tmp")
-        with open(tmp, "wb") as f:
-            n = len(pcm) * 2
-            f.write(b"RIFF" + (36 + n).to_bytes(4, "little") + b"WAVEfmt " + (16).to_bytes(4, "little"))
-            f.write((1).to_bytes(2, "little") + (1).to_bytes(2, "little") + RATE.to_bytes(4, "little"))
-            f.write((RATE * 2).to_bytes(4, "little") + (2).to_bytes(2, "little") + (16).to_bytes(2, "little"))
-            f.write(b"data" + n.to_bytes(4, "little") + pcm.tobytes())
+        tmp = os.path.join(out, pair + ".tmp.wav")
+        wavfile.write(tmp, RATE, (np.clip(y, -1, 1) * 32767).astype(np.int16))
         os.replace(tmp, os.path.join(out, pair + ".wav"))
         with open(os.path.join(out, pair + ".beats"), "w") as f:
             for t in true_beats(b[:-5] + ".beats"):
@@ -83,15 +80,7 @@ def make(data, out, fade_s):
 
 def lock_from(ref, est, t0):
     """score_dir.py's lock-in, from the first true beat at or after t0."""
-    ref = ref[ref >= t0]
-    est = est[est >= t0 - 0.07]
-    if len(ref) == 0:
-        return float("nan")
-    ok = [np.min(np.abs(ref - e)) <= 0.07 for e in est]
-    for i in range(len(est) - 3):
-        if all(ok[i:i + 4]):
-            return max(0.0, est[i] - ref[0])
-    return float("nan")
+    return lock_in(ref[ref >= t0], est[est >= t0 - 0.07])
 
 
 def score(out, est_dir, alone_dir, data, per_pair=False):
