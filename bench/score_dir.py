@@ -107,4 +107,5 @@ def main():
                   f"downbeat F {bm[4]:.3f} meter {bm[5]:.3f}")
 
 
-main()
+if __name__ == "__main__":
+    main()
