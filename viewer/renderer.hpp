@@ -25,6 +25,8 @@ struct HudInfo {
   double lookahead_s = -1;   // < 0: not shown
   double latency_ms = -1;
   long long xruns = -1;
+  double input_dbfs = 1;     // > 0: not shown
+  bool input_quiet = false;  // below the silence gate: the dancer waits
   bool paused = false;
 };
 

@@ -196,6 +196,7 @@ void add_live(CLI::App& app) {
     std::int64_t frames_at_connect = 0;
     auto last_try = std::chrono::steady_clock::now();
     bool was_alive = true;
+    int gate_said = -1;  // what the last status line said of the silence gate: 1 quiet, 0 music, -1 nothing yet
     while (!g_stop) {
       if (win) {
         // Draw at the display's pace; the engine never waits for us.
@@ -214,6 +215,7 @@ void add_live(CLI::App& app) {
           hud.lookahead_s = st.planned_ahead_s;
           hud.latency_ms = output_latency_ms;
           hud.xruns = src ? static_cast<long long>(src->xruns()) : -1;
+          hud.input_dbfs = st.input_dbfs, hud.input_quiet = st.input_quiet;
           const viewer::InputState in = win->frame(shown, hud, dt);
           if (in.quit) break;
           if (in.closed) {
@@ -224,6 +226,19 @@ void add_live(CLI::App& app) {
         sleep_ms(4);
       } else {
         sleep_ms(jack ? 20 : 50);
+      }
+      // The silence gate's state, said when it changes, once the gate has heard a whole window: a dancer
+      // that waits for a line-in set too low is then explained on the spot.
+      if (!quiet && engine->audio_time() >= 1.5) {
+        const LiveStats st = engine->stats();
+        if (gate_said < 0 || st.input_quiet != (gate_said == 1)) {
+          gate_said = st.input_quiet ? 1 : 0;
+          if (st.input_quiet)
+            std::fprintf(stderr, "d2m live: the input is quiet (%.0f dBFS, below the %.0f dBFS gate): no beats until music plays; if it is playing, raise the input's gain\n",
+                         st.input_dbfs, engine->analyzer().silence_dbfs());
+          else
+            std::fprintf(stderr, "d2m live: music at %.0f dBFS: tracking the beat\n", st.input_dbfs);
+        }
       }
       if (src && src->frame_origin() != 0) engine->set_frame_origin(src->frame_origin() - frames_at_connect);
       if (duration > 0 && engine->audio_time() >= duration) break;

@@ -125,8 +125,9 @@ void LiveAnalyzer::run_hop() {
   for (float v : hop_) p += static_cast<double>(v) * v;
   hop_power_[hop_power_at_] = p / static_cast<double>(hop_.size());
   hop_power_at_ = (hop_power_at_ + 1) % hop_power_.size();
-  level_db_ = 10.0 * std::log10(*std::max_element(hop_power_.begin(), hop_power_.end()) + 1e-12);
-  const bool quiet = level_db_ <= cfg_.silence_dbfs;
+  const double level_db = 10.0 * std::log10(*std::max_element(hop_power_.begin(), hop_power_.end()) + 1e-12);
+  level_db_.store(static_cast<float>(level_db), std::memory_order_relaxed);
+  const bool quiet = level_db <= cfg_.silence_dbfs;
   if (quiet_ && !quiet) tracker_.reset();  // the sound after a quiet: a song starts
   quiet_ = quiet;
   MusicEvent e, level;

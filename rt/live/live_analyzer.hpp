@@ -8,6 +8,7 @@
 // Everything is allocated at construction. process() allocates nothing, takes no lock, makes no system
 // call, and its work per period is bounded by the period's length (longer periods than max_period
 // are taken max_period frames at a time).
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -56,7 +57,10 @@ class LiveAnalyzer {
   std::int64_t frames_seen() const { return frames_; }
   double input_rate() const { return cfg_.input_rate; }
   double bpm() const { return tracker_.bpm(); }
-  double level_dbfs() const { return level_db_; }
+  // The input level as the silence gate sees it (the loudest hop of the last 1.5 s, dBFS), and the gate:
+  // read from any thread, so that a user can see why the dancer waits.
+  double level_dbfs() const { return level_db_.load(std::memory_order_relaxed); }
+  double silence_dbfs() const { return cfg_.silence_dbfs; }
   const OnlineBarTracker& tracker() const { return tracker_; }
 
  private:
@@ -75,7 +79,7 @@ class LiveAnalyzer {
   std::int64_t frames_ = 0;
   std::vector<double> hop_power_;  // mean square per hop, ring
   size_t hop_power_at_ = 0;
-  double level_db_ = -120;
+  std::atomic<float> level_db_{-120.0f};
   double intensity_ = 0;   // smoothed C4-C6 constant-Q level
   int hops_to_intensity_ = 0, intensity_every_ = 1;
   int hops_to_tempo_ = 0, tempo_every_ = 1;

@@ -96,6 +96,8 @@ LiveStats LiveEngine::stats() const {
   s.holdover = in_holdover_, s.holdovers = holdovers_, s.planned_ahead_s = ahead_;
   s.planner_mean_us = plan_n_ ? plan_sum_us_ / static_cast<double>(plan_n_) : 0.0, s.planner_max_us = plan_max_us_;
   s.dropped_writes = (log_ ? log_->dropped() : 0) + (recorder_ ? recorder_->dropped() : 0);
+  s.input_dbfs = analyzer_.level_dbfs();
+  s.input_quiet = s.input_dbfs <= analyzer_.silence_dbfs();
   return s;
 }
 

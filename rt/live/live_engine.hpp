@@ -56,6 +56,10 @@ struct LiveStats {
   double planner_mean_us = 0, planner_max_us = 0;  // time per planner update on the engine thread
   bool holdover = false;
   std::uint64_t holdovers = 0;
+  // The input level the silence gate sees (dBFS, the loudest hop of the last 1.5 s) and whether it is
+  // below the gate (no beats are reported, the dancer waits); -120 and quiet before any audio.
+  double input_dbfs = -120;
+  bool input_quiet = true;
 };
 
 class LiveEngine {

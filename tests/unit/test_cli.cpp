@@ -209,6 +209,32 @@ TEST(Cli, LiveSaysWhetherItLockedItsMemory) {
   std::filesystem::remove_all(dir);
 }
 
+// A dancer that waits is explained: the status says when the input falls below the silence gate (with
+// its level, and what to do) and when music comes back, in real time as a user would run it.
+TEST(Cli, LiveSaysWhenTheInputIsTooQuietForTheDancer) {
+  const auto dir = test::temp_dir("gate");
+  auto song = test::click_track(120, 2.5, 0.1, 44100);
+  const auto faint = test::click_track(120, 3.0, 0.1, 44100);
+  for (float v : faint) song.push_back(1e-4f * v);  // the same clicks 80 dB down
+  write_wav_mono((dir / "gate.wav").string(), song, 44100);
+  const auto [code, lines] = stderr_lines("live --motions builtin --file " + (dir / "gate.wav").string() + " --headless --no-memory-lock");
+  EXPECT_EQ(code, 0);
+  int music = -1, quiet = -1;
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    const std::string& l = lines[static_cast<size_t>(i)];
+    if (l.find("d2m live: music at ") == 0) music = i;
+    if (l.find("d2m live: the input is quiet (") == 0 && l.find("raise the input's gain") != std::string::npos) quiet = i;
+  }
+  ASSERT_GE(music, 0) << "no line for the music";
+  ASSERT_GE(quiet, 0) << "no line for the quiet";
+  EXPECT_LT(music, quiet);
+  const std::string& q = lines[static_cast<size_t>(quiet)];
+  const double db = std::stod(q.substr(q.find('(') + 1));
+  EXPECT_LT(db, -55);
+  EXPECT_GT(db, -110) << "the faint clicks' level, not silence: " << q;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace d2m
 

@@ -125,6 +125,45 @@ TEST(LiveEngine, IdlesThroughSilenceAndLocksInAgain) {
   EXPECT_NEAR(static_cast<double>(r.recorded_frames), 4000.0, 3.0);
 }
 
+// What the silence gate hears, as a user is shown it: the input level (the loudest hop of the last
+// 1.5 s) and whether it is below the gate, for music, then the same music 80 dB down, then nothing.
+TEST(LiveEngine, ReportsTheInputLevelAndTheSilenceGate) {
+  auto s = test::click_track(120, 6, 0.3, 48000);
+  float peak = 0;
+  for (float v : s) peak = std::max(peak, std::abs(v));
+  ASSERT_GT(peak, 0.1f);
+  LiveEngineConfig cfg;
+  cfg.input_rate = 48000;
+  cfg.freewheel = true;
+  cfg.verbose = false;
+  LiveEngine engine(builtin_db(), cfg);
+  engine.start();
+  const auto feed = [&](const std::vector<float>& x, float gain) {
+    std::vector<float> period(256);
+    for (size_t i = 0; i + 256 <= x.size(); i += 256) {
+      for (size_t k = 0; k < 256; ++k) period[k] = gain * x[i + k];
+      const float* ch = period.data();
+      engine.audio(&ch, 1, 256);
+      engine.wait_caught_up();
+    }
+  };
+  EXPECT_TRUE(engine.stats().input_quiet) << "nothing heard yet";
+  feed(s, 1.0f);
+  const LiveStats loud = engine.stats();
+  EXPECT_FALSE(loud.input_quiet);
+  // The loudest 11.6-ms hop of a click track: below the peak's level, above the level of its mean.
+  EXPECT_LT(loud.input_dbfs, 20 * std::log10(peak) + 0.1);
+  EXPECT_GT(loud.input_dbfs, 20 * std::log10(peak) - 20);
+  feed(s, 1e-4f);  // -80 dB: below the -55 dBFS gate
+  const LiveStats faint = engine.stats();
+  EXPECT_TRUE(faint.input_quiet);
+  EXPECT_NEAR(faint.input_dbfs, loud.input_dbfs - 80, 1.0);
+  feed(std::vector<float>(48000 * 2, 0.0f), 1.0f);
+  EXPECT_TRUE(engine.stats().input_quiet);
+  EXPECT_LT(engine.stats().input_dbfs, -100);
+  engine.stop();
+}
+
 // A song after digital silence (16-bit dither, -90 dBFS) is tracked from its first sound, as if nothing
 // had come before: the tracker starts afresh when the quiet ends, so the dither it heard (which its
 // level-free features would take for onsets) leaves nothing behind. Same beats, shifted by the silence.
