@@ -13,8 +13,8 @@
 namespace d2m {
 
 namespace {
-// Digital silence or near it (below -70 dBFS RMS over the song), or too short: no beats to find.
-bool nothing_to_track(const FluxFeatures& f) { return f.rms < 3e-4 || f.frames.size() < 8; }
+// Digital silence or near it, or too short: no beats to find.
+bool nothing_to_track(const FluxFeatures& f) { return f.rms < kSilentRms || f.frames.size() < 8; }
 
 FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const BandFluxConfig& cfg) {
   BandFlux flux(cfg);

@@ -24,6 +24,10 @@ struct FluxFeatures {
 FluxFeatures flux_features_of_file(const std::string& path, const BandFluxConfig& config = {});
 FluxFeatures flux_features_of_samples(const std::vector<float>& samples, const BandFluxConfig& config = {});
 
+// A song whose RMS is below this (-70 dBFS) is taken for digital silence or near it: dither, hum or a
+// fade's tail, with nothing to follow.
+inline constexpr double kSilentRms = 3e-4;
+
 struct BarBeats {
   std::vector<double> beats;       // seconds
   std::vector<int> beat_in_bar;    // 1 = downbeat, per beat

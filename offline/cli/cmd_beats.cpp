@@ -1,5 +1,6 @@
 // d2m beats SONG: one beat time in seconds per line (offline Viterbi, or the causal live tracker).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -67,9 +68,17 @@ void add_beats(CLI::App& app) {
                    tracker.bpm(), tracker.meter(), tracker.level_changes(), live.latency_samples());
       return;
     }
-    const BarBeats r = track_bar_beats(flux_features_of_file(song), model, bar_cfg);
+    const FluxFeatures features = flux_features_of_file(song);
+    const BarBeats r = track_bar_beats(features, model, bar_cfg);
     if (r.silent) {
-      std::fprintf(stderr, "d2m: %s: no beats: the signal is silent or has no onsets\n", song.c_str());
+      // Say which, and the level, so that a recording that is only very quiet is told apart from silence.
+      if (features.rms == 0)
+        std::fprintf(stderr, "d2m: %s: no beats: the signal is digital silence\n", song.c_str());
+      else if (features.rms < kSilentRms)
+        std::fprintf(stderr, "d2m: %s: no beats: the signal is silent (RMS %.0f dBFS; below %.0f dBFS counts as silence)\n", song.c_str(),
+                     20 * std::log10(features.rms), 20 * std::log10(kSilentRms));
+      else
+        std::fprintf(stderr, "d2m: %s: no beats: the signal is too short or has no onsets\n", song.c_str());
       return;
     }
     for (size_t i = 0; i < r.beats.size(); ++i) print(r.beats[i], r.beat_in_bar[i]);

@@ -209,6 +209,32 @@ TEST(Cli, LiveSaysWhetherItLockedItsMemory) {
   std::filesystem::remove_all(dir);
 }
 
+// No beats, and why: digital silence, a level below the silence threshold (with the level, so that a
+// recording that is only very quiet can be turned up), or a sound too short to follow.
+TEST(Cli, BeatsSayWhyASongHasNone) {
+  const auto dir = test::temp_dir("why-silent");
+  std::vector<float> faint(44100 * 4);
+  for (size_t i = 0; i < faint.size(); ++i) faint[i] = (i % 2 ? 1e-4f : -1e-4f);  // -80 dBFS
+  write_wav_mono((dir / "zero.wav").string(), std::vector<float>(44100 * 4, 0.0f), 44100);
+  write_wav_mono((dir / "faint.wav").string(), faint, 44100);
+  std::vector<float> blip(2000);  // 45 ms of a loud square wave: less than a beat
+  for (size_t i = 0; i < blip.size(); ++i) blip[i] = (i / 50) % 2 ? 0.3f : -0.3f;
+  write_wav_mono((dir / "blip.wav").string(), blip, 44100);
+  const auto said = [&](const char* name) {
+    const auto r = test::run_d2m("beats " + (dir / name).string());
+    EXPECT_EQ(r.exit_code, 0) << name;
+    return r.output;
+  };
+  EXPECT_NE(said("zero.wav").find("no beats: the signal is digital silence"), std::string::npos);
+  const std::string f = said("faint.wav");
+  const auto at = f.find("no beats: the signal is silent (RMS ");
+  ASSERT_NE(at, std::string::npos) << f;
+  EXPECT_NEAR(std::stod(f.substr(at + 36)), -80, 1.5) << f;  // 16-bit samples: -80 dBFS to within a step
+  EXPECT_NE(f.find("below -70 dBFS counts as silence"), std::string::npos) << f;
+  EXPECT_NE(said("blip.wav").find("no beats: the signal is too short or has no onsets"), std::string::npos) << said("blip.wav");
+  std::filesystem::remove_all(dir);
+}
+
 // A dancer that waits is explained: the status says when the input falls below the silence gate (with
 // its level, and what to do) and when music comes back, in real time as a user would run it.
 TEST(Cli, LiveSaysWhenTheInputIsTooQuietForTheDancer) {
