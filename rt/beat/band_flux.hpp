@@ -10,8 +10,10 @@
 //   folded into 12 pitch classes) of the last 0.2 s and that of the half second before. Chords change
 //   on downbeats far more often than elsewhere, and onsets alone barely tell a downbeat from beat 3.
 // Each feature is divided by a causal running mean of itself and compressed, log(1 + x / mean), so that
-// loudness and mix do not move the tracker. Hann frames of 2048 samples every hop (512 at 44.1 kHz: 86
-// frames/s).
+// the mix does not move the tracker, and loudness little: the log(1 + |X|) before the flux is linear in
+// quiet bands and logarithmic in loud ones, so 20 dB down moves a few songs' beats (bench/
+// rhythm_model_experiments.md, "The input's level"). Hann frames of 2048 samples every hop (512 at
+// 44.1 kHz: 86 frames/s).
 //
 // Everything is allocated at construction; process() allocates nothing and does a bounded amount of work.
 #include <array>
