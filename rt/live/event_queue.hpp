@@ -16,6 +16,10 @@ struct MusicEvent {
   double bpm = 0;
   float confidence = 0;
   float value = 0;          // intensity in dB for Intensity events
+  // Intensity events: the input level the silence gate sees (dBFS, the loudest hop of the last 1.5 s)
+  // and whether it is below the gate (no beats are reported), for stage tools and the log.
+  float input_dbfs = -120;
+  bool input_quiet = false;
   char label = 0;           // section label for Segment events
   // Beat and Downbeat events: the beat's place in its bar (1 = downbeat), the bar's index since the
   // tracker locked, and the beats per bar. Tempo events: level_change when the tracker moved to another

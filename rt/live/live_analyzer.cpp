@@ -162,6 +162,8 @@ void LiveAnalyzer::run_hop() {
     ie.frame = frames_;
     ie.time_s = static_cast<double>(tracker_.samples_seen()) / cfg_.tracker.sample_rate + to_input_s;
     ie.value = static_cast<float>(10.0 * std::log10(intensity_ + 1e-12));
+    ie.input_dbfs = static_cast<float>(level_db);
+    ie.input_quiet = quiet;
     ie.bpm = tracker_.bpm();
     out_.push(ie);
   }

@@ -123,7 +123,9 @@ void LiveEngine::handle_events(double holdover) {
         break;
       case MusicEvent::Kind::Intensity:
         planner_.on_intensity(t, e.value);
-        if (log_) log_->line("{\"type\":\"intensity\",\"t\":" + fmt("%.4f", t) + ",\"db\":" + fmt("%.2f", e.value) + "}");
+        if (log_)
+          log_->line("{\"type\":\"intensity\",\"t\":" + fmt("%.4f", t) + ",\"db\":" + fmt("%.2f", e.value) + ",\"input_dbfs\":" +
+                     fmt("%.1f", e.input_dbfs) + ",\"input_quiet\":" + (e.input_quiet ? "true" : "false") + "}");
         if (sections_.push(t, e.value)) {
           MusicEvent seg;
           seg.kind = MusicEvent::Kind::Segment;

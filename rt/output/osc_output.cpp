@@ -19,6 +19,7 @@ OscOutput::OscOutput(const std::string& target, Protocol protocol, const PoseBus
   a_phase_ = pre + "/phase", a_bar_phase_ = pre + "/bar/phase", a_beat_ = pre + "/beat", a_downbeat_ = pre + "/downbeat";
   a_lock_ = pre + "/lock", a_tempo_ = pre + "/tempo", a_intensity_ = pre + "/intensity", a_intensity_db_ = pre + "/intensity/db";
   a_segment_ = pre + "/segment", a_segment_label_ = pre + "/segment/label";
+  a_input_db_ = pre + "/input/db", a_input_quiet_ = pre + "/input/quiet";
   const auto colon = target.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 >= target.size())
     throw InputError("OSC target \"" + target + "\" is not HOST:PORT");
@@ -84,6 +85,8 @@ void OscOutput::send_event(const MusicEvent& e) {
       lo = std::min(lo, hi - 6.0f);
       send_f(a_intensity_.c_str(), std::clamp((e.value - lo) / (hi - lo), 0.0f, 1.0f));
       send_f(a_intensity_db_.c_str(), e.value);
+      send_f(a_input_db_.c_str(), e.input_dbfs);
+      send_i(a_input_quiet_.c_str(), e.input_quiet ? 1 : 0);
       break;
     }
     case MusicEvent::Kind::Segment: {

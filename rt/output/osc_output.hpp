@@ -72,6 +72,7 @@ class OscOutput {
   Protocol protocol_;
   OscOptions opt_;
   std::string a_phase_, a_bar_phase_, a_beat_, a_downbeat_, a_lock_, a_tempo_, a_intensity_, a_intensity_db_, a_segment_, a_segment_label_;
+  std::string a_input_db_, a_input_quiet_;
   const PoseBus& bus_;
   Skeleton skeleton_;
   lo_address addr_ = nullptr;

@@ -36,6 +36,8 @@ struct Received {
   std::map<std::string, int> count;
   std::set<std::string> bones;
   std::vector<double> root_wall;  // arrival times of /VMC/Ext/Root/Pos
+  std::vector<float> input_db;    // /d2m/input/db values
+  std::vector<int> input_quiet;   // /d2m/input/quiet values
 };
 
 int on_message(const char* path, const char* types, lo_arg** argv, int, lo_message, void* user) {
@@ -44,6 +46,8 @@ int on_message(const char* path, const char* types, lo_arg** argv, int, lo_messa
   r->types[path].insert(types);
   ++r->count[path];
   if (std::string(path) == "/VMC/Ext/Bone/Pos") r->bones.insert(&argv[0]->s);
+  if (std::string(path) == "/d2m/input/db" && types[0] == 'f') r->input_db.push_back(argv[0]->f);
+  if (std::string(path) == "/d2m/input/quiet" && types[0] == 'i') r->input_quiet.push_back(argv[0]->i);
   if (std::string(path) == "/VMC/Ext/Root/Pos")
     r->root_wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
   return 0;
@@ -82,6 +86,19 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
   EXPECT_EQ(rx.types["/VMC/Ext/OK"], std::set<std::string>{"iiii"});  // v2.7: loaded, calibration state and mode, tracking
   EXPECT_GE(rx.count["/d2m/beat"], 6) << "120 bpm for 6 s, after lock-in";
   EXPECT_NEAR(rx.count["/d2m/intensity"], 60, 8) << "10 per second";
+  // The input level beside it: quiet until the first click (at 0.5 s), then clicks at full scale, well
+  // above the silence gate, never quiet again.
+  EXPECT_EQ(rx.types["/d2m/input/db"], std::set<std::string>{"f"});
+  EXPECT_EQ(rx.types["/d2m/input/quiet"], std::set<std::string>{"i"});
+  EXPECT_EQ(rx.count["/d2m/input/db"], rx.count["/d2m/intensity"]);
+  ASSERT_FALSE(rx.input_db.empty());
+  EXPECT_GT(*std::min_element(rx.input_db.begin() + 20, rx.input_db.end()), -40.0f) << "after the first 2 s";
+  EXPECT_LE(*std::max_element(rx.input_db.begin(), rx.input_db.end()), 0.5f);
+  const auto heard = std::find(rx.input_quiet.begin(), rx.input_quiet.end(), 0);
+  ASSERT_NE(heard, rx.input_quiet.end());
+  EXPECT_LE(heard - rx.input_quiet.begin(), 7) << "the first click is heard within 0.7 s";
+  EXPECT_GE(heard - rx.input_quiet.begin(), 3) << "and the silence before it was quiet";
+  EXPECT_TRUE(std::all_of(heard, rx.input_quiet.end(), [](int q) { return q == 0; }));
   // The VMC stream at 100 Hz: about 600 poses in 6 s of real time.
   EXPECT_NEAR(rx.count["/VMC/Ext/Root/Pos"], 600, 40);
   for (const char* bone : {"Hips", "Spine", "Chest", "Head", "LeftUpperArm", "RightLowerArm", "LeftUpperLeg", "RightFoot"})
