@@ -20,7 +20,7 @@ import sys
 import numpy as np
 from scipy.io import wavfile
 
-from score_dir import lock_in
+from score_dir import load, lock_in
 
 RATE = 44100
 
@@ -31,14 +31,9 @@ def decode(path):
     return np.frombuffer(raw, dtype=np.float32)
 
 
-def true_beats(path):
-    return np.array([float(l.split()[0]) for l in open(path) if l.strip() and not l.startswith("#")])
-
-
-def est_beats(path):
-    if not os.path.exists(path):
-        return np.array([])
-    return np.array([float(l.split()[0]) for l in open(path) if l.strip() and not l.startswith("#")])
+def beats(path):
+    """The beat times of a beats file (score_dir.py's reader); none for a tracker that wrote no file."""
+    return load(path)[0] if os.path.exists(path) else np.array([])
 
 
 def clips(data):
@@ -70,7 +65,7 @@ def make(data, out, fade_s):
         wavfile.write(tmp, RATE, (np.clip(y, -1, 1) * 32767).astype(np.int16))
         os.replace(tmp, os.path.join(out, pair + ".wav"))
         with open(os.path.join(out, pair + ".beats"), "w") as f:
-            for t in true_beats(b[:-5] + ".beats"):
+            for t in beats(b[:-5] + ".beats"):
                 f.write(f"{t + start / RATE:.6f}\n")
         with open(os.path.join(out, pair + ".change"), "w") as f:
             f.write(f"{len(xa) / RATE:.6f}\n")
@@ -84,14 +79,14 @@ def lock_from(ref, est, t0):
 
 
 def score(out, est_dir, alone_dir, data, per_pair=False):
-    truth = {name_of(c): true_beats(c[:-5] + ".beats") for c in clips(data)}
+    truth = {name_of(c): beats(c[:-5] + ".beats") for c in clips(data)}
     relock, alone, extra = [], [], []
     for path in sorted(glob.glob(os.path.join(out, "*.change"))):
         pair = os.path.basename(path)[:-7]
         change = float(open(path).read())
         second = open(os.path.join(out, pair + ".second")).read().strip()
-        r = lock_from(true_beats(os.path.join(out, pair + ".beats")), est_beats(os.path.join(est_dir, pair + ".beats")), change)
-        a = lock_from(truth[second], est_beats(os.path.join(alone_dir, second + ".beats")), 0.0)
+        r = lock_from(beats(os.path.join(out, pair + ".beats")), beats(os.path.join(est_dir, pair + ".beats")), change)
+        a = lock_from(truth[second], beats(os.path.join(alone_dir, second + ".beats")), 0.0)
         if per_pair:
             print(f"{pair:70s} relock {r:5.1f} s  alone {a:5.1f} s")
         relock.append(r)

@@ -396,7 +396,7 @@ void Renderer::draw_hud(int w, int h, const HudInfo& hud) {
   };
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-  rect(4, 4, 176, hud.input_dbfs <= 0 ? 74 : 62, {0, 0, 0, 0.45f});  // wide enough for the longest line
+  rect(4, 4, 176, hud.input_shown ? 74 : 62, {0, 0, 0, 0.45f});  // wide enough for the longest line
   const Eigen::Vector4f white(0.92f, 0.94f, 0.97f, 1.0f), dim(0.6f, 0.65f, 0.7f, 1.0f);
   char line[160];
   text(8, 8, hud.title, white);
@@ -411,7 +411,7 @@ void Renderer::draw_hud(int w, int h, const HudInfo& hud) {
   if (hud.latency_ms >= 0) std::snprintf(line, sizeof line, "lat %.0f ms ", hud.latency_ms), extra += line;
   if (hud.xruns >= 0) std::snprintf(line, sizeof line, "xruns %lld", hud.xruns), extra += line;
   text(8, 44, extra, dim);
-  if (hud.input_dbfs <= 0) {
+  if (hud.input_shown) {
     std::snprintf(line, sizeof line, "in %.0f dBFS%s", hud.input_dbfs, hud.input_quiet ? "  QUIET" : "");
     text(8, 56, line, hud.input_quiet ? Eigen::Vector4f(1.0f, 0.55f, 0.3f, 1.0f) : dim);
   }

@@ -25,7 +25,8 @@ struct HudInfo {
   double lookahead_s = -1;   // < 0: not shown
   double latency_ms = -1;
   long long xruns = -1;
-  double input_dbfs = 1;     // > 0: not shown
+  bool input_shown = false;  // the live input's level (a hot input may be above 0 dBFS)
+  double input_dbfs = 0;
   bool input_quiet = false;  // below the silence gate: the dancer waits
   bool paused = false;
 };

@@ -215,7 +215,7 @@ void add_live(CLI::App& app) {
           hud.lookahead_s = st.planned_ahead_s;
           hud.latency_ms = output_latency_ms;
           hud.xruns = src ? static_cast<long long>(src->xruns()) : -1;
-          hud.input_dbfs = st.input_dbfs, hud.input_quiet = st.input_quiet;
+          hud.input_shown = true, hud.input_dbfs = st.input_dbfs, hud.input_quiet = st.input_quiet;
           const viewer::InputState in = win->frame(shown, hud, dt);
           if (in.quit) break;
           if (in.closed) {

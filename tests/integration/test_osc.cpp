@@ -91,7 +91,7 @@ TEST(Osc, BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates) {
   EXPECT_EQ(rx.types["/d2m/input/db"], std::set<std::string>{"f"});
   EXPECT_EQ(rx.types["/d2m/input/quiet"], std::set<std::string>{"i"});
   EXPECT_EQ(rx.count["/d2m/input/db"], rx.count["/d2m/intensity"]);
-  ASSERT_FALSE(rx.input_db.empty());
+  ASSERT_GT(rx.input_db.size(), 20u);
   EXPECT_GT(*std::min_element(rx.input_db.begin() + 20, rx.input_db.end()), -40.0f) << "after the first 2 s";
   EXPECT_LE(*std::max_element(rx.input_db.begin(), rx.input_db.end()), 0.5f);
   const auto heard = std::find(rx.input_quiet.begin(), rx.input_quiet.end(), 0);
