@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Scores a folder of beat files against the reference clips with mir_eval, in one process.
-Usage: score_dir.py DATA_AUDIO_DIR EST_DIR [--per-clip] [--by-meter]
+Usage: score_dir.py DATA_AUDIO_DIR EST_DIR [--per-clip] [--by-meter] [--folder NAME]
 EST_DIR/X.beats has `time` or `time<TAB>beat_in_bar` lines; EST_DIR/X.levels, if present, the number of
 metrical-level changes the tracker made. Prints per-clip rows (with --per-clip) and the means: beat F, CMLt,
 AMLt; off-beat share (estimated beats half a period from the nearest true beat); downbeat F (when positions
@@ -64,7 +64,8 @@ def main():
     data, est_dir = sys.argv[1], sys.argv[2]
     per_clip = "--per-clip" in sys.argv
     rows, meters = [], []
-    for ref_path in sorted(glob.glob(os.path.join(data, "*", "*.beats"))):
+    folder = sys.argv[sys.argv.index("--folder") + 1] if "--folder" in sys.argv else "*"
+    for ref_path in sorted(glob.glob(os.path.join(data, folder, "*.beats"))):
         name = os.path.basename(ref_path)[:-6]
         est_path = os.path.join(est_dir, name + ".beats")
         if not os.path.exists(est_path):

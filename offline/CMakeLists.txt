@@ -26,6 +26,7 @@ add_library(d2m_offline STATIC
   procedural_dancer.cpp
   structure.cpp
   bar_structure.cpp
+  beat_network/npy.cpp
 )
 target_link_libraries(d2m_offline PUBLIC d2m_rt nlohmann_json::nlohmann_json PRIVATE PkgConfig::STB ZLIB::ZLIB)
 

@@ -9,6 +9,8 @@
 #include "offline/bar_repetition_meter.hpp"
 #include "offline/chord_change_phase.hpp"
 #include "rt/audio/audio_file.hpp"
+#include "rt/beat/beat_activation_model.hpp"
+#include "rt/core/error.hpp"
 
 namespace d2m {
 
@@ -20,6 +22,7 @@ FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const B
   BandFlux flux(cfg);
   FluxFeatures out;
   out.frame_rate = flux.frame_rate();
+  out.bands = flux.bands();
   // Frame k ends with sample (k + 1) hop; it describes the instant latency_samples() before that.
   out.time_offset = (cfg.hop - flux.latency_samples()) / cfg.sample_rate;
   std::vector<float> hop(static_cast<size_t>(cfg.hop));
@@ -33,6 +36,7 @@ FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const B
     total += n;
     out.frames.push_back(flux.process(hop.data()));
     out.chroma.push_back(flux.chroma());
+    out.spectrogram.insert(out.spectrogram.end(), flux.band_magnitudes(), flux.band_magnitudes() + flux.bands());
   }
   out.rms = total ? std::sqrt(sq / static_cast<double>(total)) : 0.0;
   return out;
@@ -81,6 +85,48 @@ BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const 
   if (nothing_to_track(f)) return bar_beats_of_path(f, {}, model);
   const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
   return with_song_bars(f, bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames, &f.chroma), model), model);
+}
+
+BeatObservations BeatObservations::defaults() {
+  BeatObservations o;
+  o.network = BeatNetwork::has_builtin() ? &BeatNetwork::builtin_offline() : nullptr;
+  return o;
+}
+
+const RhythmModel& BeatObservations::structure() const {
+  if (network) return builtin_activation_structure();
+  return model ? *model : RhythmModel::builtin();
+}
+
+std::vector<float> network_activations(const FluxFeatures& f, const BeatNetwork& net) {
+  if (f.bands != net.bands())
+    throw InputError("the beat network reads " + std::to_string(net.bands()) + " bands and the spectrogram has " + std::to_string(f.bands));
+  return beat_activations(net, f.spectrogram.data(), static_cast<int>(f.frames.size()));
+}
+
+BarBeats track_bar_beats(const FluxFeatures& f, const BeatObservations& obs, const BarPointerConfig& config) {
+  if (!obs.network) {
+    const RhythmModel& model = obs.structure();
+    if (nothing_to_track(f)) return bar_beats_of_path(f, {}, model);
+    const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
+    BarBeats decoded = bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames, &f.chroma), model);
+    return obs.song_bars ? with_song_bars(f, std::move(decoded), model) : decoded;
+  }
+  const RhythmModel& structure = obs.structure();
+  if (nothing_to_track(f)) return bar_beats_of_path(f, {}, structure);
+  BarPointerConfig c = bar_pointer_config_for(f.frame_rate, config);
+  c.observation_weight = obs.network_weight;
+  const BarPointerSpace space(c, structure);
+  BarPointerViterbi viterbi(space, structure);
+  viterbi.reserve(f.frames.size());
+  const std::vector<float> act = network_activations(f, *obs.network);
+  std::vector<float> ll(static_cast<size_t>(structure.classes()));
+  for (size_t t = 0; t < f.frames.size(); ++t) {
+    activation_log_likelihoods(&act[t * BeatNetwork::kOutputs], structure.cells(), ll.data());
+    viterbi.push_scored(ll.data());
+  }
+  BarBeats decoded = bar_beats_of_path(f, viterbi.finish(), structure);
+  return obs.song_bars ? with_song_bars(f, std::move(decoded), structure) : decoded;
 }
 
 BarBeats with_song_bars(const FluxFeatures& f, BarBeats decoded, const RhythmModel& model) {

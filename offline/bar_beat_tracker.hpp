@@ -7,6 +7,7 @@
 
 #include "rt/beat/bar_pointer.hpp"
 #include "rt/beat/band_flux.hpp"
+#include "rt/beat/beat_network.hpp"
 #include "rt/beat/rhythm_model.hpp"
 
 namespace d2m {
@@ -16,6 +17,8 @@ struct FluxFeatures {
   double time_offset = 0;  // seconds of frame 0
   std::vector<FluxFrame> frames;
   std::vector<Chroma> chroma;  // per frame
+  int bands = 0;               // BandFlux::bands(): the log-magnitude spectrogram, frame after frame
+  std::vector<float> spectrogram;
   double rms = 0;           // of the whole signal, to tell silence from music
   double frame_time(size_t k) const { return time_offset + static_cast<double>(k) / frame_rate; }
 };
@@ -45,6 +48,22 @@ std::string tempo_range_problem(double min_bpm, double max_bpm);
 
 BarBeats track_bar_beats(const FluxFeatures& features, const RhythmModel& model = RhythmModel::builtin(),
                          const BarPointerConfig& config = {});
+
+// What the bar pointer hears: the beat network's activations (rt/beat/beat_activation_model.hpp), or
+// the rhythm model's Gaussians over the band flux. The network is the default wherever d2m is built
+// with one (data/beat-network/); the rhythm model remains for a model a user trains.
+struct BeatObservations {
+  const BeatNetwork* network = nullptr;  // when set, its activations
+  const RhythmModel* model = nullptr;    // else this model (the built-in one when null)
+  double network_weight = 1.0;           // the activations' observation weight (the model's is the config's)
+  bool song_bars = true;                 // bars from song-level evidence (with_song_bars) rather than the path's
+  static BeatObservations defaults();
+  // The structure the state space is built on: the model, or the activations' two kinds of beat.
+  const RhythmModel& structure() const;
+};
+BarBeats track_bar_beats(const FluxFeatures& features, const BeatObservations& observations, const BarPointerConfig& config = {});
+// The network's (no beat, beat, downbeat) probabilities per frame of the features.
+std::vector<float> network_activations(const FluxFeatures& features, const BeatNetwork& network);
 // The configuration track_bar_beats decodes with, at the features' frame rate.
 BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfig& config = {});
 // Its second half, for a caller that decoded the path itself (BarPointerViterbi, beside the reading):

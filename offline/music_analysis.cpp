@@ -153,6 +153,11 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   // core, the rest on the other (about even). The worker first builds the beat path's state space while
   // the reader makes the CQT's kernels and reads the first samples.
   const RhythmModel& model = RhythmModel::builtin();
+  // With the beat network (the default), the path is decoded once the whole song is read: the network
+  // looks ahead as well as back. The rhythm model's path runs beside the reading.
+  const BeatObservations observations = BeatObservations::defaults();
+  const bool network = observations.network != nullptr;
+  flux_features.bands = flux.bands();
   std::optional<BarPointerSpace> space;
   std::optional<BarPointerViterbi> viterbi;
   const ConstantQConfig cfg = analysis_cq_config();
@@ -192,7 +197,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     half[2].process(cq_half.data(), cq_block / 4, halved.data() + halved.size() - cq_hop);
   };
   OrderedWorker worker;  // after everything its jobs use: stopped before any of it goes
-  worker.post([&] {
+  if (!network) worker.post([&] {
     space.emplace(bar_pointer_config_for(flux_features.frame_rate, tracker), model);
     viterbi.emplace(*space, model);
     // Room for the song as its header says, up to six minutes: the room is mapped at once, and a
@@ -218,6 +223,11 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   batch_chroma.reserve(kBatch);
   auto hand_over = [&] {
     if (batch_chroma.empty()) return;
+    if (network) {
+      batch_frames.clear();
+      batch_chroma.clear();
+      return;
+    }
     worker.post([&viterbi, &model, classes, scores = std::move(batch), frames = std::move(batch_frames), chroma = std::move(batch_chroma)]() mutable {
       if (scores.empty()) {
         scores.resize(frames.size() * classes);
@@ -240,6 +250,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
   };
   auto flux_frame = [&](const float* hop) {
     flux_features.frames.push_back(flux.process(hop));
+    if (network) flux_features.spectrogram.insert(flux_features.spectrogram.end(), flux.band_magnitudes(), flux.band_magnitudes() + flux.bands());
     if (reader_scores) {
       batch.resize(batch.size() + classes);
       model.log_likelihoods(flux_features.frames.back(), batch.data() + batch.size() - classes);
@@ -296,7 +307,8 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
   worker.finish();
-  const BarBeats beats = with_song_bars(flux_features, bar_beats_of_path(flux_features, viterbi->finish(), model), model);
+  const BarBeats beats = network ? track_bar_beats(flux_features, observations, tracker)
+                                 : with_song_bars(flux_features, bar_beats_of_path(flux_features, viterbi->finish(), model), model);
   report(0.95);
   out.silent = beats.silent;
   out.tempo_bpm = beats.tempo_bpm;

@@ -8,6 +8,15 @@ pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswresample)
 
+# The beat networks built in: the weights in data/beat-network/ become a source file (reconfigured when
+# they change), so that d2m needs no file of its own at run time.
+foreach(kind offline live)
+  set(net_file ${PROJECT_SOURCE_DIR}/data/beat-network/${kind}.txt)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${net_file})
+  file(READ ${net_file} D2M_NET_${kind})
+endforeach()
+configure_file(beat/beat_network_builtin.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/beat_network_builtin.cpp @ONLY)
+
 add_library(d2m_rt STATIC
   core/atomic_file.cpp
   core/executable_path.cpp
@@ -17,6 +26,9 @@ add_library(d2m_rt STATIC
   beat/band_flux.cpp
   beat/bar_pointer.cpp
   beat/beat_change.cpp
+  beat/beat_network.cpp
+  beat/beat_activation_model.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/beat_network_builtin.cpp
   beat/bar_pointer_filter.cpp
   beat/online_bar_tracker.cpp
   beat/rhythm_model.cpp
@@ -84,7 +96,7 @@ set_property(SOURCE beat/rhythm_model.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-t
 # analysis: a Debug build (the sanitizer run of the tests) keeps them optimised so that it still keeps
 # up with a real-time JACK server and starts in seconds.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_source_files_properties(beat/band_flux.cpp beat/bar_pointer.cpp beat/bar_pointer_filter.cpp beat/rhythm_model.cpp
+  set_source_files_properties(beat/band_flux.cpp beat/bar_pointer.cpp beat/bar_pointer_filter.cpp beat/rhythm_model.cpp beat/beat_network.cpp
     beat/online_bar_tracker.cpp motion/pose.cpp motion/rotation.cpp motion/skeleton.cpp motion/motion_db.cpp
     motion/bvh_export.cpp PROPERTIES COMPILE_OPTIONS "-O2")
   # Again: the line above replaced the file's options.

@@ -23,6 +23,7 @@ d2m_test(d2m_unit_tests
   unit/test_music_analysis.cpp
   unit/test_dance.cpp
   unit/test_bar_tracker.cpp
+  unit/test_beat_network.cpp
   unit/test_prefaulted_allocator.cpp
   unit/test_memory_lock.cpp
   unit/test_live_engine.cpp
@@ -68,6 +69,10 @@ add_test(NAME WebApp.PageUploadsPlaysSeeksAndDownloads
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_web_app.py $<TARGET_FILE:d2m>)
 set_tests_properties(WebApp.PageUploadsPlaysSeeksAndDownloads PROPERTIES LABELS d2m_browser_tests RUN_SERIAL TRUE TIMEOUT 600)
 unset(D2M_TEST_PROPERTIES)
+# The beat network's training script, small, and d2m's forward pass against the training framework's.
+add_test(NAME BeatNetwork.TrainingCheck
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/beat_network_check.sh $<TARGET_FILE:d2m> ${PROJECT_SOURCE_DIR}/scripts)
+set_tests_properties(BeatNetwork.TrainingCheck PROPERTIES TIMEOUT 300)
 d2m_test(d2m_data_tests
   data/test_bvh_importers.cpp
   data/test_humanoid_data.cpp

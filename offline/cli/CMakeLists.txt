@@ -11,6 +11,7 @@ add_executable(d2m
   cmd_motion_db.cpp
   cmd_motion_plot.cpp
   cmd_rhythm_model.cpp
+  cmd_beat_network.cpp
   cmd_serve_job.cpp
 )
 target_link_libraries(d2m PRIVATE d2m_offline d2m_serve CLI11::CLI11)

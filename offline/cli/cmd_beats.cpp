@@ -15,13 +15,18 @@ namespace d2m::cli {
 
 void add_beats(CLI::App& app) {
   auto* cmd = app.add_subcommand("beats", "Print the beat times of a song, one per line, in seconds");
-  static std::string song, model_path;
-  static bool online = false, bars = false;
+  static std::string song, model_path, network_path;
+  static bool online = false, bars = false, flux_model = false, path_bars = false;
+  static double network_weight = 1.0;
   static BarPointerConfig bar_cfg;
   cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF, MP3)")->required();
   cmd->add_flag("--online", online, "Run the causal live tracker in freewheel: each beat as committed before it happened");
   cmd->add_flag("--bars", bars, "Print each beat's place in its bar beside it (1 = downbeat)");
-  cmd->add_option("--rhythm-model", model_path, "A rhythm model from `d2m rhythm-model train` instead of the built-in one");
+  cmd->add_option("--rhythm-model", model_path, "Hear the band flux through a rhythm model from `d2m rhythm-model train` instead of the beat network");
+  cmd->add_flag("--flux-model", flux_model, "Hear the band flux through the built-in rhythm model instead of the beat network");
+  cmd->add_option("--network", network_path, "A beat network from scripts/beat_network/train.py instead of the built-in one (causal for --online)");
+  cmd->add_option("--network-weight", network_weight, "Scale of the network's log-likelihoods in the bar pointer")->check(CLI::Range(0.01, 10.0))->capture_default_str();
+  cmd->add_flag("--path-bars", path_bars, "Offline: the bars of the decoded path, not those of the song's repetitions and chord changes");
   cmd->add_option("--tempo-prior", bar_cfg.prior_weight, "Weight of the preferred-tempo prior at every beat (0: at the start only)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--lambda", bar_cfg.transition_lambda, "Tempo transition lambda: higher keeps the tempo steadier")->check(CLI::Range(1.0, 10000.0));
@@ -38,6 +43,9 @@ void add_beats(CLI::App& app) {
   cmd->callback([] {
     check_tempo_range(bar_cfg.min_bpm, bar_cfg.max_bpm);
     const RhythmModel model = model_path.empty() ? RhythmModel::builtin() : RhythmModel::load(model_path);
+    const bool use_network = model_path.empty() && !flux_model && (!network_path.empty() || BeatNetwork::has_builtin());
+    const BeatNetwork loaded = network_path.empty() ? BeatNetwork() : BeatNetwork::load(network_path);
+    const BeatNetwork* network = !use_network ? nullptr : !network_path.empty() ? &loaded : online ? &BeatNetwork::builtin_live() : &BeatNetwork::builtin_offline();
     auto print = [](double t, int in_bar) {
       if (bars) std::printf("%.3f\t%d\n", t, in_bar);
       else std::printf("%.3f\n", t);
@@ -48,6 +56,8 @@ void add_beats(CLI::App& app) {
       LiveAnalyzerConfig cfg;
       cfg.tracker = online_cfg;
       cfg.tracker.space = bar_cfg;
+      cfg.tracker.network = network;
+      cfg.tracker.network_weight = network_weight;
       cfg.input_rate = cfg.tracker.sample_rate;
       LiveEventQueue events;
       LiveAnalyzer live(cfg, events, model);
@@ -69,7 +79,12 @@ void add_beats(CLI::App& app) {
       return;
     }
     const FluxFeatures features = flux_features_of_file(song);
-    const BarBeats r = track_bar_beats(features, model, bar_cfg);
+    BeatObservations obs;
+    obs.network = network;
+    obs.model = &model;
+    obs.network_weight = network_weight;
+    obs.song_bars = !path_bars;
+    const BarBeats r = track_bar_beats(features, obs, bar_cfg);
     if (r.silent) {
       // Say which, and the level, so that a recording that is only very quiet is told apart from silence.
       if (features.rms == 0)

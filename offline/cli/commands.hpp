@@ -67,6 +67,7 @@ void add_play(CLI::App& app);
 void add_devices(CLI::App& app);
 void add_view(CLI::App& app);
 void add_rhythm_model(CLI::App& app);
+void add_beat_network(CLI::App& app);
 void add_serve(CLI::App& app);
 void add_serve_job(CLI::App& app);
 void add_latency(CLI::App& app);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     add_stage_command(app, "devices", argv);
     add_stage_command(app, "view", argv);
     add_rhythm_model(app);
+    add_beat_network(app);
     add_stage_command(app, "serve", argv);
     add_serve_job(app);
     add_stage_command(app, "latency", argv);

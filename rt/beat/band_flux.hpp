@@ -52,6 +52,10 @@ class BandFlux {
   double frame_rate() const { return cfg_.sample_rate / cfg_.hop; }
   // The chroma of the frame process() last made (the harmonic change compares windows of these).
   const Chroma& chroma() const { return chroma_; }
+  // The log-magnitude spectrogram frame process() last made, log(1 + |X|) per semitone band: the input
+  // of the beat network (rt/beat/beat_network.hpp). bands() of them.
+  const float* band_magnitudes() const { return prev_.data(); }
+  int bands() const { return static_cast<int>(prev_.size()); }
   const BandFluxConfig& config() const { return cfg_; }
   void reset();
 

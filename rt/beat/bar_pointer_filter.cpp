@@ -58,7 +58,14 @@ void BarPointerFilter::reset() {
 }
 
 void BarPointerFilter::begin(const FluxFrame& f, const Chroma* chroma) {
+  complete();  // a frame left unfinished is finished first (before ll_ is overwritten)
+  model_.log_likelihoods(f, ll_.data());
+  begin_scored(ll_.data(), chroma);
+}
+
+void BarPointerFilter::begin_scored(const float* ll, const Chroma* chroma) {
   complete();  // a frame left unfinished is finished first
+  if (ll != ll_.data()) std::copy(ll, ll + ll_.size(), ll_.begin());
   std::swap(prev_, cur_);
   // The previous frame's normalisation (with the start distribution mixed in when asked), applied where
   // it is read. Hypotheses below 1e-30 are dropped: denormal floats would slow every later step many
@@ -67,7 +74,6 @@ void BarPointerFilter::begin(const FluxFrame& f, const Chroma* chroma) {
   mix_ = total_ > 1e-30 ? static_cast<float>(reset_) : 1.0f;
   total_ = 0;
   // Observation likelihoods relative to the best class, so that nothing underflows before normalising.
-  model_.log_likelihoods(f, ll_.data());
   const float top = *std::max_element(ll_.begin(), ll_.end());
   const auto kappa = static_cast<float>(space_.config().observation_weight);
   for (size_t k = 0; k < ll_.size(); ++k) lik_[k] = std::exp(std::max(-80.0f, kappa * (ll_[k] - top)));

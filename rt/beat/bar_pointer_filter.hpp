@@ -27,6 +27,9 @@ class BarPointerFilter {
   // one was left; complete() does the rest. The posterior is the new frame's once all are done.
   // `chroma` (BandFlux::chroma() of the same frame) feeds the model's beat-level part, when it has one.
   void begin(const FluxFrame& f, const Chroma* chroma = nullptr);
+  // The same with the frame's log-likelihoods under each of the model's classes given (from the beat
+  // network's activations: rt/beat/beat_activation_model.hpp).
+  void begin_scored(const float* log_likelihoods, const Chroma* chroma = nullptr);
   bool advance();
   void complete() {
     while (advance()) {

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "beat_activation_model.hpp"
+#include "rt/core/error.hpp"
 #include "rt/dsp/onset.hpp"
 
 namespace d2m {
@@ -18,17 +20,26 @@ BandFluxConfig flux_config(const OnlineBarConfig& c) {
 BarPointerConfig space_config(const OnlineBarConfig& c) {
   BarPointerConfig s = c.space;
   s.frame_rate = c.sample_rate / c.hop;
+  if (c.network) s.observation_weight = c.network_weight;
   return s;
 }
 }  // namespace
 
 OnlineBarTracker::OnlineBarTracker(const OnlineBarConfig& config, const RhythmModel& model)
-    : cfg_(config), model_(model), flux_(flux_config(cfg_)), space_(space_config(cfg_), model), filter_(space_, model, cfg_.reset_probability),
+    : cfg_(config), model_(config.network ? builtin_activation_structure() : model), flux_(flux_config(cfg_)), space_(space_config(cfg_), model_),
+      filter_(space_, model_, cfg_.reset_probability),
       cq_(onset_cq_config(cfg_.sample_rate / 2, cfg_.hop / 2)), half_hop_(static_cast<size_t>(cfg_.hop / 2)),
       mags_(static_cast<size_t>(cq_.bins())) {
   period_mass_.assign(static_cast<size_t>(space_.max_period() + 1), 0.0);
-  meter_mass_.assign(model.meters().size(), 0.0);
-  for (const auto& m : model.meters()) max_beats_ = std::max(max_beats_, m.beats);
+  meter_mass_.assign(model_.meters().size(), 0.0);
+  for (const auto& m : model_.meters()) max_beats_ = std::max(max_beats_, m.beats);
+  if (cfg_.network) {
+    if (!cfg_.network->causal()) throw InputError("the live tracker needs a causal beat network");
+    if (cfg_.network->bands() != flux_.bands())
+      throw InputError("the beat network reads " + std::to_string(cfg_.network->bands()) + " bands and the tracker makes " + std::to_string(flux_.bands()));
+    network_.emplace(*cfg_.network);
+    network_ll_.assign(static_cast<size_t>(model_.classes()), 0.0f);
+  }
   // A beat is predicted at least the features' latency after the frame: ahead of the frame's own newest
   // sample. The frame is decided a hop later (process()), so such a beat may have passed by up to a hop;
   // it is then committed at once (never in the past), not pushed on to the beat after.
@@ -41,6 +52,7 @@ OnlineBarTracker::OnlineBarTracker(const OnlineBarConfig& config, const RhythmMo
 void OnlineBarTracker::reset() {
   stage_ = kIdle;
   flux_.reset();
+  if (network_) network_->reset();
   filter_.reset();
   heard_ = false;
   period_ = meter_ = rival_period_ = rival_meter_ = 0;
@@ -154,13 +166,20 @@ void OnlineBarTracker::run_stage() {
       ++frame_;
       break;
     case kObserve:
+      // The network hears every frame (its memory of the past is its input's).
+      if (network_) network_->process(flux_.band_magnitudes(), activation_);
       // Until the first onset (digital silence from the start) there is nothing to filter.
       if (!heard_ && frame_features_[0] <= 0 && frame_features_[1] <= 0) {
         filtering_ = false;
         break;
       }
       heard_ = filtering_ = true;
-      filter_.begin(frame_features_, &flux_.chroma());
+      if (network_) {
+        activation_log_likelihoods(activation_, model_.cells(), network_ll_.data());
+        filter_.begin_scored(network_ll_.data());
+      } else {
+        filter_.begin(frame_features_, &flux_.chroma());
+      }
       break;
     case kSlice:
       if (filtering_) filter_.advance();

@@ -17,7 +17,10 @@
 #include <cstdint>
 #include <vector>
 
+#include <optional>
+
 #include "bar_pointer_filter.hpp"
+#include "beat_network.hpp"
 #include "rt/dsp/constant_q.hpp"
 #include "rt/live/event_queue.hpp"
 #include "rt/dsp/halfband.hpp"
@@ -43,6 +46,11 @@ struct OnlineBarConfig {
   // land at any tempo, and the level they fix takes seconds to mend (chosen by cross-validation, see
   // bench/rhythm_model_experiments.md).
   double first_beat_mass = 0.95;
+  // What the bar pointer hears: the causal beat network's activations (rt/beat/beat_activation_model),
+  // by default the built-in one where d2m has it; null: the rhythm model given to the tracker. The
+  // network must outlive the tracker.
+  const BeatNetwork* network = BeatNetwork::has_builtin() ? &BeatNetwork::builtin_live() : nullptr;
+  double network_weight = 1.0;  // the activations' observation weight (space.observation_weight is the model's)
 };
 
 class OnlineBarTracker {
@@ -90,7 +98,7 @@ class OnlineBarTracker {
   static constexpr int kIdle = -1, kFiltered = -2;  // stage_: no hop waiting; its filter step done
 
   OnlineBarConfig cfg_;
-  const RhythmModel& model_;
+  const RhythmModel& model_;  // the rhythm model, or with a network the activations' structure
   BandFlux flux_;
   BarPointerSpace space_;
   BarPointerFilter filter_;
@@ -98,6 +106,9 @@ class OnlineBarTracker {
   ConstantQ cq_;
   std::vector<float> half_hop_, mags_;
   std::vector<float> pending_;  // the hop taken in by the latest process()
+  std::optional<BeatNetworkStream> network_;
+  std::vector<float> network_ll_;  // the activations as log-likelihoods of the structure's classes
+  float activation_[BeatNetwork::kOutputs] = {1, 0, 0};
   FluxFrame frame_features_{};
   int stage_ = kIdle;           // its next stage of work (run_stage)
   bool filtering_ = false;      // it is heard: the filter steps on it
