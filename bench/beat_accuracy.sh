@@ -1,26 +1,23 @@
 #!/usr/bin/env bash
-# Beat, downbeat and meter accuracy on every clip of ../shared/data/audio, d2m beside its peers, all
-# scored in one run by mir_eval (bench/score_dir.py: +-70 ms F, CMLt, AMLt, first 5 s ignored):
+# Beat, downbeat and meter accuracy on every clip of ../shared/data/audio, folder by folder, real
+# recordings (gtzan) first, d2m beside its peers, all scored in one run by mir_eval (bench/score_dir.py:
+# +-70 ms F, CMLt, AMLt, first 5 s ignored; downbeat F where positions are given; lock-in):
+#   - d2m offline (the non-causal beat network + Viterbi, `d2m beats --bars`) and live (the causal
+#     network + forward filter, `d2m beats --bars --online`). The built-in networks learnt from none of
+#     these clips (data/beat-network/README.md), so every folder is out of sample;
+#   - d2m's previous observation model, the band flux through the built-in rhythm model (`--flux-model`;
+#     in-sample on every folder but gtzan, since that model was trained on them);
 #   - aubio (Debian aubio-tools) and Queen Mary (Debian libqm-dsp, bench/qm_beats), run here;
-#   - madmom offline and online and BTrack, whose beats are in ../shared/data/audio/peers (not
-#     installable here; a yardstick, never a dependency);
-#   - d2m offline (Viterbi) and live (the causal tracker, `d2m beats --online`) with the built-in rhythm
-#     model: IN-SAMPLE, since that model was trained on these clips too;
-#   - d2m CROSS-VALIDATED, the headline figures: four fixed folds, one per source folder (fof, hydrogen,
-#     lmms, rendered: a fold is a kind of music the model has not heard), each scored with a model
-#     trained as scripts/train_rhythm_model.sh trains the built-in one (the generated MMA songs plus the
-#     clips of the other three folders); and again with models that also learn the beat-level chord
-#     change (`rhythm-model train --beat-change`: cv_change_*), which the built-in model does not have yet.
-# Usage: bench/beat_accuracy.sh [BUILD_DIR]   (needs mma, fluidsynth, fluid-soundfont-gm for the folds)
+#   - madmom offline, online and downbeats, BTrack and the 2019 multi-task TCN (gtzan only), whose beats
+#     are in ../shared/data/audio/peers (not installable here; yardsticks, never dependencies).
+# Usage: bench/beat_accuracy.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/test}
 data=../shared/data/audio
-music=${D2M_TRAINING_MUSIC:-build/training-music}
 [ -d "$data" ] || { echo "beat_accuracy: $data is absent" >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-[ -f "$music/.complete" ] || { /usr/bin/python3 scripts/make_training_music.py "$music" --songs 240 --seed 1 >&2 && touch "$music/.complete"; }
 run() {  # run NAME COMMAND...: per clip, COMMAND CLIP > NAME/CLIP.beats (stderr's level changes kept)
   local name=$1; shift
   mkdir -p "$tmp/$name"
@@ -35,37 +32,35 @@ peer() { mkdir -p "$tmp/$1"; cp "$data/peers/$2"/*.beats "$tmp/$1/"; }
 start=$(date +%s.%N)
 run d2m_offline "$build/d2m" beats --bars
 t_d2m=$(echo "$(date +%s.%N) - $start" | bc)
-run d2m_online "$build/d2m" beats --bars --online
+run d2m_live "$build/d2m" beats --bars --online
+run d2m_flux_offline "$build/d2m" beats --bars --flux-model
+run d2m_flux_live "$build/d2m" beats --bars --online --flux-model
 run aubio aubio beat
 start=$(date +%s.%N)
 run qm "$build/bench/qm_beats"
 t_qm=$(echo "$(date +%s.%N) - $start" | bc)
 peer madmom_offline madmom-offline
 peer madmom_online madmom-online
+peer madmom_downbeats madmom-downbeats
 peer btrack btrack
-# Cross-validated twice: models trained as the built-in one is, and with the beat-level chord change
-# (`rhythm-model train --beat-change`), which the built-in model does not have yet.
-for variant in cv cv_change; do
-  opts=()
-  [ "$variant" = cv ] || opts=(--beat-change)
-  for fold in fof hydrogen lmms rendered; do
-    train=()
-    for f in "$data"/*/*.flac; do [[ $f == "$data/$fold/"* ]] || train+=("$f"); done
-    "$build/d2m" rhythm-model train "$music"/*.wav "${train[@]}" "${opts[@]}" -o "$tmp/$variant.$fold.model" 2>/dev/null
-    mkdir -p "$tmp/${variant}_offline" "$tmp/${variant}_online"
-    for f in "$data/$fold"/*.flac; do
-      n=$(basename "${f%.flac}")
-      "$build/d2m" beats --bars --rhythm-model "$tmp/$variant.$fold.model" "$f" > "$tmp/${variant}_offline/$n.beats" 2>/dev/null
-      "$build/d2m" beats --bars --online --rhythm-model "$tmp/$variant.$fold.model" "$f" > "$tmp/${variant}_online/$n.beats" 2> "$tmp/${variant}_online/$n.err"
-      sed -n 's/.* \([0-9]*\) level changes.*/\1/p' "$tmp/${variant}_online/$n.err" > "$tmp/${variant}_online/$n.levels"
-    done
+peer tcn_2019 tcn-2019
+for folder in gtzan fof rendered lmms hydrogen; do
+  echo "== $folder ($(ls "$data/$folder"/*.flac | wc -l) clips)"
+  for t in d2m_offline d2m_live d2m_flux_offline d2m_flux_live qm aubio madmom_offline madmom_online madmom_downbeats btrack tcn_2019; do
+    line=$(/usr/bin/python3 bench/score_dir.py "$data" "$tmp/$t" --folder "$folder" 2>/dev/null | tail -1)
+    case $line in "mean over 0 clips"*) continue ;; esac
+    printf "%-18s %s\n" "$t" "${line#mean over }"
   done
 done
-echo "== per clip (F), d2m cross-validated"
-/usr/bin/python3 bench/score_dir.py "$data" "$tmp/cv_offline" --per-clip | sed 's/^/offline  /'
-/usr/bin/python3 bench/score_dir.py "$data" "$tmp/cv_online" --per-clip | sed 's/^/online   /'
-echo "== means over the clips (one run)"
-for t in cv_offline cv_online cv_change_offline cv_change_online d2m_offline d2m_online madmom_offline madmom_online qm btrack aubio; do
-  printf "%-18s %s\n" "$t" "$(/usr/bin/python3 bench/score_dir.py "$data" "$tmp/$t" 2>/dev/null | tail -1)"
+echo "== all 40 clips outside gtzan"
+for t in d2m_offline d2m_live d2m_flux_offline d2m_flux_live qm aubio madmom_offline madmom_online btrack; do
+  mkdir -p "$tmp/nogtzan_$t"
+  for f in "$tmp/$t"/*.beats; do case $(basename "$f") in gtzan_*) ;; *) cp "$f" "$tmp/nogtzan_$t/" ;; esac; done
+  cp "$tmp/$t"/*.levels "$tmp/nogtzan_$t/" 2>/dev/null || true
+  rm -f "$tmp/nogtzan_$t"/gtzan_*
+  printf "%-18s %s\n" "$t" "$(/usr/bin/python3 bench/score_dir.py "$data" "$tmp/nogtzan_$t" 2>/dev/null | tail -1 | sed 's/^mean over //')"
 done
+echo "== per clip (F), d2m offline and live"
+/usr/bin/python3 bench/score_dir.py "$data" "$tmp/d2m_offline" --per-clip | sed 's/^/offline  /'
+/usr/bin/python3 bench/score_dir.py "$data" "$tmp/d2m_live" --per-clip | sed 's/^/live     /'
 printf "time for every clip: d2m offline %.1f s, Queen Mary %.1f s\n" "$t_d2m" "$t_qm"

@@ -2,7 +2,7 @@
 """Runs `d2m beats --bars` (offline, and with --online the live tracker) on every clip of
 ../shared/data/audio, two at a time, and scores each folder with bench/score_dir.py's measures, real
 recordings (gtzan) first.
-Usage: beats_by_folder.py D2M OUT_DIR [--online] [--jobs N] [-- extra d2m beats options]"""
+Usage: beats_by_folder.py D2M OUT_DIR [--online] [--jobs N] [--folders a,b] [--per-clip] [-- extra d2m beats options]"""
 import concurrent.futures
 import glob
 import os
@@ -24,7 +24,8 @@ def main():
     jobs = int(argv[argv.index("--jobs") + 1]) if "--jobs" in argv else 2
     data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "audio")
     os.makedirs(out, exist_ok=True)
-    clips = sorted(glob.glob(os.path.join(data, "*", "*.flac")))
+    folders = argv[argv.index("--folders") + 1].split(",") if "--folders" in argv else FOLDERS
+    clips = sorted(f for folder in folders for f in glob.glob(os.path.join(data, folder, "*.flac")))
 
     def run(f):
         name = os.path.basename(f)[:-5]
@@ -38,7 +39,7 @@ def main():
                 open(os.path.join(out, name + ".levels"), "w").write(line.split(" level changes")[0].split()[-1])
     with concurrent.futures.ThreadPoolExecutor(jobs) as ex:
         list(ex.map(run, clips))
-    for folder in FOLDERS:
+    for folder in folders:
         r = subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "score_dir.py"),
                             data, out, "--folder", folder] + (["--per-clip"] if "--per-clip" in argv else []),
                            capture_output=True, text=True)

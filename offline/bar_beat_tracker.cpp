@@ -90,6 +90,7 @@ BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const 
 BeatObservations BeatObservations::defaults() {
   BeatObservations o;
   o.network = BeatNetwork::has_builtin() ? &BeatNetwork::builtin_offline() : nullptr;
+  o.song_bars = o.network == nullptr;
   return o;
 }
 
@@ -126,6 +127,8 @@ BarBeats track_bar_beats(const FluxFeatures& f, const BeatObservations& obs, con
     viterbi.push_scored(ll.data());
   }
   BarBeats decoded = bar_beats_of_path(f, viterbi.finish(), structure);
+  for (double& t : decoded.beats) t += obs.network->offset_s();
+  for (double& t : decoded.downbeats) t += obs.network->offset_s();
   return obs.song_bars ? with_song_bars(f, std::move(decoded), structure) : decoded;
 }
 

@@ -55,8 +55,12 @@ BarBeats track_bar_beats(const FluxFeatures& features, const RhythmModel& model 
 struct BeatObservations {
   const BeatNetwork* network = nullptr;  // when set, its activations
   const RhythmModel* model = nullptr;    // else this model (the built-in one when null)
-  double network_weight = 1.0;           // the activations' observation weight (the model's is the config's)
-  bool song_bars = true;                 // bars from song-level evidence (with_song_bars) rather than the path's
+  // The activations' observation weight (the model's is the config's), and whether the bars come from
+  // song-level evidence (with_song_bars) rather than from the decoded path: with the network, its
+  // downbeat activations place the bars better than the song's chord changes do. Both chosen on the
+  // clips outside gtzan (bench/beat_network_experiments.md).
+  double network_weight = 0.3;
+  bool song_bars = true;
   static BeatObservations defaults();
   // The structure the state space is built on: the model, or the activations' two kinds of beat.
   const RhythmModel& structure() const;

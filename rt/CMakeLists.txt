@@ -16,6 +16,8 @@ foreach(kind offline live)
   file(READ ${net_file} D2M_NET_${kind})
 endforeach()
 configure_file(beat/beat_network_builtin.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/beat_network_builtin.cpp @ONLY)
+# Compiled alone: new weights then rebuild one small file, not a batch of the library.
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/beat_network_builtin.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 add_library(d2m_rt STATIC
   core/atomic_file.cpp

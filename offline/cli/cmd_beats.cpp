@@ -16,8 +16,8 @@ namespace d2m::cli {
 void add_beats(CLI::App& app) {
   auto* cmd = app.add_subcommand("beats", "Print the beat times of a song, one per line, in seconds");
   static std::string song, model_path, network_path;
-  static bool online = false, bars = false, flux_model = false, path_bars = false;
-  static double network_weight = 1.0;
+  static bool online = false, bars = false, flux_model = false, song_bars = false;
+  static double network_weight = 0;
   static BarPointerConfig bar_cfg;
   cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF, MP3)")->required();
   cmd->add_flag("--online", online, "Run the causal live tracker in freewheel: each beat as committed before it happened");
@@ -25,8 +25,9 @@ void add_beats(CLI::App& app) {
   cmd->add_option("--rhythm-model", model_path, "Hear the band flux through a rhythm model from `d2m rhythm-model train` instead of the beat network");
   cmd->add_flag("--flux-model", flux_model, "Hear the band flux through the built-in rhythm model instead of the beat network");
   cmd->add_option("--network", network_path, "A beat network from scripts/beat_network/train.py instead of the built-in one (causal for --online)");
-  cmd->add_option("--network-weight", network_weight, "Scale of the network's log-likelihoods in the bar pointer")->check(CLI::Range(0.01, 10.0))->capture_default_str();
-  cmd->add_flag("--path-bars", path_bars, "Offline: the bars of the decoded path, not those of the song's repetitions and chord changes");
+  cmd->add_option("--network-weight", network_weight, "Scale of the network's log-likelihoods in the bar pointer (default 0.3 offline, 0.5 online)")
+      ->check(CLI::Range(0.01, 10.0));
+  cmd->add_flag("--song-bars", song_bars, "Offline, with the network: the bars of the song's repetitions and chord changes, not those of the decoded path");
   cmd->add_option("--tempo-prior", bar_cfg.prior_weight, "Weight of the preferred-tempo prior at every beat (0: at the start only)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--lambda", bar_cfg.transition_lambda, "Tempo transition lambda: higher keeps the tempo steadier")->check(CLI::Range(1.0, 10000.0));
@@ -57,7 +58,7 @@ void add_beats(CLI::App& app) {
       cfg.tracker = online_cfg;
       cfg.tracker.space = bar_cfg;
       cfg.tracker.network = network;
-      cfg.tracker.network_weight = network_weight;
+      if (network_weight > 0) cfg.tracker.network_weight = network_weight;
       cfg.input_rate = cfg.tracker.sample_rate;
       LiveEventQueue events;
       LiveAnalyzer live(cfg, events, model);
@@ -82,8 +83,8 @@ void add_beats(CLI::App& app) {
     BeatObservations obs;
     obs.network = network;
     obs.model = &model;
-    obs.network_weight = network_weight;
-    obs.song_bars = !path_bars;
+    if (network_weight > 0) obs.network_weight = network_weight;
+    obs.song_bars = !network || song_bars;
     const BarBeats r = track_bar_beats(features, obs, bar_cfg);
     if (r.silent) {
       // Say which, and the level, so that a recording that is only very quiet is told apart from silence.

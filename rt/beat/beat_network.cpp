@@ -104,6 +104,8 @@ BeatNetwork BeatNetwork::parse(const std::string& text, const std::string& where
   const int ch = static_cast<int>(r.integer(1, 1024, "channels"));
   r.expect("blocks");
   const int blocks = static_cast<int>(r.integer(0, 16, "blocks"));
+  r.expect("offset_ms");
+  n.offset_s_ = static_cast<double>(r.integer(-200, 200, "offset_ms")) / 1000.0;
   n.input_ = read_network_conv(r, "input", 2 * n.bands_, ch, 0);
   for (int b = 0; b < blocks; ++b) {
     n.dilated_.push_back(read_network_conv(r, "dilated", ch, ch, 0));

@@ -40,6 +40,11 @@ class BeatNetwork {
   static bool has_builtin();
 
   bool causal() const { return causal_; }
+  // Seconds to add to a decoded beat so that it sits on the onset it hears: the annotations the network
+  // learnt from mark note-ons, which sampled instruments sound a few milliseconds later, so it learnt to
+  // fire early. Measured on click tracks after training (scripts/beat_network/train.py) and stored with
+  // the weights, as the rhythm model stores its own.
+  double offset_s() const { return offset_s_; }
   int bands() const { return bands_; }
   int channels() const { return input_.out; }
   // Frames before (and, non-causal, after) a frame that its activation depends on.
@@ -54,6 +59,7 @@ class BeatNetwork {
  private:
   bool causal_ = true;
   int bands_ = 0;
+  double offset_s_ = 0;
   Conv input_;                // (2 bands) -> channels, ELU
   std::vector<Conv> dilated_;  // per block: channels -> channels, ELU
   std::vector<Conv> mixing_;   // per block: 1x1, channels -> channels, added to the block's input

@@ -257,7 +257,7 @@ bool OnlineBarTracker::process(const float* hop, MusicEvent* beat, MusicEvent* l
   for (int d = std::max(lead_, mode - half); d <= std::min(static_cast<int>(hist_.size()) - 1, mode + half); ++d)
     sm += hist_[static_cast<size_t>(d)], sd += hist_[static_cast<size_t>(d)] * d;
   const double period_s = period * hop_s;
-  const double predicted = frame_time(frame_) + (sm > 0 ? sd / sm : mode) * hop_s + model_.offset_s();
+  const double predicted = frame_time(frame_) + (sm > 0 ? sd / sm : mode) * hop_s + (cfg_.network ? cfg_.network->offset_s() : model_.offset_s());
   const double now = static_cast<double>(samples_) / cfg_.sample_rate;
   // Not sure enough of a tempo for a first beat: no schedule yet (the first one starts from the
   // prediction of the hop that is sure).

@@ -50,7 +50,9 @@ struct OnlineBarConfig {
   // by default the built-in one where d2m has it; null: the rhythm model given to the tracker. The
   // network must outlive the tracker.
   const BeatNetwork* network = BeatNetwork::has_builtin() ? &BeatNetwork::builtin_live() : nullptr;
-  double network_weight = 1.0;  // the activations' observation weight (space.observation_weight is the model's)
+  // The activations' observation weight (space.observation_weight is the model's), chosen on the clips
+  // outside gtzan (bench/beat_network_experiments.md).
+  double network_weight = 0.5;
 };
 
 class OnlineBarTracker {

@@ -188,7 +188,7 @@ def batch(clips, weights, frames, rng, aug=True):
     return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ys))
 
 
-BATCH = 12
+BATCH = 8
 
 
 # ---------------------------------------------------------------- the network
@@ -231,7 +231,7 @@ class BeatNet(nn.Module):
         w = self.inp.weight / self.std[None, :, None]
         b = self.inp.bias - (w * self.mean[None, :, None]).sum(dim=(1, 2))
         lines = ["d2m-beat-network 1", f"causal {int(self.causal)}", f"bands {self.bands}", f"channels {self.channels}",
-                 f"blocks {len(self.dil)}"]
+                 f"blocks {len(self.dil)}", "offset_ms 0"]
         lines += conv("input", self.inp, w, b)
         for dc, mc in zip(self.dil, self.mix):
             lines += conv("dilated", dc) + conv("mixing", mc)
@@ -294,7 +294,12 @@ def train(args):
     torch.manual_seed(args.seed)
     rng = np.random.default_rng(args.seed)
     t0 = time.time()
-    train_clips = load_clips(args.d2m, [f for f in audio_files(args.train)], args.cache)
+    files, names = [], set()
+    for f in audio_files(args.train):
+        if os.path.basename(f) not in names and "/_work/" not in f:
+            names.add(os.path.basename(f))
+            files.append(f)
+    train_clips = load_clips(args.d2m, files, args.cache)
     val_clips = load_clips(args.d2m, audio_files(args.validate), args.cache) if args.validate else []
     hours = sum(len(c.spec) for c in train_clips) / FRAME_RATE / 3600
     print(f"train: {len(train_clips)} clips ({hours:.2f} h), {len(val_clips)} validation clips; features in {time.time() - t0:.0f} s", flush=True)
@@ -321,7 +326,28 @@ def train(args):
     step, total = 0, args.steps or 10 ** 9
     first_losses = {k: [] for k in nets}
     last_losses = {k: [] for k in nets}
+    # Known by name: a corpus built in X.partial and renamed to X when whole is not taken twice.
+    known = {os.path.basename(c.audio) for c in train_clips}
     while step < total:
+        if args.rescan_every and step and step % args.rescan_every == 0:
+            # A corpus still being built: its newer clips join as they are finished.
+            fresh = []
+            for f in audio_files(args.train):
+                if "/_work/" in f:
+                    continue
+                try:
+                    if (os.path.basename(f) not in known and time.time() - os.stat(f).st_mtime > 60
+                            and time.time() - os.stat(os.path.splitext(f)[0] + ".beats").st_mtime > 60):
+                        fresh.append(f)
+                        known.add(os.path.basename(f))
+                except FileNotFoundError:  # renamed away as it was looked at
+                    pass
+            if fresh:
+                train_clips += load_clips(args.d2m, fresh, args.cache)
+                lengths = np.array([len(c.spec) for c in train_clips], float)
+                weights = lengths / lengths.sum()
+                hours = lengths.sum() / FRAME_RATE / 3600
+                print(f"train: {len(train_clips)} clips ({hours:.2f} h) at step {step}", flush=True)
         x, y = batch(train_clips, weights, args.frames, rng, aug=not args.no_augment)
         frac = min(1.0, (time.time() - start) / budget) if not args.steps else step / total
         lr = args.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * frac)))
@@ -352,11 +378,46 @@ def train(args):
             log.append(row)
             print("train: " + json.dumps(row), flush=True)
             with open(os.path.join(args.out, "training_log.json"), "w") as f:
-                json.dump({"clips": len(train_clips), "hours": hours, "log": log,
+                json.dump({"clips": len(train_clips), "hours": hours, "log": log, "args": vars(args),
+                           "trained_on": sorted(os.path.abspath(c.audio) for c in train_clips),
                            "best": {k: v[0] for k, v in best.items()}}, f, indent=1)
         if done:
             break
     return nets, first_losses, last_losses, train_clips
+
+
+def calibrate(d2m, path, work):
+    """Measures where the network's beats fall on click tracks (90-150 bpm) and stores the median lag as
+    the network's offset, so that its beats land on the onsets it hears."""
+    import scipy.io.wavfile
+    sr, lags = 44100, []
+    causal = " causal 1" in " " + " ".join(open(path).read().split()[:4])
+    text = open(path).read().replace("offset_ms ", "offset_ms_was ", 1)
+    lines = text.split("\n")
+    lines = [l for l in lines if not l.startswith("offset_ms_was ")]
+    zero = os.path.join(work, "uncalibrated.txt")
+    with open(zero, "w") as f:
+        f.write("\n".join(lines[:5] + ["offset_ms 0"] + lines[5:]))
+    for bpm in (90, 110, 130, 150):
+        x = np.zeros(sr * 30, np.float32)
+        n = np.arange(441)
+        times = np.arange(0.5, 29.5, 60 / bpm)
+        for t in times:
+            i = int(round(t * sr))
+            x[i:i + 441] += 0.8 * np.sin(2 * np.pi * 1000 * n / sr) * np.exp(-n / 60)
+        wav = os.path.join(work, f"clicks{bpm}.wav")
+        scipy.io.wavfile.write(wav, sr, x)
+        out = subprocess.run([d2m, "beats", wav, "--network", zero] + (["--online"] if causal else []),
+                             capture_output=True, text=True, check=True).stdout.split()
+        est = np.array([float(v) for v in out])
+        for e in est[est > 5]:
+            lags.append(e - times[np.argmin(np.abs(times - e))])
+    offset = int(round(-1000 * float(np.median(lags)))) if lags else 0
+    offset = max(-200, min(200, offset))
+    with open(path + ".tmp", "w") as f:
+        f.write("\n".join(lines[:5] + [f"offset_ms {offset}"] + lines[5:]))
+    os.replace(path + ".tmp", path)
+    return offset
 
 
 def check(args):
@@ -415,8 +476,16 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--only", choices=["offline", "live"])
     ap.add_argument("--no-augment", action="store_true")
+    ap.add_argument("--rescan-every", type=int, default=0, help="steps between looks for new clips in the --train folders")
     ap.add_argument("--check")
+    ap.add_argument("--calibrate", nargs="*", help="networks whose offset to measure on click tracks and store")
     args = ap.parse_args()
+    if args.calibrate:
+        import tempfile
+        for p in args.calibrate:
+            with tempfile.TemporaryDirectory() as work:
+                print(f"calibrate: {p}: offset {calibrate(args.d2m, p, work)} ms")
+        return
     if args.check:
         args.train = args.train or []
         sys.exit(check(args))

@@ -23,7 +23,7 @@ std::string random_network(bool causal, int bands, int channels, int blocks, uns
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 0.4f);
   std::ostringstream s;
-  s << "d2m-beat-network 1\ncausal " << causal << "\nbands " << bands << "\nchannels " << channels << "\nblocks " << blocks << "\n";
+  s << "d2m-beat-network 1\ncausal " << causal << "\nbands " << bands << "\nchannels " << channels << "\nblocks " << blocks << "\noffset_ms 12\n";
   auto conv = [&](const char* name, int in, int out, int taps, int dil) {
     s << "conv " << name << " " << in << " " << out << " " << taps << " " << dil << "\n";
     for (int i = 0; i < taps * out * in; ++i) s << g(rng) / std::sqrt(static_cast<float>(in)) << (i + 1 == taps * out * in ? "\n" : " ");
@@ -52,6 +52,7 @@ TEST(BeatNetwork, ParsesItsTextAndRefusesMalformedOnes) {
   EXPECT_EQ(n.channels(), 4);
   EXPECT_EQ(n.dilated().size(), 3u);
   EXPECT_EQ(n.receptive_frames(), 2 * (1 + 1 + 2 + 4));
+  EXPECT_DOUBLE_EQ(n.offset_s(), 0.012);
   EXPECT_THROW(BeatNetwork::parse(good.substr(0, good.size() / 2), "test"), d2m::InputError);  // cut short
   EXPECT_THROW(BeatNetwork::parse("hello", "test"), d2m::InputError);
   std::string nan = good;
