@@ -33,8 +33,13 @@ TESTING=(
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
   mma fluidsynth fluid-soundfont-gm bc
 )
+# What building the training corpora needs on top (scripts/corpus/; the game-data packages the music comes
+# from are installed by scripts/corpus/make_module_corpus.py itself).
+TRAINING=(
+  libopenmpt-dev sox file python3-numpy python3-scipy
+)
 PACKAGES=("${RUNTIME[@]}")
-if [ "${1:-}" != "--runtime" ]; then PACKAGES+=("${TESTING[@]}"); fi
+if [ "${1:-}" != "--runtime" ]; then PACKAGES+=("${TESTING[@]}" "${TRAINING[@]}"); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -190,16 +190,18 @@ def find_modules(pkg, render_bin, src_dir):
         what = run(["file", "-b", local]).stdout.strip()
         probe = run([render_bin, "--probe", local])
         ok = probe.returncode == 0 and FILE_SAYS_MODULE.search(what)
+        m = re.search(r"^num_subsongs\t(\d+)", probe.stdout, re.M)
         found.append(dict(package=pkg, path=path, gzipped=gz, sha256=sha, local=local, ext=ext, file=what,
-                          probe=probe.stdout.strip() or probe.stderr.strip(), is_module=bool(ok)))
+                          probe=probe.stdout.strip() or probe.stderr.strip(), is_module=bool(ok),
+                          num_subsongs=int(m.group(1)) if m else 1, subsong=0))
     return found
 
 
-def clip_name(pkg, path, taken):
+def clip_name(pkg, path, taken, suffix=""):
     base = os.path.basename(path)
     base = re.sub(r"\.gz$", "", base, flags=re.I)
     base = re.sub(r"\.[^.]+$", "", base)
-    name = re.sub(r"[^a-z0-9]+", "_", f"{pkg.replace('-data', '')}_{base}".lower()).strip("_")
+    name = re.sub(r"[^a-z0-9]+", "_", f"{pkg.replace('-data', '')}_{base}{suffix}".lower()).strip("_")
     cand, k = name, 2
     while cand in taken:
         cand, k = f"{name}_{k}", k + 1
@@ -222,11 +224,12 @@ def read_rows(path):
 
 
 def render(item, work, render_bin, max_seconds):
-    stem = os.path.join(work, item["sha256"][:16])
+    stem = os.path.join(work, item["sha256"][:16] + (f"_s{item['subsong']}" if item["subsong"] else ""))
     flac, rows, meta = stem + ".flac", stem + ".rows", stem + ".meta"
     if not (os.path.exists(flac) and os.path.exists(rows) and os.path.exists(meta)):
         t0 = time.process_time()
-        r = subprocess.run([render_bin, item["local"], flac, rows, "--max-seconds", str(max_seconds)],
+        r = subprocess.run([render_bin, item["local"], flac, rows, "--max-seconds", str(max_seconds),
+                            "--subsong", str(item["subsong"])],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         if r.returncode != 0:
             return None, r.stderr.strip()
@@ -376,6 +379,8 @@ def main():
     ap.add_argument("--skip-install", action="store_true")
     ap.add_argument("--limit", type=int, default=0, help="process only the first N modules (testing)")
     ap.add_argument("--max-seconds", type=float, default=360.0)
+    ap.add_argument("--no-subsongs", dest="subsongs", action="store_false",
+                    help="render only the default (first) subsong of each module")
     args = ap.parse_args()
 
     out_dir = os.path.realpath(args.out)
@@ -414,6 +419,8 @@ def main():
                 it["duplicates"] = []
                 seen[it["sha256"]] = it
                 items.append(it)
+    # Further subsongs (separate tunes sharing one file's samples) become clips of their own.
+    items = [dict(it, subsong=k) for it in items for k in range(it["num_subsongs"] if args.subsongs else 1)]
     if args.limit:
         items = items[:args.limit]
     log(f"{len(items)} unique modules in {len({i['package'] for i in items})} packages; "
@@ -421,7 +428,7 @@ def main():
 
     taken = set()
     for it in items:
-        it["name"] = clip_name(it["package"], it["path"], taken)
+        it["name"] = clip_name(it["package"], it["path"], taken, f"_s{it['subsong']}" if it["subsong"] else "")
     versions = {p: package_version(p) for p in {i["package"] for i in items}}
 
     kept, dropped, results = [], [], []
@@ -462,8 +469,17 @@ def main():
     dropped.sort(key=lambda r: r["item"]["name"])
     write_atomic(os.path.join(out_dir, "LICENSES.tsv"), "clip\tpackage\tfile\tlicence\n" + "".join(
         f"{r['item']['name']}\t{r['item']['package']}\t{r['item']['path']}\t{r['licence']}\n" for r in kept))
-    write_atomic(os.path.join(out_dir, "DROPPED.tsv"), "clip\tpackage\tfile\treason\n" + "".join(
-        f"{r['item']['name']}\t{r['item']['package']}\t{r['item']['path']}\t{r['drop']}\n" for r in dropped))
+    def drop_row(r):
+        c = r.get("check", {})
+        music = r["music_end"] - r["music_start"] if "music_end" in r else 0.0
+        return (f"{r['item']['name']}\t{r['item']['package']}\t{r['item']['path']}\t{r['drop']}\t{music:.1f}\t"
+                f"{c.get('lag_ms', '')}\t{c.get('beat_ratio', '')}\t{c.get('beat_vs_other_rows', '')}\n")
+    write_atomic(os.path.join(out_dir, "DROPPED.tsv"),
+                 "clip\tpackage\tfile\treason\tmusic_s\tlag_ms\tbeat_ratio\tbeat_vs_other_rows\n"
+                 + "".join(drop_row(r) for r in dropped))
+    # Every file's analysis (kept or not), for checking the rule and the thresholds later.
+    write_atomic(os.path.join(work, "analysis.json"), json.dumps([
+        {k: v for k, v in r.items() if k not in ("beats", "positions")} for r in results], indent=0, default=str))
 
     cpu1 = os.times()
     cpu = (cpu1.user + cpu1.system + cpu1.children_user + cpu1.children_system) - \

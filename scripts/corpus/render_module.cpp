@@ -98,7 +98,8 @@ int main(int argc, char** argv) {
     if (data.empty()) return fail(std::string("cannot read ") + argv[2]);
     try {
       openmpt::module mod(data);
-      std::cout << "type\t" << mod.get_metadata("type") << "\n";
+      std::cout << "type\t" << mod.get_metadata("type") << "\n"
+                << "num_subsongs\t" << mod.get_num_subsongs() << "\n";
       return 0;
     } catch (const std::exception& e) {
       return fail(std::string("not a module: ") + e.what());
