@@ -254,6 +254,13 @@ def process(item, work, render_bin, max_seconds, bias_ms):
     flac, rows_path, facts = res
     audio = read_audio(flac)
     rows = read_rows(rows_path)
+    env_cache = flac[:-5] + ".onsets.npy"
+    if os.path.exists(env_cache) and os.path.getmtime(env_cache) >= os.path.getmtime(flac):
+        env = np.load(env_cache)
+    else:
+        env = onset_check.onset_envelope(audio, SR)
+        np.save(env_cache + ".part.npy", env)
+        os.rename(env_cache + ".part.npy", env_cache)
     pattern_rows = {}
     for kv in facts.get("pattern_rows", "").split(","):
         if ":" in kv:
@@ -263,15 +270,14 @@ def process(item, work, render_bin, max_seconds, bias_ms):
     it_rpm = int(facts["it_rows_per_measure"]) if "it_rows_per_measure" in facts else None
 
     music_start, music_end = onset_check.music_span(audio, SR)
-    env, hop = onset_check.onset_envelope(audio, SR)
     grid = metrical_rule.Grid(rows, pattern_rows, SR, len(audio))
     choice = metrical_rule.choose(grid, it_rpb, it_rpm)
     beats, positions = grid.beats(choice["rows_per_beat"], choice["rows_per_bar"])
 
     inside = (beats >= music_start - 0.025) & (beats <= music_end)
     beats, positions = beats[inside], positions[inside]
-    check = onset_check.check(env, hop, SR, beats, grid.row_times(), music_start, music_end, bias_ms)
-    period = onset_check.row_periodicity(env, hop, SR, grid, check["lag_ms_raw"])
+    check = onset_check.check(env, SR, beats, grid.row_times(), music_start, music_end, bias_ms)
+    period = onset_check.row_periodicity(env, SR, grid, check["lag_ms_raw"])
     tempo = grid.beat_tempo_range(choice["rows_per_beat"], beats)
 
     # What the rule would say without the highlight, for its validation on the files that have one.
@@ -308,12 +314,13 @@ def write_atomic(path, text):
 def write_clip(out_dir, name, res, licence, lic_how, version):
     item, facts, choice = res["item"], res["facts"], res["choice"]
     dst = os.path.join(out_dir, name + ".flac")
-    if os.path.exists(dst):
-        os.remove(dst)
+    if os.path.exists(dst + ".part"):
+        os.remove(dst + ".part")
     try:
-        os.link(res["flac"], dst)
+        os.link(res["flac"], dst + ".part")
     except OSError:
-        shutil.copyfile(res["flac"], dst)
+        shutil.copyfile(res["flac"], dst + ".part")
+    os.replace(dst + ".part", dst)
     write_atomic(os.path.join(out_dir, name + ".beats"),
                  "".join(f"{t:.4f}\t{p}\n" for t, p in zip(res["beats"], res["positions"])))
     meta = {
@@ -393,9 +400,9 @@ def main():
     work = os.path.join(out_dir, "_work")
     src_dir = os.path.join(work, "src")
     os.makedirs(src_dir, exist_ok=True)
+    # A rebuild replaces each clip atomically (its .json last) and leaves an earlier build's .complete in place
+    # until it rewrites it, so a corpus in use stays usable while it is improved.
     complete = os.path.join(out_dir, ".complete")
-    if os.path.exists(complete):
-        os.remove(complete)
 
     skipped = {}
     pkgs = [p for p in PACKAGES if not RESERVED.match(p)]

@@ -24,7 +24,7 @@ def music_span(audio, sr, frame_s=0.05, below_loud_db=45.0):
 
 def onset_envelope(audio, sr):
     """Half-wave rectified log-magnitude spectral flux, one value per HOP; frame k is centred at
-    (k*HOP + N_FFT/2)/sr. Computed in chunks to bound memory on 6-minute clips."""
+    (k*HOP - N_FFT/2)/sr of the audio (it is zero-padded by N_FFT). Chunked to bound memory on 6-minute clips."""
     x = np.concatenate([np.zeros(N_FFT, np.float32), audio.astype(np.float32), np.zeros(N_FFT, np.float32)])
     win = np.hanning(N_FFT).astype(np.float32)
     n_frames = (len(x) - N_FFT) // HOP + 1
@@ -38,7 +38,7 @@ def onset_envelope(audio, sr):
         d = np.diff(mag, axis=0, prepend=mag[:1] if prev is None else prev[None, :])
         out[s:s + len(f)] = np.maximum(d, 0).sum(axis=1)
         prev = mag[-1]
-    return out, N_FFT  # the pad of N_FFT zeros shifts frame centres by -N_FFT/2 + N_FFT/2: see _index
+    return out
 
 
 def _index(times, sr, n):
@@ -54,7 +54,7 @@ def _lag_scores(envmax, sr, times):
     return lags * HOP / sr, scores
 
 
-def check(env, _pad, sr, beats, row_times, music_start, music_end, bias_ms, rng_seed=0):
+def check(env, sr, beats, row_times, music_start, music_end, bias_ms, rng_seed=0):
     envmax = maximum_filter1d(env, 3)
     if len(beats) < 2:
         return dict(lag_ms=0.0, lag_ms_raw=0.0, beat_ratio=0.0, beat_vs_other_rows=0.0, beats_near_onset=0.0,
@@ -100,7 +100,7 @@ def check(env, _pad, sr, beats, row_times, music_start, music_end, bias_ms, rng_
         segment_lags_ms=seg_lags, n_beats=int(len(beats)))
 
 
-def row_periodicity(env, _pad, sr, grid, lag_ms_raw, periods=(2, 3, 4, 6, 8)):
+def row_periodicity(env, sr, grid, lag_ms_raw, periods=(2, 3, 4, 6, 8)):
     """Every how many rows the strongest onsets recur: autocorrelation of the onset strength at the row starts
     (in playing order), maximised over the usual row groupings."""
     envmax = maximum_filter1d(env, 3)
@@ -122,6 +122,6 @@ def detector_bias_ms(sr):
     for t in beats:
         i = int(round(t * sr))
         audio[i:i + len(click)] += 0.8 * click.astype(np.float32)
-    env, _ = onset_envelope(audio, sr)
+    env = onset_envelope(audio, sr)
     lags, scores = _lag_scores(maximum_filter1d(env, 3), sr, beats)
     return float(lags[int(np.argmax(scores))]) * 1000
