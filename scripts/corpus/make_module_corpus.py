@@ -51,6 +51,12 @@ MAX_DOWNLOAD_BYTES = 200 * 1024 * 1024
 MODULE_EXT = ("mod", "xm", "it", "s3m", "mptm", "669", "mtm", "med", "stm", "ult", "far", "okt", "umx")
 FILE_SAYS_MODULE = re.compile(r"module|tracker|sound data", re.I)
 
+UNSTATED = "not stated (the Files: stanza names a copyright holder but no licence)"
+# Licences that are no licence: such clips are left out (their stanzas in Debian's copyright files give no terms).
+UNCLEAR_LICENCE = re.compile(r"^(not stated|unknown|Used with permission)", re.I)
+LICENCE_NAMES = {"GPL-2.0+": "GPL-2+", "GPL-2.0": "GPL-2", "GPL-3.0+": "GPL-3+", "ZLib": "Zlib",
+                 "public-domain": "public domain", "LGPL-2": "LGPL-2", "BSD-3": "BSD-3-Clause"}
+
 MIN_MUSIC_S = 20.0       # shorter pieces are jingles
 MAX_LAG_MS = 30.0        # render-logged rows that far from the onsets are not trusted
 MIN_BEAT_RATIO = 1.25    # onset strength at beats / anywhere in the music; below: the grid does not fit
@@ -121,8 +127,9 @@ def licence_of(pkg, path):
         for stanza in re.split(r"\n\s*\n", text):
             fm = re.search(r"^Files:\s*(.*(?:\n[ \t]+.*)*)", stanza, re.M)
             lm = re.search(r"^License:\s*(.+)", stanza, re.M)
-            if not fm or not lm:
+            if not fm:
                 continue
+            lic = lm.group(1).strip() if lm else UNSTATED
             for pat in fm.group(1).split():
                 score = -1
                 if pat == "*":
@@ -137,7 +144,7 @@ def licence_of(pkg, path):
                             and "*" not in os.path.basename(pat):
                         score = 5
                 if score > best_score or (score == best_score and score >= 0):  # later stanzas win ties (DEP-5)
-                    best, best_score = lm.group(1).strip(), score
+                    best, best_score = lic, score
         if best:
             return best, ("DEP-5 Files: *" if best_score == 0 else "DEP-5 stanza matching the file")
     phrases = [
@@ -151,7 +158,7 @@ def licence_of(pkg, path):
         (r"Creative Commons Attribution[- ]Share[- ]?Alike", "CC-BY-SA"),
         (r"Creative Commons Attribution", "CC-BY"),
         (r"public domain", "public domain"),
-        (r"zlib", "Zlib"),
+        (r"zlib|Permission is granted to anyone to use this software for any purpose", "Zlib"),
         (r"Artistic", "Artistic"),
         (r"BSD|Redistribution and use in source and binary forms", "BSD"),
         (r"Permission is hereby granted, free of charge", "MIT"),
@@ -272,13 +279,16 @@ def process(item, work, render_bin, max_seconds, bias_ms):
     music_start, music_end = onset_check.music_span(audio, SR)
     grid = metrical_rule.Grid(rows, pattern_rows, SR, len(audio))
     choice = metrical_rule.choose(grid, it_rpb, it_rpm)
-    beats, positions = grid.beats(choice["rows_per_beat"], choice["rows_per_bar"])
+    beats, positions = grid.beats(choice["rows_per_beat"], choice["beats_per_bar"])
 
     inside = (beats >= music_start - 0.025) & (beats <= music_end)
     beats, positions = beats[inside], positions[inside]
     check = onset_check.check(env, SR, beats, grid.row_times(), music_start, music_end, bias_ms)
     period = onset_check.row_periodicity(env, SR, grid, check["lag_ms_raw"])
     tempo = grid.beat_tempo_range(choice["rows_per_beat"], beats)
+    # Strongest onsets every 3 or 6 rows while the beat is a power-of-two row count: possibly a compound or
+    # triplet metre that only the IT highlight could say (a hint for the trainer, not acted on).
+    ternary = period["period_rows"] in (3, 6) and choice["rows_per_beat"] % 3 != 0
 
     # What the rule would say without the highlight, for its validation on the files that have one.
     blind = metrical_rule.choose(grid, None, None)
@@ -287,7 +297,7 @@ def process(item, work, render_bin, max_seconds, bias_ms):
     out.update(
         facts=facts, flac=flac, rows_path=rows_path, beats=beats.tolist(), positions=positions.tolist(),
         music_start=music_start, music_end=music_end, duration=len(audio) / SR, choice=choice, blind=blind,
-        check=check, period=period, tempo=tempo, it_rpb=it_rpb, it_rpm=it_rpm,
+        check=check, period=period, tempo=tempo, it_rpb=it_rpb, it_rpm=it_rpm, ternary_hint=ternary,
         cpu_s=(ru.children_user + ru.children_system + ru.user + ru.system)
         - (t0.children_user + t0.children_system + t0.user + t0.system))
     music = music_end - music_start
@@ -341,6 +351,8 @@ def write_clip(out_dir, name, res, licence, lic_how, version):
                          if res["it_rpb"] is not None else None),
         "tempo_bpm": res["tempo"],
         "strongest_onset_period_rows": res["period"]["period_rows"],
+        "onset_period_suggests_ternary": res["ternary_hint"],
+        "seconds_by_rows_per_beat": choice["seconds_by_rows_per_beat"],
         "check": res["check"],
         "render": "render_module (libopenmpt %s, 44100 Hz mono float, repeat count 0, default interpolation, "
                   "one frame per read; row starts logged from order/pattern/row changes); peak scaled to -1 dBFS "
@@ -457,7 +469,16 @@ def main():
                 log(f"drop {name}: {res['drop']}")
                 continue
             lic, how = licence_of(it["package"], it["path"])
+            lic = LICENCE_NAMES.get(lic, lic)
             res["licence"] = lic
+            if UNCLEAR_LICENCE.match(lic):
+                res["drop"] = f"licence: {lic}"
+                dropped.append(res)
+                log(f"drop {name}: {res['drop']}")
+                for ext in (".flac", ".beats", ".json"):
+                    if os.path.exists(os.path.join(out_dir, name + ext)):
+                        os.remove(os.path.join(out_dir, name + ext))
+                continue
             write_clip(out_dir, name, res, lic, how, versions[it["package"]])
             kept.append(res)
             c = res["check"]

@@ -3,7 +3,8 @@
 The phase is exact (a beat starts on a row), but how many rows make a beat is stored only in Impulse Tracker's
 row highlight. The rule: start from the highlight where the file has one, else from 4 rows a beat (16th-note
 rows, the trackers' convention); then double the rows per beat while the beat would be faster than FAST_BPM and
-halve it while it would be slower than SLOW_BPM. Bars: the IT measure highlight where it divides into beats;
+halve it while it would be slower than SLOW_BPM; sections whose speed change doubles or halves the row rate
+get their own rows per beat by the same rule. Bars: the IT measure highlight where it divides into beats;
 otherwise 4 beats, unless the pattern length (pattern starts are bar starts) has a whole number of 3-beat bars
 and not of 4-beat ones.
 """
@@ -12,6 +13,14 @@ import numpy as np
 FAST_BPM = 200.0
 SLOW_BPM = 60.0
 DEFAULT_RPB = 4
+
+
+# A section whose beat would leave [SLOW_BPM, FAST_BPM] by more than this factor at the file's rows per beat
+# (a speed change that doubles or halves the row rate) gets its own rows per beat; smaller tempo changes keep
+# the file's, so the beat level does not flip back and forth around a threshold.
+SECTION_SLACK = 1.25
+# Rows longer than this are pauses (e.g. speed 255 held at a song's end), not part of any beat.
+PAUSE_ROW_S = 1.0
 
 
 class Grid:
@@ -27,9 +36,18 @@ class Grid:
             dur[-1] = min(dur[-1], dur[-2])  # the last row's end is the song's tail, not a row length
         self.row_dur = dur / sr
         # The row length that covers the most time (time-weighted median) sets the file's tempo.
-        order = np.argsort(self.row_dur)
-        cum = np.cumsum(self.row_dur[order])
-        self.typical_row_s = float(self.row_dur[order][np.searchsorted(cum, cum[-1] / 2)])
+        d = self.row_dur[self.row_dur < PAUSE_ROW_S]
+        if len(d) == 0:
+            d = self.row_dur
+        order = np.argsort(d)
+        cum = np.cumsum(d[order])
+        self.typical_row_s = float(d[order][np.searchsorted(cum, cum[-1] / 2)])
+        # Sections: one per visit of an order (a pattern played once), with its median row length.
+        change = np.ones(len(rows), bool)
+        change[1:] = (rows[1:, 1] != rows[:-1, 1]) | (rows[1:, 2] != rows[:-1, 2])
+        self.section = np.cumsum(change) - 1
+        self.section_row_s = np.array([np.median(self.row_dur[self.section == k])
+                                       for k in range(self.section[-1] + 1)])
         # Dominant pattern length, weighted by the rows played in each pattern.
         counts = {}
         for p in rows[:, 2]:
@@ -41,15 +59,37 @@ class Grid:
     def row_times(self):
         return self.rows[:, 0] / self.sr
 
-    def bpm(self, rpb):
-        return 60.0 / (rpb * self.typical_row_s)
+    def bpm(self, rpb, row_s=None):
+        return 60.0 / (rpb * (self.typical_row_s if row_s is None else row_s))
 
-    def beats(self, rpb, rows_per_bar):
+    def section_rpb(self, file_rpb):
+        """Rows per beat of every section (0 = no beat: a pause). See SECTION_SLACK."""
+        out = np.zeros(len(self.section_row_s), int)
+        for k, row_s in enumerate(self.section_row_s):
+            bpm = self.bpm(file_rpb, row_s)
+            if SLOW_BPM / SECTION_SLACK <= bpm <= FAST_BPM * SECTION_SLACK:
+                out[k] = file_rpb
+                continue
+            rpb = fit_octave(self, file_rpb, row_s)[0]
+            bpm = self.bpm(rpb, row_s)
+            out[k] = rpb if SLOW_BPM / SECTION_SLACK <= bpm <= FAST_BPM * SECTION_SLACK else 0
+        return out
+
+    def beats(self, file_rpb, beats_per_bar):
+        rpb = self.section_rpb(file_rpb)[self.section]
+        rpb[self.row_dur >= PAUSE_ROW_S] = 0
         r = self.rows[:, 3]
-        is_beat = r % rpb == 0
+        is_beat = (rpb > 0) & (r % np.maximum(rpb, 1) == 0)
         times = self.rows[is_beat, 0] / self.sr
-        pos = (r[is_beat] % rows_per_bar) // rpb + 1
+        rpb_b = rpb[is_beat]
+        pos = (r[is_beat] % (rpb_b * beats_per_bar)) // rpb_b + 1
         return times, pos.astype(int)
+
+    def section_summary(self, file_rpb):
+        """Seconds of music at each rows-per-beat (0 = pauses without beats)."""
+        rpb = self.section_rpb(file_rpb)[self.section]
+        rpb[self.row_dur >= PAUSE_ROW_S] = 0
+        return {int(k): round(float(self.row_dur[rpb == k].sum()), 2) for k in np.unique(rpb)}
 
     def beat_tempo_range(self, rpb, beat_times):
         ibi = np.diff(beat_times)
@@ -63,16 +103,17 @@ class Grid:
                     p95=round(float(np.percentile(bpm, 95)), 2), at_typical_row=round(self.bpm(rpb), 2))
 
 
-def fit_octave(grid, rpb):
+def fit_octave(grid, rpb, row_s=None):
     """Doubles/halves rows per beat into [SLOW_BPM, FAST_BPM]; returns (rpb, note)."""
     start = rpb
-    while grid.bpm(rpb) > FAST_BPM:
+    while grid.bpm(rpb, row_s) > FAST_BPM:
         rpb *= 2
-    while grid.bpm(rpb) < SLOW_BPM and rpb % 2 == 0:
+    while grid.bpm(rpb, row_s) < SLOW_BPM and rpb % 2 == 0:
         rpb //= 2
     if rpb == start:
         return rpb, ""
-    return rpb, f"; {'doubled' if rpb > start else 'halved'} to {rpb} ({grid.bpm(start):.0f} bpm at {start} rows)"
+    return rpb, (f"; {'doubled' if rpb > start else 'halved'} to {rpb} "
+                 f"({grid.bpm(start, row_s):.0f} bpm at {start} rows)")
 
 
 def choose(grid, it_rpb, it_rpm):
@@ -94,8 +135,13 @@ def choose(grid, it_rpb, it_rpm):
             bpb, bpb_how = 3, f"pattern length {grid.pattern_len} rows = {int(n)} beats: 3-beat bars"
         else:
             bpb, bpb_how = 4, f"default 4 (pattern length {grid.pattern_len} rows = {n:g} beats)"
+    sections = grid.section_summary(rpb)
+    if len(sections) > 1 or rpb not in sections:
+        rpb_how += "; by section (speed changes): " + ", ".join(
+            f"{k or 'no beat'}: {v:.0f} s" for k, v in sections.items())
     return dict(rows_per_beat=rpb, beats_per_bar=bpb, rows_per_bar=rpb * bpb, rpb_how=rpb_how, bpb_how=bpb_how,
-                bpm=round(grid.bpm(rpb), 2))
+                bpm=round(grid.bpm(rpb), 2), seconds_by_rows_per_beat=sections, octave_fitted=bool(note),
+                by_section=len(sections) > 1 or rpb not in sections, source="IT highlight" if it_rpb else "rule")
 
 
 def _ratio_label(a, b):
@@ -152,8 +198,10 @@ def summarise(kept, dropped, results):
         period_vs_blind_rule_on_highlight_files=_count(
             _ratio_label(r["period"]["period_rows"], r["blind"]["rows_per_beat"]) for r in per if r.get("it_rpb")))
     out["rows_per_beat_used"] = _count(r["choice"]["rows_per_beat"] for r in kept)
-    out["rpb_source"] = _count(r["choice"]["rpb_how"].split(";")[0].split(" ")[0] +
-                               (" +octave" if ";" in r["choice"]["rpb_how"] else "") for r in kept)
+    out["rpb_source"] = _count(r["choice"]["source"] + (" +octave" if r["choice"]["octave_fitted"] else "")
+                               for r in kept)
+    out["files_with_sections_at_other_rows_per_beat"] = sum(r["choice"]["by_section"] for r in kept)
+    out["onset_period_suggests_ternary"] = sorted(r["item"]["name"] for r in kept if r.get("ternary_hint"))
     out["beats_per_bar_used"] = _count(r["choice"]["beats_per_bar"] for r in kept)
     bpms = np.array([r["tempo"]["median"] for r in kept]) if kept else np.zeros(1)
     out["tempo_bpm_of_kept"] = dict(min=float(bpms.min()), median=float(np.median(bpms)), max=float(bpms.max()),
