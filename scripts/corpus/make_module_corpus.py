@@ -438,11 +438,12 @@ def main():
                 it["duplicates"] = []
                 seen[it["sha256"]] = it
                 items.append(it)
+    n_modules = len(items)
     # Further subsongs (separate tunes sharing one file's samples) become clips of their own.
     items = [dict(it, subsong=k) for it in items for k in range(it["num_subsongs"] if args.subsongs else 1)]
     if args.limit:
         items = items[:args.limit]
-    log(f"{len(items)} unique modules in {len({i['package'] for i in items})} packages; "
+    log(f"{n_modules} unique modules in {len({i['package'] for i in items})} packages, {len(items)} subsongs to do; "
         f"{len(not_modules)} files with a module extension are not modules; skipped packages: {skipped}")
 
     taken = set()
@@ -514,6 +515,7 @@ def main():
           (cpu0.user + cpu0.system + cpu0.children_user + cpu0.children_system)
     summary = metrical_rule.summarise(kept, dropped, results)
     summary.update(
+        unique_modules=n_modules, subsongs_rendered=len(items),
         clips=len(kept), hours=round(sum(r["duration"] for r in kept) / 3600, 3),
         music_hours=round(sum(r["music_end"] - r["music_start"] for r in kept) / 3600, 3),
         beats=sum(len(r["beats"]) for r in kept), dropped=len(dropped),
