@@ -1,5 +1,7 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 cmake_minimum_required(VERSION 3.25)
-project(d2m VERSION 0.1.0 LANGUAGES CXX)
+project(d2m VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "Makes a 3D character dance to music, live and offline")
 
 # d2m: a real-time dance engine. rt/ is the runtime library, offline/ builds on it,
 # viewer/ only consumes poses; one `d2m` executable carries every subcommand.
@@ -58,6 +60,7 @@ find_package(AbletonLink REQUIRED CONFIG)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 enable_testing()
+include(GNUInstallDirs)
 
 add_subdirectory(rt)
 add_subdirectory(offline)
@@ -68,3 +71,27 @@ endif()
 if(D2M_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The install: the two executables in bin/, the FFmpeg module in LIBDIR/d2m, the shipped data in
+# DATADIR/d2m, found there relative to bin/ (rt/core/executable_path.hpp). The web page is compiled into
+# d2m-stage; three.js comes from Debian's libjs-three.
+install(TARGETS d2m d2m_stage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS d2m_ffmpeg LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/d2m)
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/d2m)
+install(FILES README.md THIRD_PARTY.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME copyright)
+
+# `cpack -G DEB`: a Debian package whose library dependencies dpkg-shlibdeps reads off the binaries.
+set(CPACK_PACKAGE_NAME d2m)
+set(CPACK_PACKAGE_VENDOR "the d2m authors")
+set(CPACK_PACKAGE_CONTACT "the d2m authors <d2m@localhost>")
+set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION sound)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# Loaded or served, not linked, so dpkg-shlibdeps cannot see them: three.js for the web page, Mesa's
+# drivers for the viewer's OpenGL.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libjs-three, libgl1-mesa-dri")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "jackd2, xvfb, xauth")
+include(CPack)

@@ -96,3 +96,6 @@ if(D2M_FUZZ)
            ${PROJECT_SOURCE_DIR}/rt/core/atomic_file.cpp)
   target_link_libraries(fuzz_audio_reader PRIVATE PkgConfig::FUZZ_AUDIO)
 endif()
+
+# The licence and documents held to the program, and the install (tests/docs, tests/install).
+add_subdirectory(docs)
