@@ -36,8 +36,8 @@ if(CMAKE_BUILD_TYPE STREQUAL "Debug")
     PROPERTIES COMPILE_OPTIONS "-O2")
 endif()
 
-# The default motion library travels with the binary: copied beside it at configure time.
-target_compile_definitions(d2m_offline PRIVATE D2M_DEFAULT_MOTIONS_DIR="${PROJECT_SOURCE_DIR}/data/motions/cmu-salsa")
+# The default motion library travels with the binary: copied beside it at configure time (and installed
+# into DATADIR/d2m by the top CMakeLists.txt; rt/core/executable_path.hpp finds either).
 file(COPY ${PROJECT_SOURCE_DIR}/data/motions DESTINATION ${PROJECT_BINARY_DIR}/data)
 
 add_subdirectory(serve)

@@ -78,9 +78,8 @@ MotionDatabase builtin_motion_db() { return build_motion_db(builtin_clips()); }
 
 std::optional<std::string> default_library_dir() {
   std::error_code ec;
-  const fs::path exe = executable_path();
-  for (const fs::path& dir : {exe.parent_path() / "data" / "motions" / "cmu-salsa", fs::path(D2M_DEFAULT_MOTIONS_DIR)})
-    if (!dir.empty() && fs::is_regular_file(dir / "d2m-manifest.json", ec)) return dir.string();
+  for (const fs::path& data : data_dirs())
+    if (const fs::path dir = data / "motions" / "cmu-salsa"; fs::is_regular_file(dir / "d2m-manifest.json", ec)) return dir.string();
   return std::nullopt;
 }
 

@@ -22,8 +22,9 @@ std::vector<ClipInput> load_clips(const LibrarySources& src);
 std::vector<ClipInput> builtin_clips();
 MotionDatabase builtin_motion_db();
 
-// The default library: CMU salsa capture shipped in data/motions/cmu-salsa, found beside the d2m binary
-// (the build copies it there) or in the source tree.
+// The default library: CMU salsa capture shipped in data/motions/cmu-salsa, found in the data folders
+// (rt/core/executable_path.hpp: beside the d2m binary, where the build copies it; in an install's
+// share/d2m; in the source tree).
 std::optional<std::string> default_library_dir();
 
 // `spec` is a .d2mdb file, a BVH folder or file, "builtin" (the procedural dancer), or empty or "default": the

@@ -74,6 +74,12 @@ set_target_properties(d2m_ffmpeg PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY $
 target_include_directories(d2m_ffmpeg PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(d2m_ffmpeg PRIVATE PkgConfig::FFMPEG)
 target_compile_definitions(d2m_rt PRIVATE D2M_FFMPEG_MODULE="$<TARGET_FILE:d2m_ffmpeg>")
+# An install (the top CMakeLists.txt) puts the module in LIBDIR/d2m and the data in DATADIR/d2m; the program
+# finds both relative to its own folder, so an installed prefix may be moved (rt/core/executable_path.hpp).
+file(RELATIVE_PATH d2m_data_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/d2m)
+file(RELATIVE_PATH d2m_module_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/d2m)
+target_compile_definitions(d2m_rt PRIVATE D2M_DATA_DIR_FROM_BIN="${d2m_data_from_bin}" D2M_MODULE_DIR_FROM_BIN="${d2m_module_from_bin}"
+  D2M_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(d2m_rt d2m_ffmpeg)
 
 # The rhythm model's likelihoods clamp before an exponential: the compiler turns such comparisons into

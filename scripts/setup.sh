@@ -32,6 +32,9 @@ TESTING=(
   chromium chromium-driver python3-selenium nodejs
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
   mma fluidsynth fluid-soundfont-gm bc
+  # the Debian package (cpack -G DEB reads its dependencies with dpkg-shlibdeps and file) and the docs'
+  # JSON schemas checked against what d2m writes (tests/install, tests/docs)
+  dpkg-dev file python3-jsonschema
 )
 PACKAGES=("${RUNTIME[@]}")
 if [ "${1:-}" != "--runtime" ]; then PACKAGES+=("${TESTING[@]}"); fi

@@ -6,6 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 jobs=$(nproc)
+# As root (CI's throwaway machine), the install test also installs the Debian package, runs it and removes it.
+if [ "$(id -u)" -eq 0 ]; then export D2M_TEST_DEB_INSTALL=${D2M_TEST_DEB_INSTALL:-1}; fi
 start=$SECONDS
 stage() { echo "== $1 (at $((SECONDS - start)) s)"; }
 

@@ -97,5 +97,9 @@ if(D2M_FUZZ)
   target_link_libraries(fuzz_audio_reader PRIVATE PkgConfig::FUZZ_AUDIO)
 endif()
 
-# The licence and documents held to the program, and the install (tests/docs, tests/install).
-add_subdirectory(docs)
+# The licence and documents held to the program, and the install (tests/docs, tests/install): about the
+# files, not memory or threads, so the sanitizer builds leave them to the release build.
+if(NOT D2M_SANITIZE AND NOT D2M_TSAN)
+  add_subdirectory(docs)
+  add_subdirectory(install)
+endif()

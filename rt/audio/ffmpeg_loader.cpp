@@ -1,11 +1,13 @@
 // open_with_ffmpeg() through the decoder module, loaded once, on first use, and never unloaded (its
-// decoders' code must outlive them). Looked for beside the running executable, then where the build put
-// it (tests and benches run from their own folders of the build tree).
+// decoders' code must outlive them). Looked for beside the running executable, then in the install's library
+// folder relative to it (rt/core/executable_path.hpp), then where the build put it (tests and benches run
+// from their own folders of the build tree).
 #include <dlfcn.h>
 #include <unistd.h>
 
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "decoded_audio.hpp"
 #include "rt/core/executable_path.hpp"
@@ -25,7 +27,10 @@ OpenFn load(std::string& why) {
   static OpenFn fn = nullptr;
   static std::string error;
   std::call_once(once, [] {
-    for (const std::string& path : {(executable_path().parent_path() / "d2m_ffmpeg.so").string(), std::string(D2M_FFMPEG_MODULE)}) {
+    std::vector<std::string> paths;
+    for (const auto& dir : module_dirs()) paths.push_back((dir / "d2m_ffmpeg.so").string());
+    paths.emplace_back(D2M_FFMPEG_MODULE);
+    for (const std::string& path : paths) {
       if (path.empty() || path == "d2m_ffmpeg.so" || access(path.c_str(), R_OK) != 0) continue;
       void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
       if (!h) {
