@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Hostile files against d2m: each is crafted here, handed to the command that reads it, and reported with
-# its exit code, its message, the time and the peak memory (GNU time). The README's table comes from this.
+# its exit code, its message, the time and the peak memory (GNU time). The table in docs/reference/formats.md comes from this.
 # Usage: bench/crafted_files.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -35,6 +35,8 @@ TESTING=(
   # the Debian package (cpack -G DEB reads its dependencies with dpkg-shlibdeps and file) and the docs'
   # JSON schemas checked against what d2m writes (tests/install, tests/docs)
   dpkg-dev file python3-jsonschema
+  # the documents' code blocks, run by tests/docs (the web API's walk-through)
+  curl jq
 )
 PACKAGES=("${RUNTIME[@]}")
 if [ "${1:-}" != "--runtime" ]; then PACKAGES+=("${TESTING[@]}"); fi

@@ -66,7 +66,7 @@ void add_live(CLI::App& app) {
   static bool view = false, fullscreen = false, no_foot_lock = false, no_memory_lock = false;
   static int monitor = 0;
   static std::string osc, vmc;
-  cmd->add_option("--osc", osc, "Send beat phase, bar phase, beats, downbeats, lock, tempo, intensity and segments to HOST:PORT (OSC over UDP; addresses in the README)");
+  cmd->add_option("--osc", osc, "Send beat phase, bar phase, beats, downbeats, lock, tempo, intensity and segments to HOST:PORT (OSC over UDP; addresses in docs/reference/osc.md)");
   static OscOptions osc_opt;
   static double osc_lead_ms = 0;
   cmd->add_option("--osc-lead-ms", osc_lead_ms, "Send the OSC stream this many ms early (to pay a VJ tool's own latency)")
