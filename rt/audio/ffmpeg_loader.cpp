@@ -40,7 +40,7 @@ OpenFn load(std::string& why) {
       if ((fn = reinterpret_cast<OpenFn>(dlsym(h, "d2m_ffmpeg_open")))) return;
       error = path + " has no d2m_ffmpeg_open";
     }
-    if (error.empty()) error = "d2m_ffmpeg.so is not beside the d2m executable";
+    if (error.empty()) error = "d2m_ffmpeg.so is neither beside the d2m executable nor in its install's lib/d2m";
   });
   why = error;
   return fn;

@@ -21,7 +21,7 @@ cmake --install "$build" --prefix "$tmp/prefix" >/dev/null
 for f in bin/d2m bin/d2m-stage share/d2m/motions/cmu-salsa/d2m-manifest.json share/doc/d2m/copyright share/doc/d2m/THIRD_PARTY.md; do
   [ -e "$tmp/prefix/$f" ] || fail "the install has no $f"
 done
-ls "$tmp"/prefix/lib*/d2m/d2m_ffmpeg.so "$tmp"/prefix/lib/*/d2m/d2m_ffmpeg.so 2>/dev/null | grep -q . || fail "the install has no d2m_ffmpeg.so"
+[ -n "$(find "$tmp/prefix" -path '*/lib*/d2m/d2m_ffmpeg.so')" ] || fail "the install has no lib/d2m/d2m_ffmpeg.so"
 # Moved: nothing may depend on the prefix it was installed into.
 mv "$tmp/prefix" "$tmp/moved"
 moved=$tmp/moved
@@ -51,7 +51,8 @@ if command -v ffmpeg >/dev/null; then ffmpeg -loglevel error -y -t 12 -i "$tmp/o
 
 hidden=""
 if [ "$(id -u)" -eq 0 ] && unshare --mount --propagation private true 2>/dev/null; then
-  for d in "$build" "$source"; do  # the build tree first: it may lie inside the source tree hidden+="mount --bind $tmp/empty $d && "; done
+  # The build tree first: it may lie inside the source tree.
+  for d in "$build" "$source"; do hidden+="mount --bind $tmp/empty $d && "; done
   unshare --mount --propagation private bash -c "${hidden} bash $tmp/run.sh" || fail "the moved install did not run (source and build trees hidden)"
   echo "test_install: the moved install ran from / with $source and $build hidden"
 else
