@@ -84,7 +84,7 @@ install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME copyright)
 # `cpack -G DEB`: a Debian package whose library dependencies dpkg-shlibdeps reads off the binaries.
 set(CPACK_PACKAGE_NAME d2m)
 set(CPACK_PACKAGE_VENDOR "the d2m authors")
-set(CPACK_PACKAGE_CONTACT "the d2m authors <d2m@localhost>")
+set(CPACK_PACKAGE_CONTACT "the d2m authors")
 set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
