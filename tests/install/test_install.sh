@@ -7,7 +7,7 @@
 #   through the FFmpeg module in its lib/ folder;
 # - `cpack -G DEB` makes a package whose Depends name the libraries d2m links and the ones it loads;
 # - with D2M_TEST_DEB_INSTALL=1 (scripts/test.sh sets it on CI's throwaway machine, which runs as root):
-#   `apt-get install ./d2m_*.deb`, `d2m --version` from the PATH, then `dpkg -r d2m`.
+#   `apt-get install ./d2m_*.deb`, `d2m --version` from the PATH, then `dpkg --purge d2m`.
 # test_install.sh BUILD_DIR SOURCE_DIR VERSION
 set -euo pipefail
 build=$(realpath "$1")
@@ -80,10 +80,10 @@ if [ "${D2M_TEST_DEB_INSTALL:-0}" = 1 ]; then
   fi
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq -o DPkg::Lock::Timeout=900 "$deb" >"$tmp/apt.log" 2>&1 ||
     { cat "$tmp/apt.log" >&2; fail "apt-get install of the package failed"; }
-  v=$(cd / && /usr/bin/d2m --version) || { dpkg -r d2m >/dev/null; fail "the installed d2m --version failed"; }
-  dpkg -r d2m >/dev/null
+  v=$(cd / && /usr/bin/d2m --version) || { dpkg --purge d2m >/dev/null; fail "the installed d2m --version failed"; }
+  dpkg --purge d2m >/dev/null
   [ "$v" = "d2m $version" ] || fail "the installed d2m --version says '$v'"
-  [ ! -e /usr/bin/d2m ] || fail "dpkg -r left /usr/bin/d2m"
+  [ ! -e /usr/bin/d2m ] || fail "dpkg --purge left /usr/bin/d2m"
   echo "test_install: the package installed with apt-get, ran d2m --version ($v) and was removed"
 fi
 echo "test_install: ok"
