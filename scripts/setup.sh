@@ -32,6 +32,11 @@ TESTING=(
   chromium chromium-driver python3-selenium nodejs
   # annotated training songs for the beat tracker's rhythm model (scripts/train_rhythm_model.sh, bench/)
   mma fluidsynth fluid-soundfont-gm bc
+  # the Debian package (cpack -G DEB reads its dependencies with dpkg-shlibdeps and file) and the docs'
+  # JSON schemas checked against what d2m writes (tests/install, tests/docs)
+  dpkg-dev file python3-jsonschema
+  # the documents' code blocks, run by tests/docs (the web API's walk-through)
+  curl jq
 )
 # What building the training corpora needs on top (scripts/corpus/; the game-data packages the music comes
 # from are installed by scripts/corpus/make_module_corpus.py itself).
