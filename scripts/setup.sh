@@ -40,8 +40,10 @@ TESTING=(
 )
 # What building the training corpora needs on top (scripts/corpus/; the game-data packages the music comes
 # from are installed by scripts/corpus/make_module_corpus.py itself).
+# The beat network's training (scripts/train_beat_network.sh; a small run is a test): PyTorch on the CPU,
+# libopenmpt for the tracker modules, MIDI parsing and rendering for the rest of the corpus.
 TRAINING=(
-  libopenmpt-dev sox file python3-numpy python3-scipy
+  python3-torch python3-mido libopenmpt-dev libsndfile1-dev sox file python3-numpy python3-scipy
 )
 PACKAGES=("${RUNTIME[@]}")
 if [ "${1:-}" != "--runtime" ]; then PACKAGES+=("${TESTING[@]}" "${TRAINING[@]}"); fi
@@ -58,5 +60,5 @@ echo "setup: installing ${missing[*]}"
 # jackd2 asks whether to enable realtime priority; answer for it.
 echo "jackd2 jackd/tweak_rt_limits boolean false" | $SUDO debconf-set-selections
 $SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -o DPkg::Lock::Timeout=900 -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "setup: done"
