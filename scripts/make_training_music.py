@@ -8,7 +8,11 @@ Each song X gets X.wav, X.beats (`time<TAB>position in bar`, exact: MMA plays on
 time 0) and X.meter (its time signature: 3/4, 4/4 or 6/8). Deterministic for a seed. Nothing here is
 committed: it is made where it is needed.
 
-Usage: make_training_music.py OUT_DIR [--songs N] [--seed S] [--jobs J]
+--soundfonts renders each song with one of the given soundfonts (a seeded draw of its own, so that the songs
+themselves are those of the same seed without it) for timbre variety, and says which in X.soundfont.
+Without it, FluidR3 renders everything and the output is what it always was.
+
+Usage: make_training_music.py OUT_DIR [--songs N] [--seed S] [--jobs J] [--soundfonts SF2 [SF2 ...]]
 """
 import argparse
 import concurrent.futures
@@ -62,7 +66,8 @@ def grooves():
 
 
 def make(job):
-    out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh, seed, signature = job
+    (out_dir, name, groove_names, beats_per_bar, sub, tempo, key, progression, bars, seventh, seed, signature,
+     soundfont, say_soundfont) = job
     mma_path = os.path.join(out_dir, name + ".mma")
     # MMA humanises (random velocities and timing, where a groove asks for them) from an unseeded
     # generator unless told a seed: without one, the same chart renders differently on every run.
@@ -75,7 +80,7 @@ def make(job):
     mid = os.path.join(out_dir, name + ".mid")
     wav = os.path.join(out_dir, name + ".wav")
     subprocess.run(["mma", "-f", mid, mma_path], check=True, capture_output=True)
-    subprocess.run(["fluidsynth", "-ni", "-q", "-F", wav + ".tmp", "-T", "wav", "-r", "44100", SOUNDFONT, mid],
+    subprocess.run(["fluidsynth", "-ni", "-q", "-F", wav + ".tmp", "-T", "wav", "-r", "44100", soundfont, mid],
                    check=True, capture_output=True)
     os.replace(wav + ".tmp", wav)
     with open(os.path.join(out_dir, name + ".beats"), "w") as f:
@@ -85,6 +90,9 @@ def make(job):
     # The time signature, as the groove file gives it (the beats file says two beats a bar for 6/8).
     with open(os.path.join(out_dir, name + ".meter"), "w") as f:
         f.write(signature + "\n")
+    if say_soundfont:
+        with open(os.path.join(out_dir, name + ".soundfont"), "w") as f:
+            f.write(soundfont + "\n")
     return name
 
 
@@ -94,7 +102,11 @@ def main():
     ap.add_argument("--songs", type=int, default=120)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--soundfonts", nargs="+", metavar="SF2", help="soundfonts to draw one from per song")
     a = ap.parse_args()
+    for sf in a.soundfonts or []:
+        if not os.path.isfile(sf):
+            ap.error(f"no soundfont {sf}")
     os.makedirs(a.out, exist_ok=True)
     rng = random.Random(a.seed)
     gs = grooves()
@@ -106,6 +118,8 @@ def main():
         files = by_meter[n]
         order += [files[i % len(files)] for i in range(round(a.songs * share))]
     rng.shuffle(order)
+    fonts = a.soundfonts or [SOUNDFONT]
+    font_rng = random.Random(f"soundfonts:{a.seed}")  # not rng: the songs stay those of the seed
     jobs = []
     for i, (path, n, sub, names, signature) in enumerate(order):
         base = os.path.splitext(os.path.basename(path))[0]
@@ -114,7 +128,7 @@ def main():
         tempo = round(lo * (hi / lo) ** rng.random())
         bars = max(8, round(40.0 / (n * 60.0 / tempo)))  # about 40 s
         jobs.append((a.out, f"mma{i:03d}_{base}", picks, n, sub, tempo, rng.choice(KEYS), rng.choice(PROGRESSIONS), bars,
-                     rng.random() < 0.5, a.seed * 100003 + i, signature))
+                     rng.random() < 0.5, a.seed * 100003 + i, signature, font_rng.choice(fonts), bool(a.soundfonts)))
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
         done = list(ex.map(make, jobs))
     print(f"{len(done)} songs in {a.out}")
