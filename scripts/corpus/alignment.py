@@ -14,6 +14,12 @@ HOP = 110  # 2.5 ms
 WIN = 1024
 MAX_LAG_S = 0.100
 HIT_WINDOW_S = 0.030
+# A clip aligns when the onset strength at its beats is well above its mean, most beats sit on an onset peak
+# and clearly more of them than of random times, and the lag is one a sampled instrument can have.
+MIN_RATIO = 1.3
+MIN_HIT = 0.60
+MIN_HIT_GAIN = 0.20
+MAX_ABS_LAG_S = 0.050
 
 
 def onset_strength(x):
@@ -81,6 +87,16 @@ def check(x, beat_times, seed=0, bias_s=0.0):
         "hit_beats": _hits(beats + lag, peak_t),
         "hit_random": _hits(random_t + lag, peak_t),
     }
+
+
+def passes(al):
+    return (al["strength_ratio"] >= MIN_RATIO and al["hit_beats"] >= MIN_HIT
+            and al["hit_beats"] - al["hit_random"] >= MIN_HIT_GAIN and abs(al["lag_s"]) <= MAX_ABS_LAG_S)
+
+
+def describe(al):
+    return (f"lag {1000 * al['lag_s']:+.1f} ms, ratio {al['strength_ratio']:.2f}, hits {al['hit_beats']:.2f} "
+            f"vs random {al['hit_random']:.2f}")
 
 
 def detector_bias_s():

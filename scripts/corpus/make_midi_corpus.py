@@ -73,12 +73,6 @@ MIN_CLIP_S = 8.0
 MIN_BEATS = 8
 PRE_S = 0.25  # audio kept before the first note and after the last note ends (release)
 TAIL_S = 1.0
-# Alignment: onset strength at the beats well above its mean, most beats on an onset peak and clearly more
-# than random times, and a lag a sampled instrument can have.
-MIN_RATIO = 1.3
-MIN_HIT = 0.60
-MIN_HIT_GAIN = 0.20
-MAX_ABS_LAG_S = 0.050
 
 
 def installed(pkg):
@@ -204,13 +198,9 @@ def render_source(job):
                 rel = [(t - start, p) for t, p in beats]
                 x = read_flac(flac_tmp)
                 al = alignment.check(x, [t for t, _ in rel], seed=seed, bias_s=bias)
-                ok = (al["strength_ratio"] >= MIN_RATIO and al["hit_beats"] >= MIN_HIT
-                      and al["hit_beats"] - al["hit_random"] >= MIN_HIT_GAIN and abs(al["lag_s"]) <= MAX_ABS_LAG_S)
-                al_txt = (f"lag {1000 * al['lag_s']:+.1f} ms, ratio {al['strength_ratio']:.2f}, hits "
-                          f"{al['hit_beats']:.2f} vs random {al['hit_random']:.2f}")
-                if not ok:
+                if not alignment.passes(al):
                     os.remove(flac_tmp)
-                    dropped.append((name, pkg, path, font, "alignment: " + al_txt))
+                    dropped.append((name, pkg, path, font, "alignment: " + alignment.describe(al)))
                     continue
                 tempos = song.tempo_map()
                 seg_tempos = [b for a, b in tempos if a <= hi] or [tempos[0][1]]
