@@ -9,7 +9,10 @@ while music plays), NAME.json (provenance, licence, meters, tempo range, quantis
 LICENSES.tsv, DROPPED.tsv (what was left out and why), SUMMARY.json and, last, `.complete`. The corpus is built
 in OUT.partial and renamed to OUT when whole.
 
-Usage: make_midi_corpus.py [OUT] [--seed S] [--jobs J] [--no-install] [--replace]
+--draws first|second renders only the first or the second soundfont drawn for each file (the corpus in two
+halves, the same clips as the whole); without it, both.
+
+Usage: make_midi_corpus.py [OUT] [--seed S] [--jobs J] [--draws both|first|second] [--no-install] [--replace]
 """
 import argparse
 import concurrent.futures
@@ -71,6 +74,9 @@ QUANTISED = 0.90  # share of note-ons on the 16th or triplet grid
 GAP_S = 3.0  # nothing sounding this long: the song is cut there into separate clips
 MIN_CLIP_S = 8.0
 MIN_BEATS = 8
+# 64 voices, as a GM sound module of the 1990s had (the General MIDI minimum is 24): FluidSynth's 256 spend
+# half the CPU on release tails nobody hears under the next notes.
+POLYPHONY = 64
 PRE_S = 0.25  # audio kept before the first note and after the last note ends (release)
 TAIL_S = 1.0
 
@@ -183,7 +189,8 @@ def render_source(job):
         for font in fonts:
             sf_path, sf_pkg, sf_lic = SOUNDFONTS[font]
             wav = os.path.join(tmp, font + ".wav")
-            subprocess.run(["fluidsynth", "-ni", "-q", "-o", "synth.dynamic-sample-loading=1", "-F", wav, "-T", "wav",
+            subprocess.run(["fluidsynth", "-ni", "-q", "-o", "synth.dynamic-sample-loading=1", "-o",
+                            f"synth.polyphony={POLYPHONY}", "-F", wav, "-T", "wav",
                             "-r", "44100", sf_path, mid], check=True, capture_output=True)
             full_s = float(subprocess.run(["soxi", "-D", wav], capture_output=True, text=True, check=True).stdout)
             for k, (si, lo, hi, beats) in enumerate(plan):
@@ -210,9 +217,10 @@ def render_source(job):
                     "package": pkg, "file": path, "sha256": sha, "note_content_sha256": song_hash,
                     "licence": licence_of(pkg, path), "copyright": f"/usr/share/doc/{pkg}/copyright",
                     "soundfont": {"name": font, "file": sf_path, "package": sf_pkg, "licence": sf_lic},
-                    "renderer": "fluidsynth 44.1 kHz, mono mix, peak -1 dBFS",
+                    "renderer": f"fluidsynth 44.1 kHz, {POLYPHONY} voices, mono mix, peak -1 dBFS",
                     "meters": [[round(t - start, 4), m] for t, m in song.meters() if t <= hi],
                     "meter_from_file": song.meter_from_file,
+                    "bars_from": song.bar_origin_reason,
                     "beat_unit": "denominator note; dotted quarter in 6/8, 9/8, 12/8",
                     "tempo_qpm_range": [round(min(seg_tempos), 2), round(max(seg_tempos), 2)],
                     "beat_bpm_range": [round(60 / float(np.max(spacing)), 2), round(60 / float(np.min(spacing)), 2)],
@@ -240,6 +248,7 @@ def main():
     ap.add_argument("out", nargs="?", default="/work/corpus/midi")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--draws", choices=("both", "first", "second"), default="both")
     ap.add_argument("--no-install", action="store_true")
     ap.add_argument("--replace", action="store_true", help="replace OUT if it exists")
     a = ap.parse_args()
@@ -286,8 +295,12 @@ def main():
             continue
         # Two soundfonts per file, drawn from the file's content and the seed (not from the order of files).
         fonts = random.Random(f"{a.seed}:{sha}").sample(sorted(SOUNDFONTS), 2)
+        fonts = {"both": fonts, "first": fonts[:1], "second": fonts[1:]}[a.draws]
         jobs.append({"out": partial, "pkg": pkg, "path": path, "data": data, "sha": sha, "song_hash": song_hash,
-                     "fonts": fonts, "bias": bias, "seed": int(sha[:8], 16)})
+                     "fonts": fonts, "bias": bias, "seed": int(sha[:8], 16),
+                     "duration": song.seconds(max(n[1] for n in song.notes))})
+    # Longest first: the two workers end together.
+    jobs.sort(key=lambda j: -j["duration"])
     print(f"{len(jobs)} quantised files to render, {len(dropped)} left out before rendering", flush=True)
     kept = []
     with concurrent.futures.ProcessPoolExecutor(a.jobs) as ex:
@@ -319,7 +332,7 @@ def main():
         "wall_s": round(time.time() - t0, 1),
         "cpu_s": round(c1.user + c1.system + c1.children_user + c1.children_system
                        - c0.user - c0.system - c0.children_user - c0.children_system, 1),
-        "seed": a.seed,
+        "seed": a.seed, "draws": a.draws,
     }
     with open(os.path.join(partial, "SUMMARY.json"), "w") as f:
         json.dump(summary, f, indent=1)

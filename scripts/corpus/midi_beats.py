@@ -43,7 +43,7 @@ class Song:
         self.tpb = midi.ticks_per_beat
         if self.tpb <= 0:
             raise ValueError("SMPTE time division")
-        tempos, sigs, notes = [], [], []
+        tempos, sigs, notes, self.texts = [], [], [], []
         for track in midi.tracks:
             tick = 0
             open_notes = {}
@@ -53,6 +53,8 @@ class Song:
                     tempos.append((tick, msg.tempo))
                 elif msg.type == "time_signature":
                     sigs.append((tick, msg.numerator, msg.denominator))
+                elif msg.type == "text":
+                    self.texts.append(msg.text)
                 elif msg.type == "note_on" and msg.velocity > 0:
                     key = (msg.channel, msg.note)
                     if key in open_notes:  # a retrigger ends the sounding note
@@ -90,6 +92,7 @@ class Song:
         self.sigs = [(t, n, d) for t, (n, d) in sigs]
         notes.sort()
         self.notes = notes
+        self.bar_origin, self.bar_origin_reason = self._bar_origin()
 
     def seconds(self, tick):
         t, s, spt = self._seg[max(0, bisect.bisect_right(self._seg_ticks, tick) - 1)]
@@ -105,22 +108,65 @@ class Song:
             on += min(near16, near3) <= GRID_TOLERANCE + 1e-9
         return on / len(self.notes)
 
+    def _step(self, num, den):
+        """(ticks per beat, beats per bar) of a meter."""
+        if den == 8 and num in COMPOUND:
+            return 1.5 * self.tpb, num // 3
+        return 4.0 * self.tpb / den, num
+
     def beats(self, first_tick, last_tick):
         """(tick, position in bar) of every beat from first_tick to last_tick (ticks, inclusive)."""
         out = []
         for i, (t0, num, den) in enumerate(self.sigs):
             t1 = self.sigs[i + 1][0] if i + 1 < len(self.sigs) else last_tick + 1
-            if den == 8 and num in COMPOUND:
-                step, per_bar = 1.5 * self.tpb, num // 3
-            else:
-                step, per_bar = 4.0 * self.tpb / den, num
+            step, per_bar = self._step(num, den)
+            shift = round((self.bar_origin - t0) / step) if i == 0 else 0
             k = 0
             while t0 + k * step < t1 - 1e-6:
                 tick = t0 + k * step
                 if first_tick - 1e-6 <= tick <= last_tick + 1e-6:
-                    out.append((tick, k % per_bar + 1))
+                    out.append((tick, (k - shift) % per_bar + 1))
                 k += 1
         return out
+
+    def downbeat_evidence(self, origin):
+        """Kick drums and bass notes (below E3) that start on each position of the bar, with bars from
+        origin (in the first meter): where a song's bass and kick fall most is where its bars begin."""
+        t0, num, den = self.sigs[0]
+        step, per_bar = self._step(num, den)
+        end = self.sigs[1][0] if len(self.sigs) > 1 else float("inf")
+        counts = [0] * per_bar
+        for start, _, ch, note in self.notes:
+            if start >= end:
+                break
+            k = (start - origin) / step
+            if abs(k - round(k)) * step > self.tpb * GRID_TOLERANCE:
+                continue
+            if (ch == 9 and note in (35, 36)) or (ch != 9 and note < 52):
+                counts[round(k) % per_bar] += 1
+        return counts
+
+    def _bar_origin(self):
+        """Where bar 1 begins: at the time signature, except in two kinds of file whose time signature is
+        a beat early or absent.
+        - Older MMA (the example files `mma` ships) wrote its songs after one beat of lead-in at 120 bpm,
+          with the time signature at 0: their first note is exactly one quarter in (today's MMA renders the
+          same charts from 0). Bars start there.
+        - A file without any time signature whose first note is on a later beat of the first bar: its bars
+          start at the first note unless its bass and kick fall more on the beat the default bar puts first.
+        """
+        if (any("Created by MMA" in t for t in self.texts) and self.notes[0][0] == self.tpb
+                and self.tempos[0] == (0, 500000) and self.sigs[0][0] == 0):
+            return self.tpb, "older MMA's one-beat lead-in: bars from the first note"
+        if not self.meter_from_file:
+            first = self.notes[0][0]
+            step, per_bar = self._step(4, 4)
+            k = first / step
+            if abs(k - round(k)) * step <= self.tpb * GRID_TOLERANCE and round(k) % per_bar:
+                at_note = self.downbeat_evidence(round(k) * step)
+                if at_note[0] >= at_note[(-round(k)) % per_bar] and at_note[0] > 0:
+                    return round(k) * step, "no time signature: bars from the first note (bass and kick agree)"
+        return self.sigs[0][0], "time signature"
 
     def note_content_hash(self):
         """Two files that play the same notes at the same times are one song (lyrics, names and track
