@@ -2,9 +2,11 @@
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 find_package(OpenGL REQUIRED)
 pkg_check_modules(STB_VIEWER REQUIRED IMPORTED_TARGET stb)
+find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: glTF 2.0 / VRM characters
 
 add_library(d2m_viewer STATIC
   camera.cpp
+  character.cpp
   clip_sampler.cpp
   playback.cpp
   pose_feed.cpp
@@ -12,4 +14,5 @@ add_library(d2m_viewer STATIC
   viewer_window.cpp
 )
 target_include_directories(d2m_viewer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(d2m_viewer PUBLIC d2m_rt PRIVATE PkgConfig::GLFW OpenGL::GL PkgConfig::STB_VIEWER)
+target_link_libraries(d2m_viewer PUBLIC d2m_rt PRIVATE PkgConfig::GLFW OpenGL::GL PkgConfig::STB_VIEWER TinyGLTF::TinyGLTF)
+target_compile_definitions(d2m_viewer PRIVATE D2M_DEFAULT_CHARACTER="${PROJECT_SOURCE_DIR}/data/characters/mannequin.glb")

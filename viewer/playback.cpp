@@ -16,7 +16,7 @@ void save_screenshot(const MotionClip& clip, double at, const std::string& png, 
   wo.visible = false;
   ClipSampler sampler(clip);
   ViewerWindow win(clip.skeleton, wo);
-  win.set_floor(sampler.floor_y());
+  win.fit_floor(clip);
   Pose pose;
   sampler.pose_at(at, pose);
   HudInfo hud;
@@ -40,7 +40,7 @@ PlaybackReport play(const MotionClip& clip, const std::string& audio, WindowOpti
   ClipSampler sampler(clip);
   wo.visible = true;
   ViewerWindow win(clip.skeleton, wo);
-  win.set_floor(sampler.floor_y());
+  win.fit_floor(clip);
   Pose pose;
   HudInfo hud;
   hud.title = wo.title;

@@ -47,6 +47,53 @@ void main() {
   frag = vec4(color.rgb * (ambient + sky_k * sky + key * key_col) + rim * rim_col, color.a);
 })";
 
+// The character, skinned here: each vertex blends up to four skinning matrices, read from a texture
+// buffer (four texels a matrix), so a rig of any size fits. `model` places the dancer.
+const char* kSkinVs = R"(#version 330 core
+layout(location = 0) in vec3 pos;
+layout(location = 1) in vec3 nrm;
+layout(location = 2) in vec2 texcoord;
+layout(location = 3) in uvec4 joints;
+layout(location = 4) in vec4 weights;
+uniform mat4 model, vp;
+uniform samplerBuffer bones;
+out vec3 n_world; out vec3 p_world; out vec2 uv;
+mat4 bone(uint j) {
+  int b = int(j) * 4;
+  return mat4(texelFetch(bones, b), texelFetch(bones, b + 1), texelFetch(bones, b + 2), texelFetch(bones, b + 3));
+}
+void main() {
+  mat4 s = weights.x * bone(joints.x) + weights.y * bone(joints.y) + weights.z * bone(joints.z) + weights.w * bone(joints.w);
+  vec4 w = model * (s * vec4(pos, 1.0));
+  p_world = w.xyz;
+  n_world = mat3(model) * (mat3(s) * nrm);
+  uv = texcoord;
+  gl_Position = vp * w;
+})";
+
+// The lit shader's light on a base colour (times the texture, if any). A soft wrap on the key keeps
+// the shadowed side of a smooth body from going flat black; cut-out texels (hair cards) are dropped.
+const char* kSkinFs = R"(#version 330 core
+in vec3 n_world; in vec3 p_world; in vec2 uv;
+uniform vec4 color;
+uniform sampler2D tex;
+uniform int textured;
+uniform vec3 eye, key_dir, key_col, rim_col;
+uniform float ambient, sky_k;
+out vec4 frag;
+void main() {
+  vec4 base = color;
+  if (textured != 0) base *= texture(tex, uv);
+  if (base.a < 0.5) discard;
+  vec3 n = normalize(n_world);
+  vec3 v = normalize(eye - p_world);
+  if (dot(n, v) < 0.0) n = -n;  // single-sided cloth seen from behind
+  float key = max((dot(n, normalize(key_dir)) + 0.25) / 1.25, 0.0);
+  float sky = 0.5 + 0.5 * n.y;
+  float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0);
+  frag = vec4(base.rgb * (ambient + sky_k * sky + key * key_col) + rim * rim_col, 1.0);
+})";
+
 const char* kFloorFs = R"(#version 330 core
 in vec3 n_world; in vec3 p_world; in vec2 uv;
 uniform vec4 color; uniform float cell; uniform vec3 center;
@@ -162,7 +209,7 @@ std::string lower(std::string s) {
 
 }  // namespace
 
-Renderer::Renderer(const Skeleton& s) : skeleton_(s) {
+Renderer::Renderer(const Skeleton& s, const CharacterModel* character) : skeleton_(s) {
   height_ = std::max(1e-6, s.rest_height());
   for (size_t j = 0; j < s.joints.size() && head_ < 0; ++j)
     if (lower(s.joints[j].name).find("head") != std::string::npos) head_ = static_cast<int>(j);
@@ -176,6 +223,11 @@ Renderer::Renderer(const Skeleton& s) : skeleton_(s) {
   quad_ = upload(quad_mesh());
   glGenVertexArrays(1, &hud_vao_);
   glGenBuffers(1, &hud_vbo_);
+  if (character) {
+    auto r = std::make_unique<HumanoidRetarget>(s, character->hip_height());
+    if (r->missing_required().empty()) character_ = character, retarget_ = std::move(r);
+  }
+  if (character_) upload_character();
   Pose rest;
   rest.resize(s.joints.size());
   for (size_t j = 0; j < s.joints.size(); ++j) rest.translation[j] = s.joints[j].offset;
@@ -188,6 +240,53 @@ Renderer::Renderer(const Skeleton& s) : skeleton_(s) {
     if (s.joints[j].has_end_site) lo = std::min(lo, ends_[j].y()), hi = std::max(hi, ends_[j].y());
   }
   height_ = std::max(height_, hi - lo);
+  if (character_) height_ = character_->height();
+}
+
+void Renderer::upload_character() {
+  const CharacterModel& c = *character_;
+  skin_ = program(kSkinVs, kSkinFs);
+  glGenVertexArrays(1, &char_vao_);
+  glBindVertexArray(char_vao_);
+  glGenBuffers(1, &char_vbo_);
+  glBindBuffer(GL_ARRAY_BUFFER, char_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<long>(c.vertices.size() * sizeof(CharacterVertex)), c.vertices.data(), GL_STATIC_DRAW);
+  const auto stride = static_cast<int>(sizeof(CharacterVertex));
+  auto at = [](std::size_t off) { return reinterpret_cast<void*>(off); };
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(CharacterVertex, pos)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, at(offsetof(CharacterVertex, nrm)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, at(offsetof(CharacterVertex, uv)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribIPointer(3, 4, GL_UNSIGNED_SHORT, stride, at(offsetof(CharacterVertex, joints)));
+  glEnableVertexAttribArray(4);
+  glVertexAttribPointer(4, 4, GL_FLOAT, GL_FALSE, stride, at(offsetof(CharacterVertex, weights)));
+  glGenBuffers(1, &char_ibo_);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, char_ibo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<long>(c.indices.size() * sizeof(std::uint32_t)), c.indices.data(), GL_STATIC_DRAW);
+  glBindVertexArray(0);
+  glGenBuffers(1, &bone_tbo_);
+  glBindBuffer(GL_TEXTURE_BUFFER, bone_tbo_);
+  glBufferData(GL_TEXTURE_BUFFER, static_cast<long>(c.slots() * 16 * sizeof(float)), nullptr, GL_STREAM_DRAW);
+  glGenTextures(1, &bone_tex_);
+  glBindTexture(GL_TEXTURE_BUFFER, bone_tex_);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, bone_tbo_);
+  for (const CharacterImage& im : c.images) {
+    unsigned t = 0;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, im.width, im.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    images_.push_back(t);
+  }
+  glUseProgram(skin_);
+  glUniform1i(glGetUniformLocation(skin_, "bones"), 0);
+  glUniform1i(glGetUniformLocation(skin_, "tex"), 1);
 }
 
 Renderer::~Renderer() {
@@ -195,6 +294,13 @@ Renderer::~Renderer() {
   glDeleteVertexArrays(1, &hud_vao_);
   glDeleteBuffers(1, &hud_vbo_);
   for (unsigned p : {lit_, floor_, pool_, shadow_, flat_}) glDeleteProgram(p);
+  if (character_) {
+    glDeleteProgram(skin_);
+    glDeleteVertexArrays(1, &char_vao_);
+    for (unsigned b : {char_vbo_, char_ibo_, bone_tbo_}) glDeleteBuffers(1, &b);
+    glDeleteTextures(1, &bone_tex_);
+    for (unsigned t : images_) glDeleteTextures(1, &t);
+  }
 }
 
 Renderer::Mesh Renderer::upload(const std::vector<float>& v) {
@@ -215,16 +321,45 @@ Renderer::Mesh Renderer::upload(const std::vector<float>& v) {
 void Renderer::set_pose(const Pose& pose) {
   forward_kinematics(skeleton_, pose, joints_, rotations_);
   ends_.assign(joints_.size(), Eigen::Vector3d::Zero());
-  double low = 1e300;
-  for (size_t j = 0; j < joints_.size(); ++j) {
+  for (size_t j = 0; j < joints_.size(); ++j)
     if (skeleton_.joints[j].has_end_site) ends_[j] = joints_[j] + rotations_[j] * skeleton_.joints[j].end_site;
-    low = std::min(low, joints_[j].y());
-    if (skeleton_.joints[j].has_end_site) low = std::min(low, ends_[j].y());
+  if (character_) {
+    retarget_->retarget(joints_, rotations_, hpose_);
+    character_->pose(hpose_, cpose_);
   }
   if (floor_fixed_) return;
+  const double low = lowest_point();
   if (!have_floor_) floor_y_ = low, have_floor_ = true;
   else if (low < floor_y_) floor_y_ = low;
   else floor_y_ += 0.002 * (low - floor_y_);
+}
+
+Eigen::Vector2d Renderer::project(const Eigen::Vector3d& p) const {
+  const Eigen::Vector4f c = last_vp_ * Eigen::Vector4f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 1.0f);
+  const double x = c.x() / c.w(), y = c.y() / c.w();
+  return {(x * 0.5 + 0.5) * last_w_, (0.5 - y * 0.5) * last_h_};
+}
+
+double Renderer::lowest_point() const {
+  if (character_) return cpose_.lowest;
+  double low = 1e300;
+  for (size_t j = 0; j < joints_.size(); ++j) {
+    low = std::min(low, joints_[j].y());
+    if (skeleton_.joints[j].has_end_site) low = std::min(low, ends_[j].y());
+  }
+  return low;
+}
+
+void Renderer::fit_floor(const MotionClip& clip) {
+  double low = 1e300;
+  Pose p;
+  const int step = std::max(1, clip.frames / 400);
+  for (int f = 0; f < clip.frames; f += step) {
+    channels_to_pose(clip.skeleton, clip.frame(f), p);
+    set_pose(p);
+    low = std::min(low, lowest_point());
+  }
+  if (low < 1e299) set_floor(low);
 }
 
 void Renderer::draw_mesh(const Mesh& m, const Eigen::Matrix4f& model, const Eigen::Matrix4f& vp, const Eigen::Vector4f& color) {
@@ -244,9 +379,45 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   glEnable(GL_DEPTH_TEST);
   const double hgt = height_;
   const Eigen::Matrix4f vp = OrbitCamera::perspective(0.7, static_cast<double>(w) / std::max(1, h), 0.02 * hgt, 60 * hgt) * cam.view(hgt);
+  last_vp_ = vp, last_w_ = w, last_h_ = h;
   if (floor) draw_floor(vp, cam, bg);
   draw_shadows(vp);
-  set_lights(cam);
+  if (character_) {
+    set_lights(skin_, cam);
+    draw_character(vp);
+  } else {
+    set_lights(lit_, cam);
+    draw_sticks(vp);
+  }
+  glDisable(GL_DEPTH_TEST);
+  if (hud) draw_hud(w, h, *hud);
+}
+
+void Renderer::draw_character(const Eigen::Matrix4f& vp) {
+  glUseProgram(skin_);
+  glBindBuffer(GL_TEXTURE_BUFFER, bone_tbo_);
+  glBufferData(GL_TEXTURE_BUFFER, static_cast<long>(cpose_.skin.size() * 16 * sizeof(float)), cpose_.skin.data(), GL_STREAM_DRAW);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_BUFFER, bone_tex_);
+  const Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
+  glUniformMatrix4fv(glGetUniformLocation(skin_, "model"), 1, GL_FALSE, model.data());
+  glUniformMatrix4fv(glGetUniformLocation(skin_, "vp"), 1, GL_FALSE, vp.data());
+  glBindVertexArray(char_vao_);
+  for (const CharacterPart& part : character_->parts) {
+    glUniform4fv(glGetUniformLocation(skin_, "color"), 1, part.color.data());
+    glUniform1i(glGetUniformLocation(skin_, "textured"), part.image >= 0);
+    if (part.image >= 0) {
+      glActiveTexture(GL_TEXTURE1);
+      glBindTexture(GL_TEXTURE_2D, images_[static_cast<size_t>(part.image)]);
+      glActiveTexture(GL_TEXTURE0);
+    }
+    glDrawElements(GL_TRIANGLES, static_cast<int>(part.count), GL_UNSIGNED_INT, reinterpret_cast<void*>(static_cast<std::size_t>(part.first) * 4));
+  }
+  glBindVertexArray(0);
+}
+
+void Renderer::draw_sticks(const Eigen::Matrix4f& vp) {
+  const double hgt = height_;
   // Bones as capsules: a cylinder between joints, spheres at the joints.
   glUseProgram(lit_);
   const float r = static_cast<float>(0.012 * hgt);
@@ -286,8 +457,6 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
     hc = joints_[top];
   }
   ball(hc, static_cast<float>(0.055 * hgt), {0.98f, 0.8f, 0.6f, 1.0f});
-  glDisable(GL_DEPTH_TEST);
-  if (hud) draw_hud(w, h, *hud);
 }
 
 void Renderer::draw_floor(const Eigen::Matrix4f& vp, const OrbitCamera& cam, const std::array<float, 4>& bg) {
@@ -298,7 +467,7 @@ void Renderer::draw_floor(const Eigen::Matrix4f& vp, const OrbitCamera& cam, con
   fm.scale(static_cast<float>(40 * hgt));
   if (look_ == Look::Stage) {
     glUseProgram(pool_);
-    const Eigen::Vector3f root = joints_[0].cast<float>();  // a follow spot: the pool stays on the dancer
+    const Eigen::Vector3f root = root_position().cast<float>();  // a follow spot: the pool stays on the dancer
     glUniform3fv(glGetUniformLocation(pool_, "center"), 1, root.data());
     glUniform1f(glGetUniformLocation(pool_, "radius"), static_cast<float>(1.3 * hgt));
     glUniform3f(glGetUniformLocation(pool_, "bg"), bg[0], bg[1], bg[2]);
@@ -329,38 +498,65 @@ void Renderer::draw_shadows(const Eigen::Matrix4f& vp) {
     draw_mesh(quad_, m.matrix(), vp, {0, 0, 0, alpha});
   };
   const bool stage = look_ == Look::Stage;
-  blob(joints_[0], 0.45 * hgt, stage ? 0.35f : 0.55f);
+  blob(root_position(), 0.45 * hgt, stage ? 0.35f : 0.55f);
   if (stage) {
     const double reach = 0.1 * hgt;  // how high above the floor a joint still casts a contact shadow
     auto contact = [&](const Eigen::Vector3d& p) {
       const double above = p.y() - floor_y_;
       if (above < reach) blob(p, 0.16 * hgt, static_cast<float>(0.75 * std::pow(1.0 - std::max(0.0, above) / reach, 2.0)));
     };
-    for (size_t j = 0; j < joints_.size(); ++j) {
-      contact(joints_[j]);
-      if (skeleton_.joints[j].has_end_site) contact(ends_[j]);
+    if (character_) {
+      // Per humanoid bone, the part of its surface near the floor: a blob over it, as wide as it
+      // spreads, as dark as it is close.
+      std::array<Eigen::Vector3d, kHumanBones> sum;
+      std::array<double, kHumanBones> lowest;
+      std::array<int, kHumanBones> n{};
+      sum.fill(Eigen::Vector3d::Zero());
+      lowest.fill(1e300);
+      const auto& bone = character_->sample_bone();
+      for (size_t k = 0; k < cpose_.samples.size(); ++k) {
+        const Eigen::Vector3d& p = cpose_.samples[k];
+        if (p.y() - floor_y_ >= reach) continue;
+        const auto b = static_cast<size_t>(bone[k]);
+        sum[b] += p, ++n[b], lowest[b] = std::min(lowest[b], p.y());
+      }
+      for (size_t b = 0; b < kHumanBones; ++b) {
+        if (!n[b]) continue;
+        const Eigen::Vector3d c = sum[b] / n[b];
+        double spread = 0;
+        for (size_t k = 0; k < cpose_.samples.size(); ++k)
+          if (static_cast<size_t>(bone[k]) == b && cpose_.samples[k].y() - floor_y_ < reach)
+            spread = std::max(spread, Eigen::Vector2d(cpose_.samples[k].x() - c.x(), cpose_.samples[k].z() - c.z()).norm());
+        const double above = std::max(0.0, lowest[b] - floor_y_);
+        blob(c, 2.4 * spread + 0.08 * hgt, static_cast<float>(0.7 * std::pow(1.0 - above / reach, 2.0)));
+      }
+    } else {
+      for (size_t j = 0; j < joints_.size(); ++j) {
+        contact(joints_[j]);
+        if (skeleton_.joints[j].has_end_site) contact(ends_[j]);
+      }
     }
   }
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
 }
 
-void Renderer::set_lights(const OrbitCamera& cam) {
-  glUseProgram(lit_);
+void Renderer::set_lights(unsigned lit, const OrbitCamera& cam) {
+  glUseProgram(lit);
   const Eigen::Vector3f eye = cam.eye(height_).cast<float>();
-  glUniform3fv(glGetUniformLocation(lit_, "eye"), 1, eye.data());
+  glUniform3fv(glGetUniformLocation(lit, "eye"), 1, eye.data());
   if (look_ == Look::Stage) {
-    glUniform3f(glGetUniformLocation(lit_, "key_dir"), -0.5f, 1.0f, 0.8f);
-    glUniform3f(glGetUniformLocation(lit_, "key_col"), 1.0f, 0.9f, 0.78f);
-    glUniform3f(glGetUniformLocation(lit_, "rim_col"), 0.35f, 0.55f, 1.0f);
-    glUniform1f(glGetUniformLocation(lit_, "ambient"), 0.06f);
-    glUniform1f(glGetUniformLocation(lit_, "sky_k"), 0.08f);
+    glUniform3f(glGetUniformLocation(lit, "key_dir"), -0.5f, 1.0f, 0.8f);
+    glUniform3f(glGetUniformLocation(lit, "key_col"), 1.0f, 0.9f, 0.78f);
+    glUniform3f(glGetUniformLocation(lit, "rim_col"), 0.35f, 0.55f, 1.0f);
+    glUniform1f(glGetUniformLocation(lit, "ambient"), 0.06f);
+    glUniform1f(glGetUniformLocation(lit, "sky_k"), 0.08f);
   } else {
-    glUniform3f(glGetUniformLocation(lit_, "key_dir"), 0.4f, 1.0f, 0.7f);
-    glUniform3f(glGetUniformLocation(lit_, "key_col"), 0.65f, 0.65f, 0.65f);
-    glUniform3f(glGetUniformLocation(lit_, "rim_col"), 0.0f, 0.0f, 0.0f);
-    glUniform1f(glGetUniformLocation(lit_, "ambient"), 0.25f);
-    glUniform1f(glGetUniformLocation(lit_, "sky_k"), 0.2f);
+    glUniform3f(glGetUniformLocation(lit, "key_dir"), 0.4f, 1.0f, 0.7f);
+    glUniform3f(glGetUniformLocation(lit, "key_col"), 0.65f, 0.65f, 0.65f);
+    glUniform3f(glGetUniformLocation(lit, "rim_col"), 0.0f, 0.0f, 0.0f);
+    glUniform1f(glGetUniformLocation(lit, "ambient"), 0.25f);
+    glUniform1f(glGetUniformLocation(lit, "sky_k"), 0.2f);
   }
 }
 

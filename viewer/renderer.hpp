@@ -1,15 +1,20 @@
 #pragma once
-// Draws one pose of any BVH skeleton with OpenGL 3.3 core: bones as shaded capsules, a head, a floor,
-// soft shadows under the dancer, and an optional HUD. Needs a current GL context; renders into whatever
-// framebuffer is bound.
+// Draws one pose of any BVH skeleton with OpenGL 3.3 core: a skinned character (skinned on the GPU)
+// when one is given and the skeleton maps onto the canonical humanoid, else the bones as shaded
+// capsules with a head; a floor, soft shadows under the dancer, and an optional HUD. Needs a current
+// GL context; renders into whatever framebuffer is bound.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <array>
 #include <vector>
 
+#include <memory>
+
 #include "camera.hpp"
+#include "character.hpp"
 #include "look.hpp"
+#include "rt/motion/motion_clip.hpp"
 #include "rt/motion/pose.hpp"
 #include "rt/motion/skeleton.hpp"
 
@@ -33,14 +38,24 @@ struct HudInfo {
 
 class Renderer {
  public:
-  explicit Renderer(const Skeleton& skeleton);
+  // `character` may be null (or not fit the skeleton: then the bones are drawn); it must outlive this.
+  Renderer(const Skeleton& skeleton, const CharacterModel* character);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
   // World positions of every joint (and end sites) for `pose`.
   void set_pose(const Pose& pose);
-  const Eigen::Vector3d& root_position() const { return joints_[0]; }
+  const Eigen::Vector3d& root_position() const { return character_ ? cpose_.bones[0] : joints_[0]; }
+  bool drawing_character() const { return character_ != nullptr; }
+  // The humanoid's bones of the drawn character, world positions (character only).
+  const CharacterPose& character_pose() const { return cpose_; }
+  const std::vector<Eigen::Vector3d>& joint_positions() const { return joints_; }
+  const Skeleton& skeleton() const { return skeleton_; }
+  // The floor for a whole clip: its lowest point as drawn (the character's soles, or the bones').
+  void fit_floor(const MotionClip& clip);
+  // Pixel coordinates (top-left origin) of a world point in the last frame drawn.
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const;
   double body_height() const { return height_; }
   // The floor: the lowest point the dancer's feet reached, adopted quickly downward and slowly upward.
   double floor_y() const { return floor_y_; }
@@ -59,7 +74,11 @@ class Renderer {
   void draw_hud(int width, int height, const HudInfo& hud);
   void draw_floor(const Eigen::Matrix4f& vp, const OrbitCamera& camera, const std::array<float, 4>& background);
   void draw_shadows(const Eigen::Matrix4f& vp);
-  void set_lights(const OrbitCamera& camera);
+  void set_lights(unsigned program, const OrbitCamera& camera);
+  void upload_character();
+  void draw_character(const Eigen::Matrix4f& vp);
+  void draw_sticks(const Eigen::Matrix4f& vp);
+  double lowest_point() const;
 
   Skeleton skeleton_;
   double height_ = 1.0;
@@ -69,9 +88,19 @@ class Renderer {
   double floor_y_ = 0;
   bool have_floor_ = false, floor_fixed_ = false;
   Look look_ = Look::Studio;
+  Eigen::Matrix4f last_vp_ = Eigen::Matrix4f::Identity();
+  int last_w_ = 1, last_h_ = 1;
   unsigned lit_ = 0, floor_ = 0, pool_ = 0, shadow_ = 0, flat_ = 0;
   Mesh cylinder_, sphere_, quad_;
   unsigned hud_vao_ = 0, hud_vbo_ = 0;
+  // The character: its retargeting, its pose, and its buffers (vertices, indices, a texture buffer
+  // of skinning matrices, and the base-colour images).
+  const CharacterModel* character_ = nullptr;
+  std::unique_ptr<HumanoidRetarget> retarget_;
+  HumanoidPose hpose_;
+  CharacterPose cpose_;
+  unsigned skin_ = 0, char_vao_ = 0, char_vbo_ = 0, char_ibo_ = 0, bone_tbo_ = 0, bone_tex_ = 0;
+  std::vector<unsigned> images_;
 };
 
 }  // namespace d2m::viewer

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "gl.hpp"
 #include "rt/core/atomic_file.hpp"
@@ -52,6 +53,20 @@ struct WindowCallbacks {
     v->camera_.distance_scale = std::clamp(v->camera_.distance_scale * std::pow(0.9, dy), 0.8, 12.0);
   }
 };
+
+std::shared_ptr<const CharacterModel> load_avatar(const std::string& avatar) {
+  if (avatar == "sticks") return nullptr;
+  if (avatar.empty() || avatar == "default") {
+    const std::string path = CharacterModel::default_path();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      std::fprintf(stderr, "d2m view: the default character (%s) is missing: drawing the bones\n", path.c_str());
+      return nullptr;
+    }
+    return std::make_shared<const CharacterModel>(CharacterModel::load(path));
+  }
+  return std::make_shared<const CharacterModel>(CharacterModel::load(avatar));
+}
 
 namespace {
 void glfw_error(int, const char* msg) { std::fprintf(stderr, "d2m view: GLFW: %s\n", msg); }
@@ -116,7 +131,7 @@ ViewerWindow::ViewerWindow(const Skeleton& s, const WindowOptions& o) : opt_(o),
     glfwTerminate();
     throw InputError("the OpenGL driver cannot render offscreen");
   }
-  renderer_ = std::make_unique<Renderer>(s);
+  renderer_ = std::make_unique<Renderer>(s, o.character.get());
   renderer_->set_look(o.look);
 }
 

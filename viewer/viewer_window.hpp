@@ -10,6 +10,7 @@
 
 #include "camera.hpp"
 #include "renderer.hpp"
+#include "rt/motion/motion_clip.hpp"
 #include "rt/motion/pose.hpp"
 #include "rt/motion/skeleton.hpp"
 
@@ -30,7 +31,14 @@ struct WindowOptions {
   std::array<float, 4> background{0.09f, 0.10f, 0.13f, 1.0f};
   bool floor = true;
   Look look = Look::Studio;
+  // The character to draw (load_avatar); null, or a skeleton that does not map onto the humanoid:
+  // the bones.
+  std::shared_ptr<const CharacterModel> character;
 };
+
+// --avatar: "default" (the project's mannequin; the bones if its file is missing), "sticks" (the
+// bones), or a .glb / .gltf / .vrm file (InputError with the reason if it is not a usable avatar).
+std::shared_ptr<const CharacterModel> load_avatar(const std::string& avatar);
 
 struct InputState {
   bool quit = false;    // q or Esc: the user wants to stop
@@ -60,6 +68,8 @@ class ViewerWindow {
   int height() const { return h_; }
   OrbitCamera& camera() { return camera_; }
   void set_floor(double y) { renderer_->set_floor(y); }
+  void fit_floor(const MotionClip& clip) { renderer_->fit_floor(clip); }
+  const Renderer& renderer() const { return *renderer_; }
 
  private:
   void toggle_fullscreen();

@@ -13,12 +13,36 @@
 #include "offline/bvh_reader.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/audio/audio_player.hpp"
+#include "rt/core/atomic_file.hpp"
 #include "rt/core/error.hpp"
+#include "rt/motion/humanoid.hpp"
 #include "viewer/clip_sampler.hpp"
 #include "viewer/playback.hpp"
 #include "viewer/viewer_window.hpp"
 
 namespace d2m::cli {
+
+namespace {
+
+// The drawn figure's joints on screen: the humanoid's bones of the character, or the skeleton's joints.
+std::string track_rows(const viewer::ViewerWindow& win, int frame, double t) {
+  std::string out;
+  char line[160];
+  auto row = [&](const char* name, const Eigen::Vector3d& p) {
+    const Eigen::Vector2d s = win.renderer().project(p);
+    std::snprintf(line, sizeof line, "%d,%.4f,%s,%.1f,%.1f\n", frame, t, name, s.x(), s.y());
+    out += line;
+  };
+  const viewer::Renderer& r = win.renderer();
+  if (r.drawing_character()) {
+    for (int b = 0; b < kHumanBones; ++b) row(human_bone_name(static_cast<HumanBone>(b)), r.character_pose().bones[static_cast<size_t>(b)]);
+  } else {
+    for (size_t j = 0; j < r.joint_positions().size(); ++j) row(r.skeleton().joints[j].name.c_str(), r.joint_positions()[j]);
+  }
+  return out;
+}
+
+}  // namespace
 
 void add_view(CLI::App& app) {
   auto* cmd = app.add_subcommand("view", stage_about("view"));
@@ -44,6 +68,10 @@ void add_view(CLI::App& app) {
   cmd->add_option("--background", background, "default, transparent (PNG with alpha for --frames and --screenshot, no floor), black, white, green, blue or #rrggbb")
       ->capture_default_str();
   cmd->add_flag("--no-floor", no_floor, "Draw no floor");
+  static std::string avatar = "default", track;
+  cmd->add_option("--avatar", avatar, "The character: default (the project's mannequin), sticks (the bones), or a .vrm / .glb / .gltf avatar")
+      ->capture_default_str();
+  cmd->add_option("--track", track, "With --frames: write each frame's screen position of every humanoid joint to this CSV (for attaching effects in a compositor)");
   static std::string look = "studio";
   cmd->add_option("--look", look, "studio (grid floor, one light) or stage (a pool of light on a dark floor, key and rim light, contact shadows)")
       ->capture_default_str();
@@ -63,6 +91,7 @@ void add_view(CLI::App& app) {
     wo.floor = !no_floor;
     wo.hud = !no_hud && !fullscreen && wo.background[3] >= 1.0f;
     wo.title = std::filesystem::path(bvh).filename().string();
+    wo.character = viewer::load_avatar(avatar);
     if (!screenshot.empty()) {
       viewer::save_screenshot(clip, at, screenshot, wo);
       std::fprintf(stderr, "d2m view: %s at %.2f s -> %s (%dx%d)\n", bvh.c_str(), at, screenshot.c_str(), wo.width, wo.height);
@@ -74,7 +103,7 @@ void add_view(CLI::App& app) {
       return;
     }
     viewer::ViewerWindow win(clip.skeleton, wo);
-    win.set_floor(sampler.floor_y());
+    win.fit_floor(clip);
     Pose pose;
     viewer::HudInfo hud;
     hud.title = std::filesystem::path(bvh).filename().string();
@@ -82,6 +111,7 @@ void add_view(CLI::App& app) {
       std::filesystem::create_directories(frames_dir);
       const double len = duration > 0 ? std::min(duration, clip.duration_s()) : clip.duration_s();
       const int n = static_cast<int>(std::floor(len * fps + 1e-3));
+      std::string csv = "frame,t,joint,x,y\n";
       for (int i = 0; i < n; ++i) {
         const double t = i / fps;
         sampler.pose_at(t, pose);
@@ -90,7 +120,9 @@ void add_view(CLI::App& app) {
         char name[64];
         std::snprintf(name, sizeof name, "frame_%06d.png", i);
         win.save_png((std::filesystem::path(frames_dir) / name).string());
+        if (!track.empty()) csv += track_rows(win, i, t);
       }
+      if (!track.empty()) write_file_atomically(track, [&](std::ostream& o) { o << csv; });
       std::fprintf(stderr, "d2m view: %d frames at %.0f fps in %s; make a video with:\n  ffmpeg -framerate %.0f -i %s/frame_%%06d.png -pix_fmt yuv420p dance.mp4\n",
                    n, fps, frames_dir.c_str(), fps, frames_dir.c_str());
       return;
