@@ -15,6 +15,8 @@ RUNTIME=(
   libavformat-dev libavcodec-dev libavutil-dev libswresample-dev
   # the web application: its HTTP server, and three.js for its page (served from disk, no CDN)
   libcpp-httplib-dev libjs-three
+  # glTF 2.0 / VRM characters for the viewer
+  libtinygltf-dev
   # Ableton Link, for `d2m live --link` (header-only, with standalone asio)
   ableton-link-dev
   # a screen for the demo's screenshot on a machine without one

@@ -52,11 +52,17 @@ d2m_test(d2m_service_tests
   integration/test_osc.cpp
   integration/test_serve.cpp
 )
+# The stage picture: the default character and test avatars (written with tinygltf) under Xvfb.
+d2m_test(d2m_stage_tests
+  integration/test_stage_picture.cpp
+)
+find_package(TinyGLTF REQUIRED)
 pkg_check_modules(JACK_T REQUIRED IMPORTED_TARGET jack)
 pkg_check_modules(LIBLO_T REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(STB_T REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(HTTPLIB_T REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(d2m_service_tests PRIVATE PkgConfig::JACK_T PkgConfig::LIBLO_T PkgConfig::STB_T PkgConfig::HTTPLIB_T)
+target_link_libraries(d2m_stage_tests PRIVATE PkgConfig::STB_T TinyGLTF::TinyGLTF)
 # A second, independent Ableton Link peer that the Link test starts beside d2m.
 add_executable(link_peer support/link_peer.cpp)
 target_link_libraries(link_peer PRIVATE Ableton::Link PkgConfig::JACK_T)

@@ -213,14 +213,15 @@ CharacterModel CharacterModel::load(const std::string& path) {
       if (b >= 0 && c.bone_node_[static_cast<size_t>(b)] < 0) assign(b, static_cast<int>(i));
     }
   }
+  // A root guessed to be the hips is not yet a humanoid: it takes limbs.
   std::string missing;
   int found = 0;
+  for (int b = 1; b < kHumanBones; ++b) found += c.has(b);
   for (int b = 0; b < kHumanBones; ++b) {
-    found += c.has(b);
     if (human_bone_required(b) && !c.has(b)) missing += (missing.empty() ? "" : ", ") + std::string(human_bone_name(static_cast<HumanBone>(b)));
   }
   if (found == 0) throw InputError(path + ": no humanoid bones (no VRM humanoid, and no node is named like a hip, spine, arm or leg)");
-  if (!missing.empty()) throw InputError(path + ": its " + source + " lacks the bones " + missing);
+  if (!missing.empty()) throw InputError(path + ": its " + source + " lack the humanoid bones " + missing);
   for (int b = 0; b < kHumanBones; ++b)
     if (c.has(b)) c.nodes_[static_cast<size_t>(c.bone_node_[static_cast<size_t>(b)])].bone = b;
 
