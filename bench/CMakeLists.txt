@@ -24,3 +24,7 @@ target_link_libraries(live_stream PRIVATE d2m_offline)
 
 add_executable(beat_features beat_features.cpp)
 target_link_libraries(beat_features PRIVATE d2m_offline)
+
+# The viewer's frame rate with the default character (run under Xvfb; see the file).
+add_executable(render_speed render_speed.cpp)
+target_link_libraries(render_speed PRIVATE d2m_offline d2m_viewer)

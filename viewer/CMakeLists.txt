@@ -11,6 +11,8 @@ add_library(d2m_viewer STATIC
   playback.cpp
   pose_feed.cpp
   renderer.cpp
+  stage_director.cpp
+  troupe.cpp
   viewer_window.cpp
 )
 target_include_directories(d2m_viewer PUBLIC ${PROJECT_SOURCE_DIR})

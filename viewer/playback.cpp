@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "clip_sampler.hpp"
+#include "troupe.hpp"
 #include "rt/audio/audio_player.hpp"
 #include "rt/core/error.hpp"
 
@@ -14,15 +15,18 @@ namespace d2m::viewer {
 
 void save_screenshot(const MotionClip& clip, double at, const std::string& png, WindowOptions wo) {
   wo.visible = false;
-  ClipSampler sampler(clip);
   ViewerWindow win(clip.skeleton, wo);
   win.fit_floor(clip);
-  Pose pose;
-  sampler.pose_at(at, pose);
   HudInfo hud;
   hud.title = wo.title;
   hud.time_s = at;
-  win.frame(pose, hud, 0);
+  std::vector<const MotionClip*> clips{&clip};
+  clips.insert(clips.end(), wo.more_clips.begin(), wo.more_clips.end());
+  TroupeSampler troupe(clips, wo.dancers, wo.unison, wo.canon_s);
+  std::vector<Pose> poses;
+  std::vector<bool> mirror;
+  troupe.poses_at(at, poses, mirror);
+  win.frame(poses, mirror, hud, 0);
   win.save_png(png);
 }
 
@@ -37,11 +41,14 @@ PlaybackReport play(const MotionClip& clip, const std::string& audio, WindowOpti
       std::fprintf(stderr, "d2m view: %s; playing without sound, on the wall clock\n", e.what());
     }
   }
-  ClipSampler sampler(clip);
   wo.visible = true;
   ViewerWindow win(clip.skeleton, wo);
   win.fit_floor(clip);
-  Pose pose;
+  std::vector<const MotionClip*> clips{&clip};
+  clips.insert(clips.end(), wo.more_clips.begin(), wo.more_clips.end());
+  TroupeSampler troupe(clips, wo.dancers, wo.unison, wo.canon_s);
+  std::vector<Pose> poses;
+  std::vector<bool> mirror;
   HudInfo hud;
   hud.title = wo.title;
   using Clock = std::chrono::steady_clock;
@@ -52,10 +59,10 @@ PlaybackReport play(const MotionClip& clip, const std::string& audio, WindowOpti
   for (;;) {
     const double t = player ? player->time_s()
                             : paused ? wall_offset : wall_offset + std::chrono::duration<double>(Clock::now() - wall0).count();
-    sampler.pose_at(t, pose);
+    troupe.poses_at(t, poses, mirror);
     hud.time_s = t;
     hud.paused = paused;
-    const InputState in = win.frame(pose, hud, last < 0 ? 0.0 : std::max(0.0, t - last));
+    const InputState in = win.frame(poses, mirror, hud, last < 0 ? 0.0 : std::max(0.0, t - last));
     last = t;
     if (in.quit || in.closed || (duration_s > 0 && t >= duration_s)) break;
     if (in.paused != paused) {

@@ -318,6 +318,36 @@ Renderer::Mesh Renderer::upload(const std::vector<float>& v) {
   return m;
 }
 
+namespace {
+
+// The pose seen in a mirror across the body's middle plane (x = 0): left and right bones swap, and
+// each rotation is reflected (its axis's x stays, y and z turn round).
+void mirror(HumanoidPose& p) {
+  auto reflect = [](const Eigen::Quaterniond& q) { return Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z()); };
+  for (int b = 0; b < kHumanBones; ++b) {
+    const std::string name = human_bone_name(static_cast<HumanBone>(b));
+    if (name.rfind("Left", 0) == 0) {
+      const int other = human_bone_from_name(("Right" + name.substr(4)).c_str());
+      const Eigen::Quaterniond l = p.local[static_cast<size_t>(b)];
+      p.local[static_cast<size_t>(b)] = reflect(p.local[static_cast<size_t>(other)]);
+      p.local[static_cast<size_t>(other)] = reflect(l);
+    } else if (name.rfind("Right", 0) != 0) {
+      p.local[static_cast<size_t>(b)] = reflect(p.local[static_cast<size_t>(b)]);
+    }
+  }
+  p.hips.x() = -p.hips.x();
+}
+
+// Formation places in body heights: the lead in front, the others in a widening V behind.
+Eigen::Vector3d place(int i) {
+  if (i == 0) return Eigen::Vector3d::Zero();
+  const int row = (i + 1) / 2;
+  const double side = (i % 2 ? -1.0 : 1.0) * 0.75 * row;
+  return {side, 0.0, -0.7 * row};
+}
+
+}  // namespace
+
 void Renderer::set_pose(const Pose& pose) {
   forward_kinematics(skeleton_, pose, joints_, rotations_);
   ends_.assign(joints_.size(), Eigen::Vector3d::Zero());
@@ -325,6 +355,7 @@ void Renderer::set_pose(const Pose& pose) {
     if (skeleton_.joints[j].has_end_site) ends_[j] = joints_[j] + rotations_[j] * skeleton_.joints[j].end_site;
   if (character_) {
     retarget_->retarget(joints_, rotations_, hpose_);
+    if (mirror_) mirror(hpose_);
     character_->pose(hpose_, cpose_);
   }
   if (floor_fixed_) return;
@@ -338,6 +369,42 @@ Eigen::Vector2d Renderer::project(const Eigen::Vector3d& p) const {
   const Eigen::Vector4f c = last_vp_ * Eigen::Vector4f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), 1.0f);
   const double x = c.x() / c.w(), y = c.y() / c.w();
   return {(x * 0.5 + 0.5) * last_w_, (0.5 - y * 0.5) * last_h_};
+}
+
+
+void Renderer::set_poses(const std::vector<Pose>& poses, const std::vector<bool>& mirror_flags) {
+  troupe_.clear();
+  if (poses.empty()) return;
+  if (character_) {
+    for (size_t i = 1; i < poses.size(); ++i) {
+      mirror_ = i < mirror_flags.size() && mirror_flags[i];
+      set_pose(poses[i]);
+      Figure f;
+      f.offset = place(static_cast<int>(i)) * height_;
+      f.pose = cpose_;
+      Eigen::Matrix4f shift = Eigen::Matrix4f::Identity();
+      shift.block<3, 1>(0, 3) = f.offset.cast<float>();
+      for (auto& m : f.pose.skin) m = shift * m;
+      for (auto& b : f.pose.bones) b += f.offset;
+      for (auto& p : f.pose.samples) p += f.offset;
+      troupe_.push_back(std::move(f));
+    }
+  }
+  mirror_ = !mirror_flags.empty() && mirror_flags[0];
+  set_pose(poses[0]);
+  mirror_ = false;
+}
+
+Eigen::Vector3d Renderer::troupe_centre() const {
+  Eigen::Vector3d c = root_position();
+  for (const Figure& f : troupe_) c += f.pose.bones[0];
+  return c / static_cast<double>(1 + troupe_.size());
+}
+
+double Renderer::troupe_extent() const {
+  double e = 0;
+  for (const Figure& f : troupe_) e = std::max(e, Eigen::Vector2d(f.offset.x(), f.offset.z()).norm());
+  return e;
 }
 
 double Renderer::lowest_point() const {
@@ -384,7 +451,8 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   draw_shadows(vp);
   if (character_) {
     set_lights(skin_, cam);
-    draw_character(vp);
+    draw_character(vp, cpose_);
+    for (const Figure& f : troupe_) draw_character(vp, f.pose);
   } else {
     set_lights(lit_, cam);
     draw_sticks(vp);
@@ -393,10 +461,10 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   if (hud) draw_hud(w, h, *hud);
 }
 
-void Renderer::draw_character(const Eigen::Matrix4f& vp) {
+void Renderer::draw_character(const Eigen::Matrix4f& vp, const CharacterPose& cp) {
   glUseProgram(skin_);
   glBindBuffer(GL_TEXTURE_BUFFER, bone_tbo_);
-  glBufferData(GL_TEXTURE_BUFFER, static_cast<long>(cpose_.skin.size() * 16 * sizeof(float)), cpose_.skin.data(), GL_STREAM_DRAW);
+  glBufferData(GL_TEXTURE_BUFFER, static_cast<long>(cp.skin.size() * 16 * sizeof(float)), cp.skin.data(), GL_STREAM_DRAW);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_BUFFER, bone_tex_);
   const Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
@@ -467,9 +535,9 @@ void Renderer::draw_floor(const Eigen::Matrix4f& vp, const OrbitCamera& cam, con
   fm.scale(static_cast<float>(40 * hgt));
   if (look_ == Look::Stage) {
     glUseProgram(pool_);
-    const Eigen::Vector3f root = root_position().cast<float>();  // a follow spot: the pool stays on the dancer
+    const Eigen::Vector3f root = troupe_centre().cast<float>();  // a follow spot: the pool stays on the dancers
     glUniform3fv(glGetUniformLocation(pool_, "center"), 1, root.data());
-    glUniform1f(glGetUniformLocation(pool_, "radius"), static_cast<float>(1.3 * hgt));
+    glUniform1f(glGetUniformLocation(pool_, "radius"), static_cast<float>(1.3 * hgt + troupe_extent()));
     glUniform3f(glGetUniformLocation(pool_, "bg"), bg[0], bg[1], bg[2]);
     draw_mesh(quad_, fm.matrix(), vp, {0.24f, 0.22f, 0.21f, 1.0f});
     return;
@@ -506,29 +574,10 @@ void Renderer::draw_shadows(const Eigen::Matrix4f& vp) {
       if (above < reach) blob(p, 0.16 * hgt, static_cast<float>(0.75 * std::pow(1.0 - std::max(0.0, above) / reach, 2.0)));
     };
     if (character_) {
-      // Per humanoid bone, the part of its surface near the floor: a blob over it, as wide as it
-      // spreads, as dark as it is close.
-      std::array<Eigen::Vector3d, kHumanBones> sum;
-      std::array<double, kHumanBones> lowest;
-      std::array<int, kHumanBones> n{};
-      sum.fill(Eigen::Vector3d::Zero());
-      lowest.fill(1e300);
-      const auto& bone = character_->sample_bone();
-      for (size_t k = 0; k < cpose_.samples.size(); ++k) {
-        const Eigen::Vector3d& p = cpose_.samples[k];
-        if (p.y() - floor_y_ >= reach) continue;
-        const auto b = static_cast<size_t>(bone[k]);
-        sum[b] += p, ++n[b], lowest[b] = std::min(lowest[b], p.y());
-      }
-      for (size_t b = 0; b < kHumanBones; ++b) {
-        if (!n[b]) continue;
-        const Eigen::Vector3d c = sum[b] / n[b];
-        double spread = 0;
-        for (size_t k = 0; k < cpose_.samples.size(); ++k)
-          if (static_cast<size_t>(bone[k]) == b && cpose_.samples[k].y() - floor_y_ < reach)
-            spread = std::max(spread, Eigen::Vector2d(cpose_.samples[k].x() - c.x(), cpose_.samples[k].z() - c.z()).norm());
-        const double above = std::max(0.0, lowest[b] - floor_y_);
-        blob(c, 2.4 * spread + 0.08 * hgt, static_cast<float>(0.7 * std::pow(1.0 - above / reach, 2.0)));
+      draw_character_shadows(cpose_);
+      for (const Figure& f : troupe_) {
+        blob(f.pose.bones[0], 0.45 * hgt, 0.35f);
+        draw_character_shadows(f.pose);
       }
     } else {
       for (size_t j = 0; j < joints_.size(); ++j) {
@@ -541,13 +590,53 @@ void Renderer::draw_shadows(const Eigen::Matrix4f& vp) {
   glDisable(GL_BLEND);
 }
 
+// Per humanoid bone, the part of its surface near the floor: a blob over it, as wide as it spreads, as
+// dark as it is close. Called with the shadow program bound and blending on.
+void Renderer::draw_character_shadows(const CharacterPose& cp) {
+  const double hgt = height_, reach = 0.1 * hgt;
+  auto blob = [&](const Eigen::Vector3d& at, double radius, float alpha) {
+    Eigen::Affine3f m = Eigen::Affine3f::Identity();
+    m.translate(Eigen::Vector3f(static_cast<float>(at.x()), static_cast<float>(floor_y_ + 0.002 * hgt), static_cast<float>(at.z())));
+    m.scale(Eigen::Vector3f(static_cast<float>(radius), 1.0f, static_cast<float>(radius)));
+    draw_mesh(quad_, m.matrix(), last_vp_, {0, 0, 0, alpha});
+  };
+  std::array<Eigen::Vector3d, kHumanBones> sum;
+  std::array<double, kHumanBones> lowest;
+  std::array<int, kHumanBones> n{};
+  sum.fill(Eigen::Vector3d::Zero());
+  lowest.fill(1e300);
+  const auto& bone = character_->sample_bone();
+  for (size_t k = 0; k < cp.samples.size(); ++k) {
+    const Eigen::Vector3d& p = cp.samples[k];
+    if (p.y() - floor_y_ >= reach) continue;
+    const auto b = static_cast<size_t>(bone[k]);
+    sum[b] += p, ++n[b], lowest[b] = std::min(lowest[b], p.y());
+  }
+  for (size_t b = 0; b < kHumanBones; ++b) {
+    if (!n[b]) continue;
+    const Eigen::Vector3d c = sum[b] / n[b];
+    double spread = 0;
+    for (size_t k = 0; k < cp.samples.size(); ++k)
+      if (static_cast<size_t>(bone[k]) == b && cp.samples[k].y() - floor_y_ < reach)
+        spread = std::max(spread, Eigen::Vector2d(cp.samples[k].x() - c.x(), cp.samples[k].z() - c.z()).norm());
+    const double above = std::max(0.0, lowest[b] - floor_y_);
+    blob(c, 2.4 * spread + 0.08 * hgt, static_cast<float>(0.7 * std::pow(1.0 - above / reach, 2.0)));
+  }
+}
+
 void Renderer::set_lights(unsigned lit, const OrbitCamera& cam) {
   glUseProgram(lit);
   const Eigen::Vector3f eye = cam.eye(height_).cast<float>();
   glUniform3fv(glGetUniformLocation(lit, "eye"), 1, eye.data());
   if (look_ == Look::Stage) {
-    glUniform3f(glGetUniformLocation(lit, "key_dir"), -0.5f, 1.0f, 0.8f);
-    glUniform3f(glGetUniformLocation(lit, "key_col"), 1.0f, 0.9f, 0.78f);
+    // The key follows the camera: from above and to the left of it, whichever way the dancer turns,
+    // so the side the audience sees is lit and the rim light draws the rest.
+    const Eigen::Vector3d to_eye = (cam.eye(height_) - cam.target).normalized();
+    const Eigen::Vector3d left = Eigen::Vector3d::UnitY().cross(to_eye).normalized();
+    const Eigen::Vector3f key = (to_eye + 0.7 * left + 1.1 * Eigen::Vector3d::UnitY()).normalized().cast<float>();
+    glUniform3fv(glGetUniformLocation(lit, "key_dir"), 1, key.data());
+    const auto g = static_cast<float>(light_gain_);
+    glUniform3f(glGetUniformLocation(lit, "key_col"), 1.0f * g, 0.9f * g, 0.78f * g);
     glUniform3f(glGetUniformLocation(lit, "rim_col"), 0.35f, 0.55f, 1.0f);
     glUniform1f(glGetUniformLocation(lit, "ambient"), 0.06f);
     glUniform1f(glGetUniformLocation(lit, "sky_k"), 0.08f);

@@ -46,6 +46,13 @@ class Renderer {
 
   // World positions of every joint (and end sites) for `pose`.
   void set_pose(const Pose& pose);
+  // A troupe (--dancers): pose i danced at formation place i (place 0, in front, is the lead, whose
+  // pose set_pose and the accessors below hold); `mirror[i]`: danced mirrored left for right (a
+  // variation any pose stream has). The character only; the bones draw the lead alone.
+  void set_poses(const std::vector<Pose>& poses, const std::vector<bool>& mirror);
+  // The troupe's middle on the floor plane and its width (0 for one dancer).
+  Eigen::Vector3d troupe_centre() const;
+  double troupe_extent() const;
   const Eigen::Vector3d& root_position() const { return character_ ? cpose_.bones[0] : joints_[0]; }
   bool drawing_character() const { return character_ != nullptr; }
   // The humanoid's bones of the drawn character, world positions (character only).
@@ -62,6 +69,7 @@ class Renderer {
   // Fixes the floor (a clip's lowest point over its whole length) instead of tracking it.
   void set_floor(double y) { floor_y_ = y, have_floor_ = true, floor_fixed_ = true; }
   void set_look(Look look) { look_ = look; }
+  void set_light_gain(double g) { light_gain_ = g; }  // the stage's key light, pulsing with the music
   void draw(int width, int height, const OrbitCamera& camera, const HudInfo* hud, const std::array<float, 4>& background, bool floor);
 
  private:
@@ -76,7 +84,8 @@ class Renderer {
   void draw_shadows(const Eigen::Matrix4f& vp);
   void set_lights(unsigned program, const OrbitCamera& camera);
   void upload_character();
-  void draw_character(const Eigen::Matrix4f& vp);
+  void draw_character(const Eigen::Matrix4f& vp, const CharacterPose& pose);
+  void draw_character_shadows(const CharacterPose& pose);
   void draw_sticks(const Eigen::Matrix4f& vp);
   double lowest_point() const;
 
@@ -88,6 +97,7 @@ class Renderer {
   double floor_y_ = 0;
   bool have_floor_ = false, floor_fixed_ = false;
   Look look_ = Look::Studio;
+  double light_gain_ = 1.0;
   Eigen::Matrix4f last_vp_ = Eigen::Matrix4f::Identity();
   int last_w_ = 1, last_h_ = 1;
   unsigned lit_ = 0, floor_ = 0, pool_ = 0, shadow_ = 0, flat_ = 0;
@@ -95,6 +105,13 @@ class Renderer {
   unsigned hud_vao_ = 0, hud_vbo_ = 0;
   // The character: its retargeting, its pose, and its buffers (vertices, indices, a texture buffer
   // of skinning matrices, and the base-colour images).
+  // The troupe's other dancers as drawn (their place's offset applied), and whether to mirror the next pose.
+  struct Figure {
+    CharacterPose pose;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  };
+  std::vector<Figure> troupe_;
+  bool mirror_ = false;
   const CharacterModel* character_ = nullptr;
   std::unique_ptr<HumanoidRetarget> retarget_;
   HumanoidPose hpose_;

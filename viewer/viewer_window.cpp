@@ -169,9 +169,26 @@ void ViewerWindow::toggle_fullscreen() {
 InputState ViewerWindow::frame(const Pose& pose, const HudInfo& hud, double dt) {
   glfwMakeContextCurrent(win_);
   renderer_->set_pose(pose);
-  camera_.follow(renderer_->root_position(), renderer_->floor_y(), renderer_->body_height(), dt);
+  return draw_frame(hud, dt);
+}
+
+InputState ViewerWindow::frame(const std::vector<Pose>& poses, const std::vector<bool>& mirror, const HudInfo& hud, double dt) {
+  glfwMakeContextCurrent(win_);
+  renderer_->set_poses(poses, mirror);
+  return draw_frame(hud, dt);
+}
+
+InputState ViewerWindow::draw_frame(const HudInfo& hud, double dt) {
+  if (opt_.look == Look::Stage && opt_.show) {
+    director_.update(opt_.cues ? opt_.cues(hud.time_s) : StageCues{}, dt, camera_);
+    renderer_->set_light_gain(director_.light_gain());
+  }
+  camera_.follow(renderer_->troupe_centre(), renderer_->floor_y(), renderer_->body_height(), dt);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  const double shot = camera_.distance_scale;
+  camera_.distance_scale *= 1.0 + 0.6 * renderer_->troupe_extent() / renderer_->body_height();
   renderer_->draw(w_, h_, camera_, hud_on_ ? &hud : nullptr, opt_.background, opt_.floor && opt_.background[3] >= 1.0f);
+  camera_.distance_scale = shot;
   if (opt_.visible) {
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(win_, &fw, &fh);

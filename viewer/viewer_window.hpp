@@ -8,8 +8,11 @@
 #include <string>
 #include <vector>
 
+#include <functional>
+
 #include "camera.hpp"
 #include "renderer.hpp"
+#include "stage_director.hpp"
 #include "rt/motion/motion_clip.hpp"
 #include "rt/motion/pose.hpp"
 #include "rt/motion/skeleton.hpp"
@@ -34,6 +37,15 @@ struct WindowOptions {
   // The character to draw (load_avatar); null, or a skeleton that does not map onto the humanoid:
   // the bones.
   std::shared_ptr<const CharacterModel> character;
+  // The stage show (--look stage, unless --camera fixed): what the music says at a time (HudInfo's
+  // time_s). Empty: nothing heard, the camera holds its first shot and the light is steady.
+  bool show = true;
+  std::function<StageCues(double t)> cues;
+  // A troupe (viewer/troupe): how many dance, the other variations, in unison or not, the canon's step.
+  int dancers = 1;
+  bool unison = false;
+  double canon_s = 4.0;
+  std::vector<const MotionClip*> more_clips;
 };
 
 // --avatar: "default" (the project's mannequin; the bones if its file is missing), "sticks" (the
@@ -58,6 +70,8 @@ class ViewerWindow {
   // Draws `pose` (camera following it; `dt` seconds since the last frame, 0 to jump) and, if the
   // window is visible, shows it. Returns the input since the last call.
   InputState frame(const Pose& pose, const HudInfo& hud, double dt);
+  // A troupe (Renderer::set_poses): the camera follows its middle and stands back to take it all in.
+  InputState frame(const std::vector<Pose>& poses, const std::vector<bool>& mirror, const HudInfo& hud, double dt);
   bool closed() const;
   // The last frame drawn, as a PNG (atomic write).
   void save_png(const std::string& path) const;
@@ -73,12 +87,14 @@ class ViewerWindow {
 
  private:
   void toggle_fullscreen();
+  InputState draw_frame(const HudInfo& hud, double dt);
   GLFWwindow* win_ = nullptr;
   WindowOptions opt_;
   int w_ = 0, h_ = 0;
   unsigned fbo_ = 0, color_ = 0, depth_ = 0;
   std::unique_ptr<Renderer> renderer_;
   OrbitCamera camera_;
+  StageDirector director_;
   InputState input_;
   bool hud_on_ = true, full_ = false;
   int saved_x_ = 0, saved_y_ = 0, saved_w_ = 0, saved_h_ = 0;

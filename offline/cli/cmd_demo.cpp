@@ -6,6 +6,7 @@
 
 #include "builtin_files.hpp"
 #include "commands.hpp"
+#include "stage_cues.hpp"
 #include "stage_commands.hpp"
 #include "offline/dance_synthesis.hpp"
 #include "offline/demo_song.hpp"
@@ -18,6 +19,7 @@
 #include "rt/core/atomic_file.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "viewer/playback.hpp"
+#include "viewer/viewer_window.hpp"
 
 namespace d2m::cli {
 namespace fs = std::filesystem;
@@ -28,10 +30,14 @@ void add_demo(CLI::App& app) {
   static bool no_view = false;
   cmd->add_option("-o,--output", dir, "Output folder")->capture_default_str();
   cmd->add_flag("--no-view", no_view, "Write the files and a screenshot, but do not open the viewer");
+  static std::string avatar = "default";
+  cmd->add_option("--avatar", avatar, "The character: default (the project's mannequin), sticks (the bones), or a .vrm / .glb avatar")
+      ->capture_default_str();
   cmd->callback([] {
     // The built-in song, danced by the default library: BVH, report, a filmstrip of the dance, the
     // analysis figures and a screenshot; then the viewer plays the dance with the song, if there is a
     // display.
+    const auto character = viewer::load_avatar(avatar);  // a bad avatar stops the demo before any work
     ensure_dir(dir);
     const fs::path out(dir);
     const std::string song = (out / "demo-song.wav").string();
@@ -73,6 +79,12 @@ void add_demo(CLI::App& app) {
     }
     viewer::WindowOptions wo;
     wo.title = "d2m demo";
+    wo.character = character;
+    // The screenshot is the stage picture: the character under the stage lights, no HUD.
+    wo.look = viewer::Look::Stage;
+    wo.background = parse_background("default", wo.look);
+    wo.hud = false;  // h shows it
+    wo.cues = song_cues(a);
     const double at = a.beats.size() > 16 ? a.beats[16] : 8.0;
     viewer::save_screenshot(dance.motion, at, (out / "demo-view.png").string(), wo);
     std::printf("screenshot: %s (at %.2f s)\n", (out / "demo-view.png").c_str(), at);

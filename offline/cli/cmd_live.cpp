@@ -1,5 +1,6 @@
 // d2m live: the real-time engine on a JACK port, a PortAudio device or a file; d2m play --jack: a JACK
 // player for tests and rehearsals; d2m devices: the audio devices PortAudio sees.
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -83,8 +84,18 @@ void add_live(CLI::App& app) {
   cmd->add_flag("--fullscreen", fullscreen, "With the view: full screen (no HUD until h)");
   static std::string background = "default";
   cmd->add_option("--background", background, "With the view: default, black, white, green, blue or #rrggbb")->capture_default_str();
-  static std::string look = "studio";
-  cmd->add_option("--look", look, "With the view: studio or stage (a pool of light on a dark floor, key and rim light, contact shadows)")
+  static int dancers = 1;
+  static bool unison = false;
+  cmd->add_option("--dancers", dancers, "With the view: a troupe of this many in formation, every other one mirrored")->check(CLI::Range(1, 8))->capture_default_str();
+  cmd->add_flag("--unison", unison, "With --dancers: none mirrored");
+  static std::string avatar = "default";
+  cmd->add_option("--avatar", avatar, "With the view: the character, default (the project's mannequin), sticks (the bones), or a .vrm / .glb avatar")
+      ->capture_default_str();
+  static std::string look = "stage", camera = "show";
+  cmd->add_option("--look", look, "With the view: stage (a pool of light on a dark floor, key and rim light, contact shadows, no HUD until h) or studio")
+      ->capture_default_str();
+  cmd->add_option("--camera", camera, "On the stage: show (the camera drifts with the music and changes shot every 8 bars, the light pulses on heard beats) or fixed")
+      ->check(CLI::IsMember({"show", "fixed"}))
       ->capture_default_str();
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_flag("-q,--quiet", quiet, "No status lines");
@@ -133,6 +144,10 @@ void add_live(CLI::App& app) {
     engine = std::make_unique<LiveEngine>(db, cfg);
     if (view && headless) throw InputError("--view and --headless contradict each other");
     std::unique_ptr<viewer::ViewerWindow> win;
+    viewer::StageCues live_cues;  // what the stage show hears, updated before each frame
+    std::vector<Pose> troupe;
+    std::vector<bool> mirror(static_cast<size_t>(dancers), false);
+    double since_beat = -1;
     if (!headless) {
       viewer::WindowOptions wo;
       wo.fullscreen = fullscreen;
@@ -140,7 +155,10 @@ void add_live(CLI::App& app) {
       wo.title = "d2m live";
       wo.look = parse_look(look);
       wo.background = parse_background(background, wo.look);
-      wo.hud = !fullscreen;
+      wo.hud = !fullscreen && wo.look == viewer::Look::Studio;
+      wo.character = viewer::load_avatar(avatar);
+      wo.show = camera == "show";
+      wo.cues = [&live_cues](double) { return live_cues; };
       win = std::make_unique<viewer::ViewerWindow>(db.skeleton, wo);  // no display: exit 2 before anything starts
     }
     std::unique_ptr<OscOutput> osc_out, vmc_out;
@@ -207,6 +225,12 @@ void add_live(CLI::App& app) {
           const double dt = std::chrono::duration<double>(now - last_frame).count();
           last_frame = now;
           hud.beat_flash = st.beats != beats_seen ? 1.0 : std::max(0.0, hud.beat_flash - dt / 0.15);
+          // Heard beats only: the silence gate reports none, and the show stands still. A phrase is 8
+          // bars of 4 beats, counted from the first beat heard.
+          since_beat = st.beats != beats_seen ? 0.0 : since_beat < 0 ? -1.0 : since_beat + dt;
+          live_cues.beat_age_s = since_beat;
+          live_cues.level = st.input_quiet || since_beat < 0 || since_beat > 2.0 ? 0.0 : std::clamp((st.input_dbfs + 40.0) / 30.0, 0.0, 1.0);
+          live_cues.phrase = st.beats > 0 ? static_cast<long>((st.beats - 1) / 32) : 0;
           beats_seen = st.beats;
           hud.time_s = t;
           hud.bpm = feed.newest().bpm;
@@ -216,7 +240,9 @@ void add_live(CLI::App& app) {
           hud.latency_ms = output_latency_ms;
           hud.xruns = src ? static_cast<long long>(src->xruns()) : -1;
           hud.input_shown = true, hud.input_dbfs = st.input_dbfs, hud.input_quiet = st.input_quiet;
-          const viewer::InputState in = win->frame(shown, hud, dt);
+          troupe.assign(static_cast<size_t>(dancers), shown);
+          for (int i = 0; i < dancers; ++i) mirror[static_cast<size_t>(i)] = !unison && i % 2 == 1;
+          const viewer::InputState in = dancers > 1 ? win->frame(troupe, mirror, hud, dt) : win->frame(shown, hud, dt);
           if (in.quit) break;
           if (in.closed) {
             win.reset();

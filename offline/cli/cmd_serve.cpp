@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "viewer/character.hpp"
 #include "stage_commands.hpp"
 #include "offline/serve/http_server.hpp"
 
@@ -38,6 +39,8 @@ void add_serve(CLI::App& app) {
       ->check(finite_range(1, 86400))
       ->capture_default_str();
   cmd->add_option("--three", opt.three_dir, "three.js folder (Debian's libjs-three)")->capture_default_str();
+  opt.character = viewer::CharacterModel::default_path();
+  cmd->add_option("--character", opt.character, "The page's character: a .glb skinned to the canonical humanoid")->capture_default_str();
   cmd->callback([] {
     // Signals go to one watcher thread, which stops the server; every other thread keeps them blocked.
     sigset_t set;

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "stage_cues.hpp"
 #include "stage_commands.hpp"
 #include "offline/bvh_reader.hpp"
 #include "rt/audio/audio_file.hpp"
@@ -18,6 +19,7 @@
 #include "rt/motion/humanoid.hpp"
 #include "viewer/clip_sampler.hpp"
 #include "viewer/playback.hpp"
+#include "viewer/troupe.hpp"
 #include "viewer/viewer_window.hpp"
 
 namespace d2m::cli {
@@ -50,7 +52,15 @@ void add_view(CLI::App& app) {
   static double at = 0, fps = 30, motion_fps = 0, duration = 0;
   static bool fullscreen = false, no_hud = false;
   static int monitor = 0, width = 1280, height = 720;
+  static std::vector<std::string> more_bvh;
+  static int dancers = 1;
+  static bool unison = false;
   cmd->add_option("bvh", bvh, "BVH file")->required();
+  cmd->add_option("more", more_bvh, "More dances of the same rig (variations) for a troupe: dancer i dances file i, in turn");
+  cmd->add_option("--dancers", dancers, "A troupe of this many dancers in formation, each on its own variation (or its own place in the dance, a few bars on, mirrored every other one)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_flag("--unison", unison, "With --dancers: all dance the first dance together");
   cmd->add_option("--audio", audio, "Play this song with the dance; its clock drives the picture");
   cmd->add_option("--screenshot", screenshot, "Render one frame to this PNG and exit (no screen needed, a display server is)");
   cmd->add_option("--at", at, "With --screenshot: the time in seconds")->capture_default_str();
@@ -62,7 +72,7 @@ void add_view(CLI::App& app) {
   cmd->add_option("--monitor", monitor, "With --fullscreen: monitor index");
   cmd->add_option("--width", width, "Image width")->check(CLI::Range(64, 7680))->capture_default_str();
   cmd->add_option("--height", height, "Image height")->check(CLI::Range(64, 4320))->capture_default_str();
-  cmd->add_flag("--no-hud", no_hud, "Hide the HUD (h toggles it; hidden by default in full screen)");
+  cmd->add_flag("--no-hud", no_hud, "Hide the HUD (h toggles it; hidden by default on the stage and in full screen)");
   static std::string background = "default";
   static bool no_floor = false;
   cmd->add_option("--background", background, "default, transparent (PNG with alpha for --frames and --screenshot, no floor), black, white, green, blue or #rrggbb")
@@ -72,13 +82,25 @@ void add_view(CLI::App& app) {
   cmd->add_option("--avatar", avatar, "The character: default (the project's mannequin), sticks (the bones), or a .vrm / .glb / .gltf avatar")
       ->capture_default_str();
   cmd->add_option("--track", track, "With --frames: write each frame's screen position of every humanoid joint to this CSV (for attaching effects in a compositor)");
-  static std::string look = "studio";
-  cmd->add_option("--look", look, "studio (grid floor, one light) or stage (a pool of light on a dark floor, key and rim light, contact shadows)")
+  static std::string look = "stage", camera = "show";
+  cmd->add_option("--look", look, "stage (a pool of light on a dark floor, key and rim light, contact shadows, no HUD until h) or studio (grid floor, one light, the HUD)")
+      ->capture_default_str();
+  cmd->add_option("--camera", camera, "On the stage: show (with --audio the camera drifts with the music and changes shot at each phrase, the light pulses on the beats) or fixed")
+      ->check(CLI::IsMember({"show", "fixed"}))
       ->capture_default_str();
   cmd->callback([] {
     MotionClip clip = read_bvh_file(bvh);
     if (motion_fps > 0) clip.frame_time = 1.0 / motion_fps;
-    viewer::ClipSampler sampler(clip);
+    std::vector<MotionClip> more;
+    for (const std::string& f : more_bvh) {
+      more.push_back(read_bvh_file(f));
+      if (motion_fps > 0) more.back().frame_time = 1.0 / motion_fps;
+      const Skeleton& a = clip.skeleton;
+      const Skeleton& b = more.back().skeleton;
+      bool same = a.joints.size() == b.joints.size();
+      for (size_t j = 0; same && j < a.joints.size(); ++j) same = a.joints[j].name == b.joints[j].name && a.joints[j].parent == b.joints[j].parent;
+      if (!same) throw InputError(f + ": not the rig of " + bvh + " (a troupe's dances share one skeleton)");
+    }
     const bool headless = !screenshot.empty() || !frames_dir.empty();
     if (!audio.empty() && headless) AudioFileReader check(audio, 22050.0);  // a song that does not open is an error even without sound
     viewer::WindowOptions wo;
@@ -89,7 +111,15 @@ void add_view(CLI::App& app) {
     wo.look = parse_look(look);
     wo.background = parse_background(background, wo.look);
     wo.floor = !no_floor;
-    wo.hud = !no_hud && !fullscreen && wo.background[3] >= 1.0f;
+    wo.hud = !no_hud && !fullscreen && wo.background[3] >= 1.0f && wo.look == viewer::Look::Studio;
+    wo.show = camera == "show";
+    wo.dancers = dancers, wo.unison = unison;
+    for (const MotionClip& m : more) wo.more_clips.push_back(&m);
+    if (!audio.empty() && ((wo.look == viewer::Look::Stage && wo.show) || dancers > 1)) {
+      const MusicAnalysis song = analyze_music(audio);
+      if (wo.look == viewer::Look::Stage && wo.show) wo.cues = song_cues(song);
+      if (song.tempo_bpm > 0) wo.canon_s = 8 * 60.0 / song.tempo_bpm;  // two bars of four
+    }
     wo.title = std::filesystem::path(bvh).filename().string();
     wo.character = viewer::load_avatar(avatar);
     if (!screenshot.empty()) {
@@ -104,7 +134,11 @@ void add_view(CLI::App& app) {
     }
     viewer::ViewerWindow win(clip.skeleton, wo);
     win.fit_floor(clip);
-    Pose pose;
+    std::vector<const MotionClip*> clips{&clip};
+    clips.insert(clips.end(), wo.more_clips.begin(), wo.more_clips.end());
+    viewer::TroupeSampler troupe(clips, wo.dancers, wo.unison, wo.canon_s);
+    std::vector<Pose> poses;
+    std::vector<bool> mirror;
     viewer::HudInfo hud;
     hud.title = std::filesystem::path(bvh).filename().string();
     if (!frames_dir.empty()) {
@@ -114,9 +148,9 @@ void add_view(CLI::App& app) {
       std::string csv = "frame,t,joint,x,y\n";
       for (int i = 0; i < n; ++i) {
         const double t = i / fps;
-        sampler.pose_at(t, pose);
+        troupe.poses_at(t, poses, mirror);
         hud.time_s = t;
-        win.frame(pose, hud, i ? 1.0 / fps : 0.0);
+        win.frame(poses, mirror, hud, i ? 1.0 / fps : 0.0);
         char name[64];
         std::snprintf(name, sizeof name, "frame_%06d.png", i);
         win.save_png((std::filesystem::path(frames_dir) / name).string());

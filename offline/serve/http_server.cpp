@@ -203,8 +203,15 @@ void run_server(const ServeOptions& opt, const std::function<void(const std::str
   if (have_three) svr.set_mount_point("/vendor/three", opt.three_dir);
   else std::fprintf(stderr, "d2m serve: no three.js in %s (install libjs-three): the page will show no viewer\n", opt.three_dir.c_str());
 
-  svr.Get("/api/health", [&](const httplib::Request&, httplib::Response& res) {
-    reply(res, 200, {{"status", "ok"}, {"workers", runner.workers()}, {"running", runner.running()}, {"queued", runner.queued()},
+  // The character the page dresses the dance in: the native viewer's default, from disk.
+  std::string character_url;
+  if (std::error_code ec; !opt.character.empty() && fs::is_regular_file(opt.character, ec)) {
+    const fs::path c(opt.character);
+    svr.set_mount_point("/characters", c.parent_path().string());
+    character_url = "/characters/" + c.filename().string();
+  }
+  svr.Get("/api/health", [&, character_url](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, {{"status", "ok"}, {"character", character_url}, {"workers", runner.workers()}, {"running", runner.running()}, {"queued", runner.queued()},
                      {"max_queue", opt.max_queue}, {"max_upload_mb", opt.max_upload_mb}, {"max_song_s", opt.max_song_s},
                      {"max_variations", opt.max_variations}, {"formats", readable_audio_formats()}, {"viewer", have_three}});
   });

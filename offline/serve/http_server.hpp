@@ -25,6 +25,7 @@ struct ServeOptions {
   double job_timeout_s = 900;     // a job still running then is stopped and failed
   std::string job_exe;            // the d2m binary that runs jobs (`serve-job`); empty: this one
   std::string three_dir = "/usr/share/javascript/three";  // Debian's libjs-three
+  std::string character;          // the page's character (.glb), served as /characters/NAME; empty: none
 };
 
 // Runs until stop() is called from another thread (the signal watcher). `on_listening(url)` is called

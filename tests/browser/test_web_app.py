@@ -99,6 +99,18 @@ def main():
         n0, mask0 = driver.execute_script(FIGURE_PIXELS)
         if n0 < 500:
             fail(f"the viewer shows no figure ({n0} figure pixels)")
+        # The figure is d2m's default character (the glTF the native viewer draws), dressed over the
+        # dance by three.js's GLTFLoader and SkinnedMesh: its clay colour over a good part of the canvas.
+        character = driver.execute_script("return document.getElementById('viewer').dataset.character")
+        if not character or not character.endswith(".glb"):
+            fail(f"the viewer did not load the character (dataset.character {character!r})")
+        canvas_px = driver.execute_script("const c = document.getElementById('viewer'); return c.width * c.height")
+        share = n0 / canvas_px
+        if share < 0.02:
+            fail(f"the character covers {100 * share:.1f} % of the canvas, less than 2 %")
+        shot = os.path.join(os.environ.get("D2M_SCREENSHOT_DIR", work), "web-character.png")
+        driver.save_screenshot(shot)
+        print(f"the character {character}: {100 * share:.1f} % of the canvas; screenshot {shot}")
 
         # Playing the song moves the dancer: the audio clock advances and the pose follows it.
         driver.execute_script("const a = document.getElementById('audio'); a.currentTime = 8; return a.play();")

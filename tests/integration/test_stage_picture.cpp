@@ -265,15 +265,15 @@ void write_test_avatar(const fs::path& path, bool a_pose, bool vrm0, bool humano
   ASSERT_TRUE(writer.WriteGltfSceneToFile(&m, path.string(), true, true, false, true)) << "cannot write " << path;
 }
 
-// The canonical humanoid standing in its T-pose (every local rotation identity), two frames.
-void write_tpose_bvh(const fs::path& path) {
+// The canonical humanoid standing in its T-pose (every local rotation identity), `frames` at 30 fps.
+void write_tpose_bvh(const fs::path& path, int frames = 2) {
   MotionClip clip;
   clip.name = "tpose";
   clip.skeleton = reference_humanoid(0.93);
   clip.frame_time = 1.0 / 30;
-  clip.frames = 2;
+  clip.frames = frames;
   clip.values.assign(static_cast<size_t>(clip.frames * clip.skeleton.channel_count), 0.0);
-  for (int f = 0; f < 2; ++f) clip.frame(f)[1] = 0.93;  // the root's Yposition
+  for (int f = 0; f < frames; ++f) clip.frame(f)[1] = 0.93;  // the root's Yposition
   write_bvh_file(path.string(), clip);
 }
 
@@ -400,6 +400,97 @@ TEST_F(StagePicture, BadAvatarsAreClearErrorsInUnderASecond) {
     EXPECT_LT(s, 1.0) << file;
     EXPECT_FALSE(fs::exists(dir_ / "x.png")) << file;
   }
+}
+
+// Keyed over video: premultiplied alpha (no colour brighter than its coverage), the body opaque, its
+// shadow on the floor partly transparent, clear away from the dancer.
+TEST_F(StagePicture, TransparentFramesArePremultipliedWithTheBodyAndItsShadow) {
+  const auto r = frames("keyed", "--duration 5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  long body = 0, shadow = 0, over = 0, corner_opaque = 0;
+  for (int i = 0; i < 10; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06d.png", i);
+    const Frame f = load_rgba(dir_ / "keyed" / name);
+    ASSERT_EQ(f.w, 640) << name;
+    for (int y = 0; y < f.h; ++y)
+      for (int x = 0; x < f.w; ++x) {
+        const unsigned char* p = &f.rgba[(static_cast<size_t>(y) * f.w + x) * 4];
+        body += p[3] == 255;
+        shadow += p[3] > 10 && p[3] < 255;
+        over += std::max({p[0], p[1], p[2]}) > p[3];
+        if ((x < 20 || x >= f.w - 20) && y < 20) corner_opaque += p[3] != 0;
+      }
+  }
+  std::cout << "[ keyed ] 10 frames: " << body << " body pixels, " << shadow << " shadow pixels, " << over << " brighter than their alpha\n";
+  EXPECT_GT(body, 10 * 3000);
+  EXPECT_GT(shadow, 10 * 300) << "the shadow is kept as partial alpha";
+  EXPECT_EQ(over, 0) << "premultiplied";
+  EXPECT_EQ(corner_opaque, 0);
+}
+
+// A troupe: five in formation take far more of the stage than one, and dance different poses unless
+// in unison (then the lead's neighbours match it, mirrored or not).
+TEST_F(StagePicture, ATroupeDancesInFormation) {
+  auto extent = [&](const std::string& name) {
+    const Frame f = load_rgba(dir_ / name / "frame_000004.png");
+    int x0 = f.w, x1 = -1;
+    long n = 0;
+    for (int y = 0; y < f.h; ++y)
+      for (int x = 0; x < f.w; ++x)
+        if (f.body(x, y)) x0 = std::min(x0, x), x1 = std::max(x1, x), ++n;
+    return std::make_pair(x1 - x0, n);
+  };
+  for (const char* dancers : {"1", "5"}) {
+    const auto r = frames(std::string("troupe") + dancers, std::string("--duration 3 --dancers ") + dancers);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const auto [w1, n1] = extent("troupe1");
+  const auto [w5, n5] = extent("troupe5");
+  std::cout << "[ troupe ] width " << w1 << " px and " << n1 << " body pixels for one dancer, " << w5 << " px and " << n5 << " for five\n";
+  EXPECT_GT(w5, 2 * w1);
+  EXPECT_GT(n5, 2 * n1);
+  const auto bad = test::run_d2m("view " + (dir_ / "d.bvh").string() + " --screenshot " + (dir_ / "x.png").string() + " --dancers 9");
+  EXPECT_NE(bad.exit_code, 0);
+}
+
+// The show moves with what is heard: over a song the camera drifts and cuts (a dancer standing still
+// moves on the screen); over silence nothing at all changes from frame to frame.
+TEST_F(StagePicture, TheShowMovesWithTheMusicAndStandsStillInSilence) {
+  write_tpose_bvh(dir_ / "still.bvh", 30 * 24);
+  {
+    // 24 s of digital silence, 16-bit mono WAV.
+    const int rate = 22050, n = rate * 24;
+    std::ofstream w(dir_ / "silence.wav", std::ios::binary);
+    auto u32 = [&](std::uint32_t v) { w.write(reinterpret_cast<const char*>(&v), 4); };
+    auto u16 = [&](std::uint16_t v) { w.write(reinterpret_cast<const char*>(&v), 2); };
+    w << "RIFF", u32(36 + 2 * n), w << "WAVEfmt ", u32(16), u16(1), u16(1), u32(rate), u32(2 * rate), u16(2), u16(16), w << "data", u32(2 * n);
+    const std::vector<char> zeros(static_cast<size_t>(2 * n), 0);
+    w.write(zeros.data(), static_cast<long>(zeros.size()));
+  }
+  auto run = [&](const std::string& name, const std::string& audio) {
+    fs::remove_all(dir_ / name);
+    const auto r = test::run_d2m("view " + (dir_ / "still.bvh").string() + " --audio " + (dir_ / audio).string() + " --frames " + (dir_ / name).string() +
+                                 " --fps 2 --duration 22 --width 320 --height 180 --track " + (dir_ / (name + ".csv")).string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read_track(dir_ / (name + ".csv"));
+  };
+  auto hand_travel = [](const std::map<int, std::map<std::string, std::pair<double, double>>>& t) {
+    double most = 0;
+    const auto first = t.at(0).at("LeftHand");
+    for (const auto& [i, joints] : t) most = std::max(most, std::hypot(joints.at("LeftHand").first - first.first, joints.at("LeftHand").second - first.second));
+    return most;
+  };
+  const auto song = run("show-song", "s.wav"), silence = run("show-silence", "silence.wav");
+  ASSERT_GE(song.size(), 40u);
+  ASSERT_GE(silence.size(), 40u);
+  const double moved = hand_travel(song), still = hand_travel(silence);
+  std::cout << "[ show ] a still dancer's hand travels " << moved << " px on the screen over the song, " << still << " px over silence\n";
+  EXPECT_GT(moved, 40.0) << "the camera drifts and cuts with the music";
+  EXPECT_LT(still, 0.5) << "silence: the camera stands still";
+  // And the picture itself does not change in silence (no light pulse without a beat).
+  const std::string a = test::read_text(dir_ / "show-silence" / "frame_000010.png"), b = test::read_text(dir_ / "show-silence" / "frame_000040.png");
+  EXPECT_EQ(a, b);
 }
 
 }  // namespace

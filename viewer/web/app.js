@@ -4,9 +4,10 @@
 import * as THREE from '/vendor/three/build/three.module.js';
 import { BVHLoader } from '/vendor/three/examples/jsm/loaders/BVHLoader.js';
 import { OrbitControls } from '/vendor/three/examples/jsm/controls/OrbitControls.js';
+import { GLTFLoader } from '/vendor/three/examples/jsm/loaders/GLTFLoader.js';
 
 const $ = (id) => document.getElementById(id);
-const state = { job: null, analysis: null, variation: 1, mixer: null, figure: null, pollTimer: null };
+const state = { job: null, analysis: null, variation: 1, mixer: null, figure: null, pollTimer: null, character: null, bvhBones: null, scale: 1 };
 const setPageState = (s) => { document.body.dataset.state = s; };
 
 function showError(message) {
@@ -174,10 +175,14 @@ function initViewer() {
   renderer.setPixelRatio(window.devicePixelRatio || 1);
   scene = new THREE.Scene();
   scene.background = new THREE.Color(0x0d0f14);
-  scene.add(new THREE.HemisphereLight(0xdfe6ff, 0x202028, 0.9));
-  const key = new THREE.DirectionalLight(0xffffff, 0.8);
-  key.position.set(1, 2, 1.5);
+  // The native viewer's stage lights: a warm key from the front, a cool rim from behind.
+  scene.add(new THREE.HemisphereLight(0xdfe6ff, 0x202028, 0.6));
+  const key = new THREE.DirectionalLight(0xfff0dc, 0.9);
+  key.position.set(-1, 2, 1.8);
   scene.add(key);
+  const rim = new THREE.DirectionalLight(0x8cb4ff, 0.8);
+  rim.position.set(0.5, 1.5, -2);
+  scene.add(rim);
   camera = new THREE.PerspectiveCamera(40, 16 / 9, 0.01, 1e5);
   controls = new OrbitControls(camera, canvas);
   const resize = () => {
@@ -191,6 +196,7 @@ function initViewer() {
   const frame = () => {
     resize();
     if (state.mixer) state.mixer.setTime($('audio').currentTime);
+    poseCharacter();
     controls.update();
     renderer.render(scene, camera);
     drawPlayhead();
@@ -224,6 +230,39 @@ function dress(skeleton, radius) {
   }
 }
 
+// ---- the character ---------------------------------------------------------------------------------
+// d2m's default character (data/characters/mannequin.glb, the file the native viewer draws), a glTF
+// skinned to the canonical humanoid: its bones have the humanoid's names and rest in the T-pose, as
+// the dance BVH the server writes does, so each bone takes the BVH bone's rotation as it is; the hips
+// take its position scaled from the dance's legs to the character's.
+
+const legLength = (byName) => ['LeftUpperLeg', 'LeftLowerLeg', 'LeftFoot']
+  .reduce((sum, n) => sum + (byName[n] ? byName[n].position.length() : 0), 0);
+
+function loadCharacter(url) {
+  return new Promise((resolve) => {
+    new GLTFLoader().load(url, (gltf) => {
+      const bones = {};
+      gltf.scene.traverse((o) => {
+        if (o.isBone) bones[o.name] = o;
+        if (o.isSkinnedMesh) o.frustumCulled = false;  // its bounds are the rest pose's
+      });
+      if (!bones.Hips) { resolve(null); return; }
+      resolve({ root: gltf.scene, bones, legs: legLength(bones) });
+    }, undefined, () => resolve(null));
+  });
+}
+
+function poseCharacter() {
+  const c = state.character, src = state.bvhBones;
+  if (!c || !src || !c.root.parent) return;
+  for (const [name, bone] of Object.entries(c.bones)) {
+    const s = src[name];
+    if (s) bone.quaternion.copy(s.quaternion);
+  }
+  if (src.Hips) c.bones.Hips.position.copy(src.Hips.position).multiplyScalar(state.scale);
+}
+
 function loadVariation(k) {
   state.variation = k;
   for (const b of $('variation-buttons').children) b.classList.toggle('active', b.dataset.variation === String(k));
@@ -231,7 +270,9 @@ function loadVariation(k) {
   if (!renderer) return Promise.resolve();
   const url = state.job.files.dances[k - 1];
   return new Promise((resolve, reject) => {
-    new BVHLoader().load(url, (result) => {
+    new BVHLoader().load(url, async (result) => {
+      if (state.characterUrl === undefined) state.characterUrl = (await fetchJson('/api/health').catch(() => ({}))).character || '';
+      if (state.character === null && state.characterUrl) state.character = await loadCharacter(state.characterUrl);
       if (state.figure) scene.remove(state.figure);
       const root = result.skeleton.bones[0];
       const group = new THREE.Group();
@@ -257,13 +298,27 @@ function loadVariation(k) {
       for (const b of result.skeleton.bones) box.expandByPoint(b.getWorldPosition(p));
       const size = box.getSize(new THREE.Vector3());
       const height = Math.max(size.y, 1e-3);
-      dress(result.skeleton, height * 0.03);
+      const byName = {};
+      for (const b of result.skeleton.bones) byName[b.name] = b;
+      const c = state.character;
+      if (c && byName.Hips && legLength(byName) > 0) {
+        // The character dances; the BVH skeleton only drives it.
+        state.bvhBones = byName;
+        state.scale = c.legs / legLength(byName);
+        group.add(c.root);
+        poseCharacter();
+        $('viewer').dataset.character = state.characterUrl;
+      } else {
+        state.bvhBones = null;
+        dress(result.skeleton, height * 0.03);
+        $('viewer').dataset.character = '';
+      }
       const floor = new THREE.GridHelper(height * 10, 20, 0x555a66, 0x2c303a);
       floor.position.y = box.min.y;
       group.add(floor);
       const center = box.getCenter(new THREE.Vector3());
       if (firstFigure) {
-        camera.position.set(center.x, center.y + height * 0.15, center.z + height * 3.2);
+        camera.position.set(center.x, center.y + height * 0.1, center.z + height * 2.1);
         controls.target.copy(center);
         camera.near = height * 0.01;
         camera.far = height * 100;
