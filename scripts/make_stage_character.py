@@ -198,15 +198,15 @@ def build():
     # The loft's `up` is +Z here, so ru is the width (x) and rv the depth (z).
     torso_chain = [(0.0, B["Hips"], 0), (spine - bottom, B["Spine"], 0.05), (chest - bottom, B["Chest"], 0.05),
                    (upper - bottom, B["UpperChest"], 0.05), (neck - bottom + 0.02, B["Neck"], 0.02)]
-    m.loft((0, bottom, 0), (0, top, 0), (0, 0, 1), torso, torso_chain, 30, 32, 0.04, 0.03)
+    m.loft((0, bottom, 0), (0, top, 0), (0, 0, 1), torso, torso_chain, 22, 24, 0.04, 0.03)
     # Neck and head: an egg, the chin narrower than the crown, a touch forward.
     nb, nt = 1.37, 1.56
     m.loft((0, nb, -0.005), (0, nt, -0.005), (0, 0, 1), [(s - nb, r, r * 0.95, 0, 0) for s, r in [(1.40, 0.052), (1.47, 0.048), (1.53, 0.05)]],
-           [(0.0, B["UpperChest"], 0), (neck - nb, B["Neck"], 0.025), (head - nb + 0.02, B["Head"], 0.02)], 10, 18, 0.02, 0.02)
+           [(0.0, B["UpperChest"], 0), (neck - nb, B["Neck"], 0.025), (head - nb + 0.02, B["Head"], 0.02)], 10, 14, 0.02, 0.02)
     hb, ht = 1.49, 1.735
     m.loft((0, hb, 0.012), (0, ht, 0.0), (0, 0, 1), [(s - hb, ru, rv, 0, cv) for s, ru, rv, cv in [
         (1.54, 0.066, 0.075, 0.012), (1.60, 0.082, 0.095, 0.004), (1.66, 0.088, 0.100, -0.004), (1.70, 0.080, 0.092, -0.008)]],
-           [(0.0, B["Head"], 0)], 20, 26, 0.05, 0.035)
+           [(0.0, B["Head"], 0)], 16, 20, 0.05, 0.035)
     for side, sx in (("Left", 1.0), ("Right", -1.0)):
         sh, ua, la, hand = (P[B[side + n]] for n in ("Shoulder", "UpperArm", "LowerArm", "Hand"))
         x0, x1 = 0.06, hand[0] * sx + 0.012
@@ -216,12 +216,12 @@ def build():
         arm_chain = [(0.0, B[side + "Shoulder"], 0), (ua[0] * sx - x0, B[side + "UpperArm"], 0.05),
                      (la[0] * sx - x0, B[side + "LowerArm"], 0.04), (hand[0] * sx - x0, B[side + "Hand"], 0.02)]
         # Rings across the arm: `up` +Y, so ru is the front-back thickness and rv the vertical one.
-        m.loft((sx * x0, sh[1] - 0.008, 0), (sx * x1, hand[1], 0), (0, 1, 0), arm, arm_chain, 34, 18, 0.05, 0.02)
+        m.loft((sx * x0, sh[1] - 0.008, 0), (sx * x1, hand[1], 0), (0, 1, 0), arm, arm_chain, 24, 14, 0.05, 0.02)
         # A mitt: flat, wider than thick, the thumb side forward; and a thumb.
         h0, h1 = hand[0] * sx - 0.01, hand[0] * sx + 0.175
         m.loft((sx * h0, hand[1], 0.004), (sx * h1, hand[1] - 0.004, 0.004), (0, 1, 0),
                [(s, ru, rv, 0, 0) for s, ru, rv in [(0.03, 0.040, 0.022), (0.08, 0.048, 0.020), (0.13, 0.044, 0.017)]],
-               [(0.0, B[side + "LowerArm"], 0), (0.012, B[side + "Hand"], 0.012)], 14, 16, 0.03, 0.045)
+               [(0.0, B[side + "LowerArm"], 0), (0.012, B[side + "Hand"], 0.012)], 12, 12, 0.03, 0.045)
         t0 = (sx * (hand[0] * sx + 0.025), hand[1] - 0.006, 0.032)
         t1 = (sx * (hand[0] * sx + 0.085), hand[1] - 0.012, 0.062)
         m.loft(t0, t1, (0, 1, 0), [(s, 0.015, 0.013, 0, 0) for s in (0.015, 0.04)], [(0.0, B[side + "Hand"], 0)], 12, 10, 0.015, 0.015)
@@ -234,7 +234,7 @@ def build():
         leg_chain = [(0.0, B["Hips"], 0), (y0 - ul[1], B[side + "UpperLeg"], 0.06), (y0 - ll[1], B[side + "LowerLeg"], 0.04),
                      (y0 - ft[1], B[side + "Foot"], 0.025)]
         # The leg's loft axis runs downwards; `up` +Z makes ru the width and rv the depth.
-        m.loft((ul[0], y0, 0), (ul[0], y1, 0), (0, 0, 1), leg, leg_chain, 34, 18, 0.06, 0.03)
+        m.loft((ul[0], y0, 0), (ul[0], y1, 0), (0, 0, 1), leg, leg_chain, 24, 14, 0.06, 0.03)
         # Foot: heel to toe tip along +Z, the sole flat on the floor (centre height = half height).
         z0, z1 = -0.075, toes[2] + 0.07
         foot = [(z - z0, ru, rv, 0.0, rv) for z, ru, rv in [
@@ -242,7 +242,7 @@ def build():
         foot_chain = [(0.0, B[side + "Foot"], 0), (toes[2] - z0, B[side + "Toes"], 0.025)]
         # `up` +Y: ru is the width, rv the height; the axis runs along the floor and each ring's centre is
         # raised by its half height, so the sole lies flat at y 0.
-        m.loft((ul[0], 0.0, z0), (ul[0], 0.0, z1), (0, 1, 0), foot, foot_chain, 22, 18, 0.035, 0.035)
+        m.loft((ul[0], 0.0, z0), (ul[0], 0.0, z1), (0, 1, 0), foot, foot_chain, 16, 14, 0.035, 0.035)
     return m
 
 

@@ -57,9 +57,10 @@ layout(location = 3) in uvec4 joints;
 layout(location = 4) in vec4 weights;
 uniform mat4 model, vp;
 uniform samplerBuffer bones;
+uniform int bone_base;  // this dancer's first matrix: every dancer's are in the buffer at once
 out vec3 n_world; out vec3 p_world; out vec2 uv;
 mat4 bone(uint j) {
-  int b = int(j) * 4;
+  int b = (bone_base + int(j)) * 4;
   return mat4(texelFetch(bones, b), texelFetch(bones, b + 1), texelFetch(bones, b + 2), texelFetch(bones, b + 3));
 }
 void main() {
@@ -451,8 +452,13 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   draw_shadows(vp);
   if (character_) {
     set_lights(skin_, cam);
-    draw_character(vp, cpose_);
-    for (const Figure& f : troupe_) draw_character(vp, f.pose);
+    // Every dancer's skinning matrices in one upload: refilling the buffer between draws would make
+    // the driver finish each dancer before the next (Mesa's llvmpipe renders the frame again each time).
+    skin_all_.assign(cpose_.skin.begin(), cpose_.skin.end());
+    for (const Figure& f : troupe_) skin_all_.insert(skin_all_.end(), f.pose.skin.begin(), f.pose.skin.end());
+    glBindBuffer(GL_TEXTURE_BUFFER, bone_tbo_);
+    glBufferData(GL_TEXTURE_BUFFER, static_cast<long>(skin_all_.size() * 16 * sizeof(float)), skin_all_.data(), GL_STREAM_DRAW);
+    for (size_t i = 0; i <= troupe_.size(); ++i) draw_character(vp, static_cast<int>(i * character_->slots()));
   } else {
     set_lights(lit_, cam);
     draw_sticks(vp);
@@ -461,10 +467,9 @@ void Renderer::draw(int w, int h, const OrbitCamera& cam, const HudInfo* hud, co
   if (hud) draw_hud(w, h, *hud);
 }
 
-void Renderer::draw_character(const Eigen::Matrix4f& vp, const CharacterPose& cp) {
+void Renderer::draw_character(const Eigen::Matrix4f& vp, int bone_base) {
   glUseProgram(skin_);
-  glBindBuffer(GL_TEXTURE_BUFFER, bone_tbo_);
-  glBufferData(GL_TEXTURE_BUFFER, static_cast<long>(cp.skin.size() * 16 * sizeof(float)), cp.skin.data(), GL_STREAM_DRAW);
+  glUniform1i(glGetUniformLocation(skin_, "bone_base"), bone_base);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_BUFFER, bone_tex_);
   const Eigen::Matrix4f model = Eigen::Matrix4f::Identity();

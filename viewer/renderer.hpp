@@ -84,7 +84,7 @@ class Renderer {
   void draw_shadows(const Eigen::Matrix4f& vp);
   void set_lights(unsigned program, const OrbitCamera& camera);
   void upload_character();
-  void draw_character(const Eigen::Matrix4f& vp, const CharacterPose& pose);
+  void draw_character(const Eigen::Matrix4f& vp, int bone_base);
   void draw_character_shadows(const CharacterPose& pose);
   void draw_sticks(const Eigen::Matrix4f& vp);
   double lowest_point() const;
@@ -111,6 +111,7 @@ class Renderer {
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   };
   std::vector<Figure> troupe_;
+  std::vector<Eigen::Matrix4f> skin_all_;  // every dancer's skinning matrices, uploaded once a frame
   bool mirror_ = false;
   const CharacterModel* character_ = nullptr;
   std::unique_ptr<HumanoidRetarget> retarget_;
