@@ -436,11 +436,13 @@ TEST_F(StagePicture, ATroupeDancesInFormation) {
   auto extent = [&](const std::string& name) {
     const Frame f = load_rgba(dir_ / name / "frame_000004.png");
     int x0 = f.w, x1 = -1;
-    long n = 0;
+    std::vector<bool> column(static_cast<size_t>(f.w), false);
     for (int y = 0; y < f.h; ++y)
       for (int x = 0; x < f.w; ++x)
-        if (f.body(x, y)) x0 = std::min(x0, x), x1 = std::max(x1, x), ++n;
-    return std::make_pair(x1 - x0, n);
+        if (f.body(x, y)) x0 = std::min(x0, x), x1 = std::max(x1, x), column[static_cast<size_t>(x)] = true;
+    int groups = 0;  // runs of columns with body in them: figures side by side
+    for (int x = 0; x < f.w; ++x) groups += column[static_cast<size_t>(x)] && (x == 0 || !column[static_cast<size_t>(x - 1)]);
+    return std::make_pair(x1 - x0, groups);
   };
   for (const char* dancers : {"1", "5"}) {
     const auto r = frames(std::string("troupe") + dancers, std::string("--dancers ") + dancers, "d.bvh", 3);
@@ -448,9 +450,10 @@ TEST_F(StagePicture, ATroupeDancesInFormation) {
   }
   const auto [w1, n1] = extent("troupe1");
   const auto [w5, n5] = extent("troupe5");
-  std::cout << "[ troupe ] width " << w1 << " px and " << n1 << " body pixels for one dancer, " << w5 << " px and " << n5 << " for five\n";
+  std::cout << "[ troupe ] width " << w1 << " px and " << n1 << " figure(s) side by side for one dancer, " << w5 << " px and " << n5 << " for five\n";
   EXPECT_GT(w5, 2 * w1);
-  EXPECT_GT(n5, 2 * n1);
+  EXPECT_EQ(n1, 1);
+  EXPECT_GE(n5, 3);
   const auto bad = test::run_d2m("view " + (dir_ / "d.bvh").string() + " --screenshot " + (dir_ / "x.png").string() + " --dancers 9");
   EXPECT_NE(bad.exit_code, 0);
 }
