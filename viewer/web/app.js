@@ -306,6 +306,7 @@ function loadVariation(k) {
         state.bvhBones = byName;
         state.scale = c.legs / legLength(byName);
         group.add(c.root);
+        helper.visible = false;  // its lines would show through the body
         poseCharacter();
         $('viewer').dataset.character = state.characterUrl;
       } else {
