@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "gl.hpp"
 #include "rt/core/atomic_file.hpp"
@@ -52,6 +53,20 @@ struct WindowCallbacks {
     v->camera_.distance_scale = std::clamp(v->camera_.distance_scale * std::pow(0.9, dy), 0.8, 12.0);
   }
 };
+
+std::shared_ptr<const CharacterModel> load_avatar(const std::string& avatar) {
+  if (avatar == "sticks") return nullptr;
+  if (avatar.empty() || avatar == "default") {
+    const std::string path = CharacterModel::default_path();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      std::fprintf(stderr, "d2m view: the default character (%s) is missing: drawing the bones\n", path.c_str());
+      return nullptr;
+    }
+    return std::make_shared<const CharacterModel>(CharacterModel::load(path));
+  }
+  return std::make_shared<const CharacterModel>(CharacterModel::load(avatar));
+}
 
 namespace {
 void glfw_error(int, const char* msg) { std::fprintf(stderr, "d2m view: GLFW: %s\n", msg); }
@@ -116,7 +131,7 @@ ViewerWindow::ViewerWindow(const Skeleton& s, const WindowOptions& o) : opt_(o),
     glfwTerminate();
     throw InputError("the OpenGL driver cannot render offscreen");
   }
-  renderer_ = std::make_unique<Renderer>(s);
+  renderer_ = std::make_unique<Renderer>(s, o.character.get());
   renderer_->set_look(o.look);
 }
 
@@ -154,9 +169,26 @@ void ViewerWindow::toggle_fullscreen() {
 InputState ViewerWindow::frame(const Pose& pose, const HudInfo& hud, double dt) {
   glfwMakeContextCurrent(win_);
   renderer_->set_pose(pose);
-  camera_.follow(renderer_->root_position(), renderer_->floor_y(), renderer_->body_height(), dt);
+  return draw_frame(hud, dt);
+}
+
+InputState ViewerWindow::frame(const std::vector<Pose>& poses, const std::vector<bool>& mirror, const HudInfo& hud, double dt) {
+  glfwMakeContextCurrent(win_);
+  renderer_->set_poses(poses, mirror);
+  return draw_frame(hud, dt);
+}
+
+InputState ViewerWindow::draw_frame(const HudInfo& hud, double dt) {
+  if (opt_.look == Look::Stage && opt_.show) {
+    director_.update(opt_.cues ? opt_.cues(hud.time_s) : StageCues{}, dt, camera_);
+    renderer_->set_light_gain(director_.light_gain());
+  }
+  camera_.follow(renderer_->troupe_centre(), renderer_->floor_y(), renderer_->body_height(), dt);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  const double shot = camera_.distance_scale;
+  camera_.distance_scale *= 1.0 + 0.6 * renderer_->troupe_extent() / renderer_->body_height();
   renderer_->draw(w_, h_, camera_, hud_on_ ? &hud : nullptr, opt_.background, opt_.floor && opt_.background[3] >= 1.0f);
+  camera_.distance_scale = shot;
   if (opt_.visible) {
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(win_, &fw, &fh);
