@@ -14,6 +14,7 @@ add_library(d2m_rt STATIC
   core/memory_lock.cpp
   audio/audio_file.cpp
   audio/audio_player.cpp
+  live/beat_selector.cpp
   beat/band_flux.cpp
   beat/bar_pointer.cpp
   beat/beat_change.cpp
@@ -39,12 +40,15 @@ add_library(d2m_rt STATIC
   audio/jack_duplex.cpp
   output/disk_writer.cpp
   output/link_output.cpp
+  live/link_source.cpp
   audio/jack_source.cpp
   audio/library_messages.cpp
   live/live_analyzer.cpp
   live/live_engine.cpp
+  live/midi_clock_source.cpp
   motion/motion_db.cpp
   live/motion_sequencer.cpp
+  live/osc_input.cpp
   dsp/onset.cpp
   live/planner.cpp
   audio/portaudio_devices.cpp
@@ -54,6 +58,7 @@ add_library(d2m_rt STATIC
   motion/rotation.cpp
   motion/skeleton.cpp
   dsp/smoothing.cpp
+  live/tap_source.cpp
   motion/stop_depth.cpp
 )
 target_include_directories(d2m_rt PUBLIC ${PROJECT_SOURCE_DIR})
@@ -65,7 +70,7 @@ target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KI
 # libraries it never uses (d2m links --as-needed: offline/cli/stage_commands.hpp).
 set_source_files_properties(audio/jack_client.cpp audio/jack_duplex.cpp audio/jack_source.cpp audio/portaudio_devices.cpp
   audio/portaudio_duplex.cpp audio/portaudio_source.cpp audio/audio_player.cpp audio/library_messages.cpp output/osc_output.cpp
-  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  live/midi_clock_source.cpp live/osc_input.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # FFmpeg's decoder as a module, loaded only when a file needs it (rt/audio/decoded_audio.hpp): beside the
 # d2m executable, at the top of the build tree, and found there by the tests and benches too.

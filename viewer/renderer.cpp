@@ -396,7 +396,9 @@ void Renderer::draw_hud(int w, int h, const HudInfo& hud) {
   };
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-  rect(4, 4, 176, hud.input_shown ? 74 : 62, {0, 0, 0, 0.45f});  // wide enough for the longest line
+  const float rows = 62.0f + (hud.input_shown ? 12.0f : 0.0f) + (hud.beat_source.empty() ? 0.0f : 12.0f);
+  // Wide enough for the longest line (the beat source's can be longer).
+  rect(4, 4, hud.beat_source.empty() ? 176.0f : std::max(176.0f, 8.0f + 6.5f * static_cast<float>(hud.beat_source.size())), rows, {0, 0, 0, 0.45f});
   const Eigen::Vector4f white(0.92f, 0.94f, 0.97f, 1.0f), dim(0.6f, 0.65f, 0.7f, 1.0f);
   char line[160];
   text(8, 8, hud.title, white);
@@ -415,6 +417,7 @@ void Renderer::draw_hud(int w, int h, const HudInfo& hud) {
     std::snprintf(line, sizeof line, "in %.0f dBFS%s", hud.input_dbfs, hud.input_quiet ? "  QUIET" : "");
     text(8, 56, line, hud.input_quiet ? Eigen::Vector4f(1.0f, 0.55f, 0.3f, 1.0f) : dim);
   }
+  if (!hud.beat_source.empty()) text(8, hud.input_shown ? 68 : 56, hud.beat_source, dim);
   // The beat flash: a square that lights on each beat.
   const float a = static_cast<float>(std::clamp(hud.beat_flash, 0.0, 1.0));
   rect(130, 10, 18, 18, {1.0f, 0.45f + 0.4f * a, 0.2f, 0.15f + 0.85f * a});

@@ -28,6 +28,7 @@ struct HudInfo {
   bool input_shown = false;  // the live input's level (a hot input may be above 0 dBFS)
   double input_dbfs = 0;
   bool input_quiet = false;  // below the silence gate: the dancer waits
+  std::string beat_source;   // live: the beat followed and whether the audio agrees; empty: not shown
   bool paused = false;
 };
 

@@ -33,6 +33,16 @@ struct WindowCallbacks {
       case GLFW_KEY_RIGHT: v->input_.seek_s += 5; break;
       case GLFW_KEY_Q:
       case GLFW_KEY_ESCAPE: v->input_.quit = true; break;
+      case GLFW_KEY_T:
+      case GLFW_KEY_D:
+        if (v->key_listener_) v->key_listener_(static_cast<char>('a' + (key - GLFW_KEY_A)));
+        break;
+      case GLFW_KEY_LEFT_BRACKET:
+        if (v->key_listener_) v->key_listener_('[');
+        break;
+      case GLFW_KEY_RIGHT_BRACKET:
+        if (v->key_listener_) v->key_listener_(']');
+        break;
       default: break;
     }
   }

@@ -1,4 +1,5 @@
 #pragma once
+#include <functional>
 // The viewer's window (GLFW, OpenGL 3.3 core): draws into an offscreen framebuffer, so that a hidden
 // window (headless screenshots and frame dumps under Xvfb) renders exactly like a visible one, then
 // shows it. Keys: space pause, f full screen, h HUD, c camera preset, left/right seek, q or Esc quit.
@@ -51,6 +52,9 @@ class ViewerWindow {
   // window is visible, shows it. Returns the input since the last call.
   InputState frame(const Pose& pose, const HudInfo& hud, double dt);
   bool closed() const;
+  // Keys the window does not use itself (t, d, [ and ], as characters), to the caller as they are
+  // pressed, on the thread that calls frame(): `d2m live` taps the beat with them.
+  void set_key_listener(std::function<void(char)> l) { key_listener_ = std::move(l); }
   // The last frame drawn, as a PNG (atomic write).
   void save_png(const std::string& path) const;
   // RGB pixels of the last frame, top row first.
@@ -70,6 +74,7 @@ class ViewerWindow {
   std::unique_ptr<Renderer> renderer_;
   OrbitCamera camera_;
   InputState input_;
+  std::function<void(char)> key_listener_;
   bool hud_on_ = true, full_ = false;
   int saved_x_ = 0, saved_y_ = 0, saved_w_ = 0, saved_h_ = 0;
   double last_x_ = 0, last_y_ = 0;

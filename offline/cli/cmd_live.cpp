@@ -18,6 +18,11 @@
 #include "rt/audio/jack_source.hpp"
 #include "rt/live/live_engine.hpp"
 #include "rt/audio/library_messages.hpp"
+#include "rt/core/raw_clock.hpp"
+#include "rt/live/link_source.hpp"
+#include "rt/live/midi_clock_source.hpp"
+#include "rt/live/osc_input.hpp"
+#include "rt/live/tap_source.hpp"
 #include "rt/output/link_output.hpp"
 #include "rt/output/osc_output.hpp"
 #include "rt/audio/portaudio_source.hpp"
@@ -31,6 +36,13 @@ volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
 void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+// The HUD's font is ASCII.
+std::string ascii(std::string s) {
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"·", "-"}, {"→", "->"}})
+    for (size_t at; (at = s.find(from)) != std::string::npos;) s.replace(at, from.size(), to);
+  return s;
+}
 
 }  // namespace
 
@@ -73,7 +85,18 @@ void add_live(CLI::App& app) {
       ->check(finite_range(0, 2000))->capture_default_str();
   cmd->add_option("--osc-prefix", osc_opt.prefix, "Address prefix of the OSC stream")->capture_default_str();
   static bool link = false;
-  cmd->add_flag("--link", link, "Join the Ableton Link session and lead it: the tempo and beat phase heard, the bar as quantum");
+  cmd->add_flag("--link", link, "Join the Ableton Link session: lead it with the beat followed (the bar as quantum), or, with --beat-source auto|link, "
+                                "follow a session that plays");
+  static std::string beat_source = "auto", midi_clock_in, osc_in;
+  static int quantum = 4;
+  cmd->add_option("--beat-source", beat_source,
+                  "The beat the dancer follows: audio (the tracker), link (the Ableton Link session), midi-clock (--midi-clock-in), tap "
+                  "(viewer keys t/d/[ ], --osc-in), or auto: a Link session (with --link) or a clock that plays, then taps, else the audio")
+      ->check(CLI::IsMember({"audio", "link", "midi-clock", "tap", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--midi-clock-in", midi_clock_in, "Follow the MIDI clock from this JACK MIDI port (jack_lsp; \"system\" for the first capture port)");
+  cmd->add_option("--osc-in", osc_in, "Take taps, nudges, downbeats and the beat source over OSC on [HOST:]PORT (/d2m/tap, /d2m/nudge MS, /d2m/downbeat, /d2m/source NAME)");
+  cmd->add_option("--quantum", quantum, "Beats per bar of the Link session, the MIDI clock and taps")->check(CLI::Range(1, 16))->capture_default_str();
   cmd->add_option("--vmc", vmc, "Send the dance to a VMC receiver (VSeeFace, Warudo, VMC4B ...) at HOST[:PORT] (port 39539 by default): "
                                 "the avatar's humanoid bones at 100 Hz");
   static double vmc_hip_height = 0.93;
@@ -105,6 +128,19 @@ void add_live(CLI::App& app) {
     if (!std::isfinite(rate) || rate < 8000 || rate > 384000) throw InputError("--rate must be a sample rate of 8000-384000 Hz");
     if (!std::isfinite(output_latency_ms) || !std::isfinite(duration)) throw InputError("--output-latency and --duration must be finite numbers");
     const MotionDatabase db = open_motion_library(motions, fps);
+    BeatSourceKind mode = BeatSourceKind::Auto;
+    parse_beat_source(beat_source.c_str(), mode);
+    if (mode == BeatSourceKind::MidiClock && midi_clock_in.empty()) throw InputError("--beat-source midi-clock needs --midi-clock-in PORT");
+    // The booth's beat sources: Link joined when asked for (as every Link app, only once enabled), the
+    // clock when a port is named, taps always.
+    std::shared_ptr<LinkSession> link_session;
+    std::unique_ptr<LinkSource> link_src;
+    if (link || mode == BeatSourceKind::Link) link_session = make_link_session();
+    if (link_session && (mode == BeatSourceKind::Link || mode == BeatSourceKind::Auto)) link_src = std::make_unique<LinkSource>(link_session, quantum);
+    std::unique_ptr<MidiClockSource> clock_src;
+    if (!midi_clock_in.empty()) clock_src = std::make_unique<MidiClockSource>(client + "-clock", midi_clock_in, quantum);
+    TapSource tap_src(quantum);
+    BeatControl beat_control;
     std::unique_ptr<AudioSource> src;
     std::unique_ptr<LiveEngine> engine;
     LiveEngineConfig cfg;
@@ -118,6 +154,15 @@ void add_live(CLI::App& app) {
     cfg.min_bpm = min_bpm, cfg.max_bpm = max_bpm;
     cfg.verbose = !quiet;
     set_audio_library_verbose(library_verbose);
+    cfg.beat.mode = mode;
+    cfg.beat.verbose = !quiet;
+    cfg.beat.lead_s = 0.05 + output_latency_ms / 1000.0;
+    cfg.link_source = link_src.get();
+    cfg.clock_source = clock_src.get();
+    cfg.tap_source = &tap_src;
+    cfg.beat_control = &beat_control;
+    std::unique_ptr<OscInput> osc_input;
+    if (!osc_in.empty()) osc_input = std::make_unique<OscInput>(osc_in, osc_opt.prefix, tap_src, beat_control, !quiet);
     if (jack) {
       src = std::make_unique<JackSource>(client, connect);
     } else if (!device.empty()) {
@@ -154,17 +199,31 @@ void add_live(CLI::App& app) {
       vmc_out = std::make_unique<OscOutput>(target, OscOutput::Protocol::Vmc, engine->poses(), db.skeleton, vmc_opt);
     }
     std::unique_ptr<LinkOutput> link_out;
-    if (link) link_out = std::make_unique<LinkOutput>(*engine, cfg.input_rate);
-    if (osc_out || link_out) {
+    if (link) link_out = std::make_unique<LinkOutput>(*engine, cfg.input_rate, link_session);
+    {
       OscOutput* o = osc_out.get();
       LinkOutput* l = link_out.get();
-      engine->set_listener([o, l](const MusicEvent& e) {
+      LinkSource* ls = link_src.get();
+      engine->set_listener([o, l, ls](const MusicEvent& e) {
+        // Following the session, d2m publishes nothing to it.
+        if (ls && e.kind == MusicEvent::Kind::Source) ls->set_following(static_cast<int>(e.value) == static_cast<int>(BeatSourceKind::Link));
         if (o) o->notify(e);
         if (l) l->notify(e);
       });
     }
     if (osc_out) osc_out->start();
     if (link_out) link_out->start();
+    if (link_src) link_src->start();
+    if (clock_src) clock_src->start();
+    if (osc_input) osc_input->start();
+    if (win)
+      win->set_key_listener([&tap_src, &beat_control](char k) {
+        const std::int64_t now = raw_clock_us();
+        if (k == 't') tap_src.tap(now);
+        else if (k == 'd') beat_control.downbeat(now);
+        else if (k == '[') beat_control.nudge_ms(-10);
+        else if (k == ']') beat_control.nudge_ms(10);
+      });
     if (vmc_out) vmc_out->start();
     viewer::PoseFeed feed(engine->poses());
     Pose shown;
@@ -197,6 +256,7 @@ void add_live(CLI::App& app) {
     auto last_try = std::chrono::steady_clock::now();
     bool was_alive = true;
     int gate_said = -1;  // what the last status line said of the silence gate: 1 quiet, 0 music, -1 nothing yet
+    int agree_said = -2;  // what the last status line said of the audio's agreement with the source followed
     while (!g_stop) {
       if (win) {
         // Draw at the display's pace; the engine never waits for us.
@@ -216,6 +276,7 @@ void add_live(CLI::App& app) {
           hud.latency_ms = output_latency_ms;
           hud.xruns = src ? static_cast<long long>(src->xruns()) : -1;
           hud.input_shown = true, hud.input_dbfs = st.input_dbfs, hud.input_quiet = st.input_quiet;
+          hud.beat_source = ascii(beat_status_text(engine->beat_status()));
           const viewer::InputState in = win->frame(shown, hud, dt);
           if (in.quit) break;
           if (in.closed) {
@@ -238,6 +299,16 @@ void add_live(CLI::App& app) {
                          st.input_dbfs, engine->analyzer().silence_dbfs());
           else
             std::fprintf(stderr, "d2m live: music at %.0f dBFS: tracking the beat\n", st.input_dbfs);
+        }
+      }
+      // Whether the audio agrees with the source followed, said when it changes (the switches themselves
+      // are said by the engine as they happen).
+      if (!quiet) {
+        const BeatStatus bs = engine->beat_status();
+        const int agree = bs.active == BeatSourceKind::Audio ? -2 : bs.audio_agrees;
+        if (agree != agree_said) {
+          if (agree != -2 && agree_said != -2) std::fprintf(stderr, "d2m live: beat: %s\n", beat_status_text(bs).c_str());
+          agree_said = agree;
         }
       }
       if (src && src->frame_origin() != 0) engine->set_frame_origin(src->frame_origin() - frames_at_connect);
@@ -279,6 +350,9 @@ void add_live(CLI::App& app) {
       }
     }
     if (src) src->stop();
+    if (osc_input) osc_input->stop();
+    if (clock_src) clock_src->stop();
+    if (link_src) link_src->stop();
     engine->stop();
     if (osc_out) osc_out->stop();
     if (vmc_out) vmc_out->stop();
@@ -298,11 +372,18 @@ void add_live(CLI::App& app) {
     if (!quiet)
       std::fprintf(stderr,
                    "d2m live: %.1f s of audio, %llu beats, %llu keyframes (%llu on a beat), %llu poses, %llu events dropped, %llu xruns "
-                   "(%.1f ms of input missed, heard as silence), look-ahead at least %.2f s, %llu replans, %llu holdovers\n",
+                   "(%.1f ms of input missed, taken as time that passed), look-ahead at least %.2f s, %llu replans, %llu holdovers\n",
                    engine->audio_time(), static_cast<unsigned long long>(s.beats), static_cast<unsigned long long>(s.keyframes),
                    static_cast<unsigned long long>(s.locked_keyframes), static_cast<unsigned long long>(s.poses),
                    static_cast<unsigned long long>(s.dropped_events), static_cast<unsigned long long>(src ? src->xruns() : 0),
                    src ? static_cast<double>(src->missed_frames()) * 1000.0 / cfg.input_rate : 0.0, s.min_planned_ahead_s, static_cast<unsigned long long>(s.replans), static_cast<unsigned long long>(s.holdovers));
+    if (!quiet) {
+      std::fprintf(stderr, "d2m live: beat source at the end: %s\n", beat_status_text(engine->beat_status()).c_str());
+      if (osc_input)
+        std::fprintf(stderr, "d2m live: OSC in: %llu messages taken, %llu ignored\n", static_cast<unsigned long long>(osc_input->taken()),
+                     static_cast<unsigned long long>(osc_input->ignored()));
+      if (clock_src) std::fprintf(stderr, "d2m live: MIDI clock: %llu clocks\n", static_cast<unsigned long long>(clock_src->clocks()));
+    }
     if (s.dropped_writes > 0)
       std::fprintf(stderr, "d2m live: the disk fell behind: %llu event-log lines and recorded frames were dropped\n",
                    static_cast<unsigned long long>(s.dropped_writes));

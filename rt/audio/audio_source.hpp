@@ -10,6 +10,8 @@ namespace d2m {
 // Called on the source's audio thread: channels[c][i], `frames` frames. It must not allocate or block.
 // `capture_us`: when the period's newest sample was captured, on the engine's clock (rt/core/raw_clock.hpp,
 // Ableton Link's too), where the source knows it (JACK's cycle start); 0 where it does not.
+// `channels` null: a gap of `frames` frames, which the source's clock went on without this process (a
+// missed JACK cycle): time that passed, with nothing heard.
 using AudioCallback = std::function<void(const float* const* channels, int channel_count, int frames, std::int64_t capture_us)>;
 
 class AudioSource {
@@ -23,7 +25,7 @@ class AudioSource {
   virtual bool alive() const = 0;
   virtual std::string describe() const = 0;
   virtual std::uint64_t xruns() const { return 0; }
-  // Input frames the source's clock went on without this process (cycles it missed), heard as silence.
+  // Input frames the source's clock went on without this process (cycles it missed), handed on as gaps.
   virtual std::uint64_t missed_frames() const { return 0; }
   // The source's own frame clock (JACK frame time) at the engine's first frame from this source; it moves
   // on when the source's clock went on without the engine for longer than it can fill. 0 where there is none.

@@ -50,13 +50,12 @@ std::uint32_t JackCycles::missed(std::uint32_t frame, std::uint32_t nframes) {
   return first || gap >= 0x80000000u ? 0 : gap;
 }
 
-std::uint32_t JackCycles::hear_silence(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const {
+std::uint32_t JackCycles::hand_gap(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const {
   const std::uint32_t heard = std::min(frames, static_cast<std::uint32_t>(rate_ / 4));
   if (!callback) return heard;
-  const float* zeros = silence_.data();
   for (std::uint32_t left = heard; left > 0;) {
-    const auto n = std::min(left, static_cast<std::uint32_t>(silence_.size()));
-    callback(&zeros, 1, static_cast<int>(n), capture_us);
+    const auto n = std::min(left, 4096u);
+    callback(nullptr, 0, static_cast<int>(n), capture_us);
     left -= n;
   }
   return heard;

@@ -49,26 +49,26 @@ class ProcessGate {
 
 // A client's cycles against JACK's frame clock. When the client is not scheduled in time, the server
 // runs its cycles without it, and their audio is gone for it. Time-keeping clients (the input, the
-// player) then act as a band would: the song goes on, and the engine hears the missed cycles as silence,
-// so that its audio clock stays JACK's frame clock. Otherwise every beat after a miss is reported, and
-// published to Link, early by the frames missed. Used from the process callback only.
+// player) then act as a band would: the song goes on, and the engine is handed the missed cycles as a
+// gap (AudioCallback with no channels), so that its audio clock stays JACK's frame clock and its tracker
+// takes them as time that passed. Otherwise every beat after a miss is reported, and published to Link,
+// early by the frames missed. Used from the process callback only.
 class JackCycles {
  public:
-  explicit JackCycles(double rate) : rate_(rate), silence_(4096, 0.0f) {}
+  explicit JackCycles(double rate) : rate_(rate) {}
   // Frames JACK went on without this client before the cycle that starts at `frame` (0 on the first).
   std::uint32_t missed(std::uint32_t frame, std::uint32_t nframes);
-  // Hands `frames` of silence to `callback`, at most a quarter of a second of it (beyond that the process
-  // was stopped or the server stalled, and hearing it all would make this cycle late too: the rest is
-  // not heard); returns how many it handed. `capture_us`: when the
-  // last of them was captured; the earlier pieces get it too, late, which the engine's clock mapping
-  // (the least offset) takes as late, never as early.
-  std::uint32_t hear_silence(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const;
+  // Hands `frames` missed frames to `callback` as gaps (no channels), at most a quarter of a second of
+  // them (beyond that the process was stopped or the server stalled, and taking it all would make this
+  // cycle late too: the rest is not handed on) in pieces of at most 4096; returns how many it handed.
+  // `capture_us`: when the last of them was captured; the earlier pieces get it too, late, which the
+  // engine's clock mapping (the least offset) takes as late, never as early.
+  std::uint32_t hand_gap(const AudioCallback& callback, std::uint32_t frames, std::int64_t capture_us) const;
 
  private:
   double rate_;
   bool started_ = false;
   std::uint32_t next_ = 0;  // the frame the next cycle starts at, when none is missed
-  std::vector<float> silence_;
 };
 
 }  // namespace d2m

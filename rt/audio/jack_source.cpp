@@ -69,7 +69,7 @@ void JackSource::process(unsigned nframes) {
   if (first_.exchange(false)) origin_ = static_cast<std::int64_t>(now);
   if (const std::uint32_t missed = cycles_.missed(now, nframes)) {
     const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(client_, now - nframes));
-    const std::uint32_t heard = cycles_.hear_silence(callback_, missed, ends);
+    const std::uint32_t heard = cycles_.hand_gap(callback_, missed, ends);
     missed_frames_.fetch_add(missed, std::memory_order_relaxed);
     origin_.fetch_add(missed - heard, std::memory_order_relaxed);
   }
@@ -148,7 +148,7 @@ void JackPlayer::process(unsigned nframes) {
   if (const std::uint32_t missed = cycles_.missed(now, nframes)) {
     pos += missed;  // the song stays on JACK's clock
     const std::int64_t ends = jack_time_on_raw_clock(jack_frames_to_time(client_, now));
-    const std::uint32_t heard = cycles_.hear_silence(tap_, missed, ends);
+    const std::uint32_t heard = cycles_.hand_gap(tap_, missed, ends);
     origin_.fetch_add(missed - heard, std::memory_order_relaxed);
   }
   const size_t n = samples_.size();

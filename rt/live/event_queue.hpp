@@ -9,7 +9,7 @@
 namespace d2m {
 
 struct MusicEvent {
-  enum class Kind : std::uint8_t { Beat, Tempo, Intensity, Downbeat, Segment };
+  enum class Kind : std::uint8_t { Beat, Tempo, Intensity, Downbeat, Segment, Source };
   Kind kind = Kind::Beat;
   std::int64_t frame = 0;   // audio frame (sample index) at which the event was emitted
   double time_s = 0;        // audio time it refers to (for a beat: the predicted beat time)
@@ -21,6 +21,8 @@ struct MusicEvent {
   float input_dbfs = -120;
   bool input_quiet = false;
   char label = 0;           // section label for Segment events
+  // Source events (rt/live/beat_selector): value is the beat source now followed (BeatSourceKind), label
+  // '0' + the one before.
   // Beat and Downbeat events: the beat's place in its bar (1 = downbeat), the bar's index since the
   // tracker locked, and the beats per bar. Tempo events: level_change when the tracker moved to another
   // tempo octave or meter (after sustained evidence), so the planner can plan afresh.

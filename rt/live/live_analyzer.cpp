@@ -39,6 +39,7 @@ LiveAnalyzer::LiveAnalyzer(const LiveAnalyzerConfig& c, LiveEventQueue& out, con
   if (c.input_rate < 8000 || c.input_rate > 384000) throw InputError("unsupported input sample rate " + std::to_string(c.input_rate));
   ratio_ = c.tracker.sample_rate / c.input_rate;
   mono_.assign(static_cast<size_t>(c.max_period), 0.0f);
+  history_.assign(static_cast<size_t>(3.0 * c.input_rate), 0.0f);  // a beat at 20 bpm
   resampled_.assign(static_cast<size_t>(std::ceil(c.max_period * ratio_)) + 64, 0.0f);
   hop_.assign(static_cast<size_t>(c.tracker.hop), 0.0f);
   hop_power_.assign(static_cast<size_t>(std::max(1.0, 1.5 * c.tracker.sample_rate / c.tracker.hop)), 0.0);
@@ -86,6 +87,33 @@ void LiveAnalyzer::process_chunk(const float* const* ch, int nch, int frames) {
     s *= g;
     if (!std::isfinite(s)) s = 0.0f;  // a broken driver must not poison the tracker
     mono_[static_cast<size_t>(i)] = s;
+  }
+  consume_mono(frames);
+}
+
+void LiveAnalyzer::gap(int frames) {
+  // The fill: the input a whole number of beat periods before, reaching back at least the gap's length
+  // (so that it is all heard input). Without a tempo yet, or reaching too far back, silence.
+  const double bpm = tracker_.bpm();
+  const double period = bpm > 0 ? 60.0 * cfg_.input_rate / bpm : 0.0;
+  std::size_t lag = 0;
+  if (period > 0) lag = static_cast<std::size_t>(std::llround(std::ceil(frames / period) * period));
+  const bool fill = lag > 0 && lag < history_.size();
+  const std::size_t n = history_.size();
+  for (int done = 0; done < frames;) {
+    const int k = std::min(frames - done, cfg_.max_period);
+    for (int i = 0; i < k; ++i)
+      mono_[static_cast<size_t>(i)] = fill ? history_[(history_at_ + n - lag + static_cast<size_t>(i)) % n] : 0.0f;
+    consume_mono(k);
+    done += k;
+  }
+  gap_frames_ += frames;
+}
+
+void LiveAnalyzer::consume_mono(int frames) {
+  for (int i = 0; i < frames; ++i) {
+    history_[history_at_] = mono_[static_cast<size_t>(i)];
+    if (++history_at_ == history_.size()) history_at_ = 0;
   }
   frames_ += frames;
   const float* in = mono_.data();

@@ -5,6 +5,11 @@
 // pause (1.5 s below silence_dbfs) ends a song, and the tracker starts afresh on the sound that ends
 // the quiet: what it heard of the silence (dither, hum) says nothing of the song to come.
 //
+// A gap (frames the source's clock went on without us: a JACK cycle this process missed) is time that
+// passed, not silence: the tracker hears it filled with the input of a whole number of beats before (at
+// its tempo), so that its phase and tempo carry on through the gap instead of hearing a drop-out and
+// then a false onset where the sound comes back.
+//
 // Everything is allocated at construction. process() allocates nothing, takes no lock, makes no system
 // call, and its work per period is bounded by the period's length (longer periods than max_period
 // are taken max_period frames at a time).
@@ -42,6 +47,9 @@ class LiveAnalyzer {
   // One period of `frames` frames, any length; channels[c][i]. Event frames and times are in input
   // frames and seconds since the first process() call.
   void process(const float* const* channels, int channel_count, int frames);
+  // `frames` frames the source missed (see above); as bounded as process().
+  void gap(int frames);
+  std::int64_t gap_frames() const { return gap_frames_; }
   // Input samples from a sound entering to the event that reports it, at the input rate: the resampler's
   // delay plus the tracker's. (A beat is *predicted*, so beat events come before the beat itself.)
   int latency_samples() const;
@@ -65,6 +73,7 @@ class LiveAnalyzer {
 
  private:
   void process_chunk(const float* const* channels, int channel_count, int frames);
+  void consume_mono(int frames);
   void run_hop();
 
   LiveAnalyzerConfig cfg_;
@@ -75,6 +84,9 @@ class LiveAnalyzer {
   double ratio_ = 1.0;
   double resampler_delay_s_ = 0;
   std::vector<float> mono_, resampled_, hop_;
+  std::vector<float> history_;  // the last few seconds of mono input, a ring (for gaps)
+  size_t history_at_ = 0;
+  std::int64_t gap_frames_ = 0;
   size_t hop_fill_ = 0;
   std::int64_t frames_ = 0;
   std::vector<double> hop_power_;  // mean square per hop, ring

@@ -32,7 +32,8 @@ std::string fmt(const char* f, double v) {
 }  // namespace
 
 LiveEngine::LiveEngine(const MotionDatabase& db, const LiveEngineConfig& c)
-    : db_(db), cfg_(c), analyzer_(analyzer_config(c), queue_), planner_(db, c.planner), feet_(db) {
+    : db_(db), cfg_(c), analyzer_(analyzer_config(c), queue_), planner_(db, c.planner), feet_(db),
+      selector_(c.beat, c.link_source, c.clock_source, c.tap_source, c.beat_control, [this](const MusicEvent& e) { on_beat_event(e); }) {
   const size_t nj = db.skeleton.joints.size();
   bus_ = std::make_unique<PoseBus>(nj);
   pose_.resize(nj);
@@ -48,7 +49,8 @@ LiveEngine::~LiveEngine() {
 }
 
 void LiveEngine::audio(const float* const* ch, int nch, int frames, std::int64_t capture_us) {
-  analyzer_.process(ch, nch, frames);
+  if (ch) analyzer_.process(ch, nch, frames);
+  else analyzer_.gap(frames);  // frames the source missed: time that passed (AudioCallback)
   frames_.store(analyzer_.frames_seen(), std::memory_order_release);
   if (capture_us == 0) capture_us = raw_clock_us();
   const std::uint32_t s = cb_seq_.load(std::memory_order_relaxed);
@@ -101,26 +103,60 @@ LiveStats LiveEngine::stats() const {
   return s;
 }
 
-void LiveEngine::handle_events(double holdover) {
-  MusicEvent e;
+// A beat, downbeat or change of source as the selector emits it (engine seconds): to the planner, the
+// log and the listener, whatever source it came from.
+void LiveEngine::on_beat_event(const MusicEvent& e) {
   const double rate = cfg_.input_rate;
   const std::int64_t origin = frame_origin_.load(std::memory_order_relaxed);
+  const double emitted = e.frame / rate + holdover_s_;
+  const char* source = beat_source_name(selector_.active());
+  switch (e.kind) {
+    case MusicEvent::Kind::Beat:
+      planner_.on_beat(e.time_s, e.bpm, e.confidence);
+      upcoming_beats_.push_back(e.time_s);
+      ++beats_;
+      bpm_ = e.bpm;
+      if (log_)
+        log_->line("{\"type\":\"beat\",\"t\":" + fmt("%.4f", e.time_s) + ",\"emitted_t\":" + fmt("%.4f", emitted) +
+                   ",\"bpm\":" + fmt("%.2f", e.bpm) + ",\"confidence\":" + fmt("%.3f", e.confidence) +
+                   ",\"beat_in_bar\":" + std::to_string(e.beat_in_bar) + ",\"bar\":" + std::to_string(e.bar) +
+                   ",\"meter\":" + std::to_string(e.meter) + ",\"frame\":" +
+                   std::to_string(origin + static_cast<std::int64_t>(std::llround((e.time_s - holdover_s_) * rate))) +
+                   ",\"emitted_frame\":" + std::to_string(origin + e.frame) + ",\"source\":\"" + source + "\"}");
+      break;
+    case MusicEvent::Kind::Downbeat:
+      if (log_)
+        log_->line("{\"type\":\"downbeat\",\"t\":" + fmt("%.4f", e.time_s) + ",\"bar\":" + std::to_string(e.bar) + ",\"meter\":" +
+                   std::to_string(e.meter) + "}");
+      break;
+    case MusicEvent::Kind::Source: {
+      const std::string status = beat_status_text(selector_.status());
+      if (cfg_.verbose) std::fprintf(stderr, "d2m live: beat source: %s\n", status.c_str());
+      if (log_)
+        log_->line("{\"type\":\"source\",\"t\":" + fmt("%.4f", e.time_s) + ",\"source\":\"" + source + "\",\"was\":\"" +
+                   beat_source_name(static_cast<BeatSourceKind>(e.label - '0')) + "\",\"status\":" + json_string(status) + "}");
+      break;
+    }
+    default: break;
+  }
+  if (listener_) listener_(e);
+}
+
+void LiveEngine::handle_events(double holdover, double now) {
+  MusicEvent e;
   while (queue_.pop(e)) {
     const double t = e.time_s + holdover;
-    const double emitted = e.frame / rate + holdover;
     switch (e.kind) {
-      case MusicEvent::Kind::Beat:
-        planner_.on_beat(t, e.bpm, e.confidence);
-        upcoming_beats_.push_back(t);
-        ++beats_;
-        bpm_ = e.bpm;
-        if (log_)
-          log_->line("{\"type\":\"beat\",\"t\":" + fmt("%.4f", t) + ",\"emitted_t\":" + fmt("%.4f", emitted) +
-                     ",\"bpm\":" + fmt("%.2f", e.bpm) + ",\"confidence\":" + fmt("%.3f", e.confidence) +
-                     ",\"beat_in_bar\":" + std::to_string(e.beat_in_bar) + ",\"bar\":" + std::to_string(e.bar) +
-                     ",\"meter\":" + std::to_string(e.meter) + ",\"frame\":" + std::to_string(origin + static_cast<std::int64_t>(std::llround(e.time_s * rate))) +
-                     ",\"emitted_frame\":" + std::to_string(origin + e.frame) + "}");
-        break;
+      case MusicEvent::Kind::Beat: {
+        // The tracker's beat goes to the selector: emitted if the audio is the source, else a check.
+        MusicEvent b = e;
+        b.time_s = t;
+        selector_.on_audio_beat(b, now);
+        continue;
+      }
+      case MusicEvent::Kind::Downbeat:
+      case MusicEvent::Kind::Source:
+        continue;  // the selector emits the downbeats of the beats it emits
       case MusicEvent::Kind::Intensity:
         planner_.on_intensity(t, e.value);
         if (log_)
@@ -141,17 +177,14 @@ void LiveEngine::handle_events(double holdover) {
           log_->line("{\"type\":\"tempo\",\"t\":" + fmt("%.4f", t) + ",\"bpm\":" + fmt("%.2f", e.bpm) + ",\"meter\":" +
                      std::to_string(e.meter) + ",\"level_change\":" + (e.level_change ? "true" : "false") + "}");
         break;
-      case MusicEvent::Kind::Downbeat:
-        if (log_)
-          log_->line("{\"type\":\"downbeat\",\"t\":" + fmt("%.4f", t) + ",\"bar\":" + std::to_string(e.bar) + ",\"meter\":" +
-                     std::to_string(e.meter) + "}");
-        break;
       case MusicEvent::Kind::Segment:
         break;
     }
     if (listener_) {
       MusicEvent out = e;
       out.time_s = t;
+      // The tempo said downstream is the one followed; the log above keeps the tracker's.
+      if (out.kind == MusicEvent::Kind::Tempo && selector_.active() != BeatSourceKind::Audio) out.bpm = selector_.status().bpm;
       listener_(out);
     }
   }
@@ -234,7 +267,10 @@ void LiveEngine::run() {
     }
     if (seen < 0) now = cfg_.freewheel ? 0.0 : std::max(0.0, since - 0.5);  // idle while waiting for the first period
     t = std::max(t, now);
-    handle_events(holdover_s_);
+    handle_events(holdover_s_, t);
+    std::int64_t cb_frames = 0, cb_us = 0;
+    if (!cfg_.freewheel && last_callback(cb_frames, cb_us)) clock_map_.callback(cb_frames, cb_us, rate);
+    selector_.update(t, clock_map_, holdover_s_, f);
     const auto p0 = Clock::now();
     planner_.update(t + lat);
     const double us = seconds_between(p0, Clock::now()) * 1e6;

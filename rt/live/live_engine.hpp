@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "beat_selector.hpp"
 #include "rt/output/bvh_recorder.hpp"
 #include "energy_sections.hpp"
 #include "rt/output/event_log.hpp"
@@ -45,6 +46,13 @@ struct LiveEngineConfig {
   // lasts exactly as long however late the caller notices that the time is up.
   double record_until_s = 0;
   bool verbose = true;        // state changes on stderr
+  // The beat followed (rt/live/beat_selector): the sources configured (null: not there; they must
+  // outlive the engine) and the user's requests.
+  BeatSelectorConfig beat;
+  BeatSource* link_source = nullptr;
+  BeatSource* clock_source = nullptr;
+  TapSource* tap_source = nullptr;
+  BeatControl* beat_control = nullptr;
 };
 
 struct LiveStats {
@@ -90,6 +98,8 @@ class LiveEngine {
   LiveStats stats() const;
   int latency_samples() const { return analyzer_.latency_samples(); }
   const LiveAnalyzer& analyzer() const { return analyzer_; }  // its declared latencies
+  // Which beat the dancer follows, and whether the audio agrees (any thread).
+  BeatStatus beat_status() const { return selector_.status(); }
   // The audio clock against the engine's clock (rt/core/raw_clock.hpp) as of the last callback: input frames seen by then, and
   // when the newest of them was captured (the source's time, or the callback's) in microseconds. False
   // before the first callback. For outputs that map beats to another clock (Link).
@@ -98,7 +108,8 @@ class LiveEngine {
 
  private:
   void run();
-  void handle_events(double holdover);
+  void handle_events(double holdover, double now);
+  void on_beat_event(const MusicEvent& e);
   void publish(double t);
 
   const MotionDatabase& db_;
@@ -124,6 +135,8 @@ class LiveEngine {
   std::vector<double> upcoming_beats_;
   EnergySections sections_;
   Listener listener_;
+  AudioClockMap clock_map_;
+  BeatSelector selector_;
   mutable std::atomic<std::uint64_t> beats_{0}, keyframes_{0}, locked_keyframes_{0}, poses_{0}, replans_{0}, holdovers_{0};
   std::atomic<double> min_ahead_{1e9}, bpm_{0}, ahead_{0}, plan_sum_us_{0}, plan_max_us_{0};
   std::atomic<std::uint64_t> plan_n_{0};

@@ -1,6 +1,6 @@
 #include "link_output.hpp"
 
-#include <ableton/Link.hpp>
+#include "link_session.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,17 +10,13 @@
 
 namespace d2m {
 
-struct LinkOutput::Impl {
-  ableton::Link link{120.0};
-};
-
-LinkOutput::LinkOutput(const LiveEngine& engine, double input_rate)
-    : impl_(std::make_unique<Impl>()), engine_(engine), rate_(input_rate), recent_(1024, {-1e300, 1e300}) {}
+LinkOutput::LinkOutput(const LiveEngine& engine, double input_rate, std::shared_ptr<LinkSession> session)
+    : session_(session ? std::move(session) : std::make_shared<LinkSession>()), engine_(engine), rate_(input_rate), recent_(1024, {-1e300, 1e300}) {}
 
 LinkOutput::~LinkOutput() { stop(); }
 
 void LinkOutput::start() {
-  impl_->link.enable(true);
+  session_->link.enable(true);
   running_ = true;
   thread_ = std::thread([this] { run(); });
 }
@@ -28,14 +24,14 @@ void LinkOutput::start() {
 void LinkOutput::stop() {
   if (!running_.exchange(false)) return;
   thread_.join();
-  impl_->link.enable(false);
+  session_->link.enable(false);
 }
 
 void LinkOutput::notify(const MusicEvent& e) {
   if (e.kind == MusicEvent::Kind::Beat) events_.push(e);
 }
 
-std::size_t LinkOutput::peers() const { return impl_->link.numPeers(); }
+std::size_t LinkOutput::peers() const { return session_->link.numPeers(); }
 
 std::int64_t LinkOutput::host_micros_at(double t) const {
   if (!have_clock_.load()) return 0;
@@ -43,7 +39,7 @@ std::int64_t LinkOutput::host_micros_at(double t) const {
 }
 
 void LinkOutput::run() {
-  ableton::Link& link = impl_->link;
+  ableton::Link& link = session_->link;
   std::int64_t last_frames = -1;
   MusicEvent e;
   while (running_.load(std::memory_order_relaxed)) {
@@ -63,7 +59,7 @@ void LinkOutput::run() {
       have_clock_ = true;
     }
     while (events_.pop(e)) {
-      if (!have_clock_.load() || e.bpm <= 0) continue;
+      if (!have_clock_.load() || e.bpm <= 0 || session_->following.load()) continue;
       const std::chrono::microseconds at(host_micros_at(e.time_s));
       const double quantum = std::max(1, static_cast<int>(e.meter));
       auto state = link.captureAppSessionState();

@@ -4,6 +4,7 @@
 // Live ...) follows the band. d2m leads: on every beat it sets the session's tempo and maps its beat
 // to the beat's time (Link's forceBeatAtTime, which Link documents for bridging an external clock into
 // a session) — the music is the clock, not the other peers. Link runs on this output's own thread.
+// When d2m follows the session (the Link beat source, rt/live/link_source), it publishes nothing.
 #include <atomic>
 #include <boost/lockfree/spsc_queue.hpp>
 #include <cstdint>
@@ -19,11 +20,13 @@
 namespace d2m {
 
 class LiveEngine;
+struct LinkSession;
 
 class LinkOutput {
  public:
   // Beat times are mapped from the engine's audio clock (its callbacks' times) to Link's clock.
-  LinkOutput(const LiveEngine& engine, double input_rate);
+  // `session`: the process's Link peer, shared with the Link beat source (null: one of its own).
+  LinkOutput(const LiveEngine& engine, double input_rate, std::shared_ptr<LinkSession> session = nullptr);
   ~LinkOutput();
   LinkOutput(const LinkOutput&) = delete;
   LinkOutput& operator=(const LinkOutput&) = delete;
@@ -39,8 +42,7 @@ class LinkOutput {
 
  private:
   void run();
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<LinkSession> session_;
   const LiveEngine& engine_;
   double rate_;
   boost::lockfree::spsc_queue<MusicEvent, boost::lockfree::capacity<1024>> events_;

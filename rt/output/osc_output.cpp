@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "rt/core/error.hpp"
+#include "rt/live/beat_source.hpp"
 #include "rt/motion/pose.hpp"
 
 namespace d2m {
@@ -19,7 +20,7 @@ OscOutput::OscOutput(const std::string& target, Protocol protocol, const PoseBus
   a_phase_ = pre + "/phase", a_bar_phase_ = pre + "/bar/phase", a_beat_ = pre + "/beat", a_downbeat_ = pre + "/downbeat";
   a_lock_ = pre + "/lock", a_tempo_ = pre + "/tempo", a_intensity_ = pre + "/intensity", a_intensity_db_ = pre + "/intensity/db";
   a_segment_ = pre + "/segment", a_segment_label_ = pre + "/segment/label";
-  a_input_db_ = pre + "/input/db", a_input_quiet_ = pre + "/input/quiet";
+  a_input_db_ = pre + "/input/db", a_input_quiet_ = pre + "/input/quiet", a_source_ = pre + "/source";
   const auto colon = target.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 >= target.size())
     throw InputError("OSC target \"" + target + "\" is not HOST:PORT");
@@ -93,6 +94,11 @@ void OscOutput::send_event(const MusicEvent& e) {
       send_i(a_segment_.c_str(), ++segment_index_);
       const char label[2] = {e.label, 0};
       (lo_send(static_cast<lo_address>(addr_), a_segment_label_.c_str(), "s", label) < 0 ? errors_ : sent_)++;
+      break;
+    }
+    case MusicEvent::Kind::Source: {
+      const char* name = beat_source_name(static_cast<BeatSourceKind>(static_cast<int>(e.value)));
+      (lo_send(static_cast<lo_address>(addr_), a_source_.c_str(), "s", name) < 0 ? errors_ : sent_)++;
       break;
     }
     case MusicEvent::Kind::Beat:

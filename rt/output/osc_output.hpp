@@ -7,7 +7,8 @@
 //    and PREFIX/downbeat (i 1) on the first beat of a bar. PREFIX/lock (i 0|1) when the dancer locks to
 //    the beat or loses it (and every second), PREFIX/tempo (f bpm), PREFIX/intensity (f 0..1, against
 //    the range of the last 30 s) and PREFIX/intensity/db (f), PREFIX/segment (i index) and
-//    PREFIX/segment/label (s). With a lead, everything is sent that much before its time on the
+//    PREFIX/segment/label (s), PREFIX/source (s: audio, link, midi-clock or tap) when the beat followed
+//    changes. With a lead, everything is sent that much before its time on the
 //    engine's clock: beats and phases come from a beat grid the tracker's beats anchor, so a lead of
 //    any length works.
 //  - Vmc: the VMC protocol (v2.7) at the pose stream's rate (100 Hz), for avatars: the pose retargeted
@@ -72,7 +73,7 @@ class OscOutput {
   Protocol protocol_;
   OscOptions opt_;
   std::string a_phase_, a_bar_phase_, a_beat_, a_downbeat_, a_lock_, a_tempo_, a_intensity_, a_intensity_db_, a_segment_, a_segment_label_;
-  std::string a_input_db_, a_input_quiet_;
+  std::string a_input_db_, a_input_quiet_, a_source_;
   const PoseBus& bus_;
   Skeleton skeleton_;
   lo_address addr_ = nullptr;

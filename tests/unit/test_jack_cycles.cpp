@@ -24,22 +24,21 @@ TEST(JackCycles, CountsTheFramesBetweenOneCycleAndTheNext) {
   EXPECT_EQ(w.missed(0x100u, 256), 0u);
 }
 
-TEST(JackCycles, MissedFramesAreHeardAsSilenceUpToAQuarterSecond) {
+TEST(JackCycles, MissedFramesAreHandedOnAsGapsUpToAQuarterSecond) {
   JackCycles c(48000);
   std::vector<int> pieces;
   std::vector<std::int64_t> times;
-  float peak = 0;
+  int with_channels = 0;
   const AudioCallback cb = [&](const float* const* ch, int n, int frames, std::int64_t us) {
-    EXPECT_EQ(n, 1);
-    for (int i = 0; i < frames; ++i) peak = std::max(peak, std::abs(ch[0][i]));
+    with_channels += ch != nullptr || n != 0;
     pieces.push_back(frames);
     times.push_back(us);
   };
-  EXPECT_EQ(c.hear_silence(cb, 1792, 42), 1792u);
+  EXPECT_EQ(c.hand_gap(cb, 1792, 42), 1792u);
   ASSERT_EQ(pieces.size(), 1u);
   EXPECT_EQ(pieces[0], 1792);
   pieces.clear();
-  EXPECT_EQ(c.hear_silence(cb, 5 * 48000, 42), 12000u);  // a stopped process: a quarter second of it, no more
+  EXPECT_EQ(c.hand_gap(cb, 5 * 48000, 42), 12000u);  // a stopped process: a quarter second of it, no more
   int total = 0;
   for (int p : pieces) {
     total += p;
@@ -47,8 +46,8 @@ TEST(JackCycles, MissedFramesAreHeardAsSilenceUpToAQuarterSecond) {
   }
   EXPECT_EQ(total, 12000);
   for (auto t : times) EXPECT_EQ(t, 42);
-  EXPECT_EQ(peak, 0.0f);
-  EXPECT_EQ(c.hear_silence(AudioCallback{}, 100, 0), 100u);  // no one to hear it: nothing called
+  EXPECT_EQ(with_channels, 0) << "a gap carries no samples";
+  EXPECT_EQ(c.hand_gap(AudioCallback{}, 100, 0), 100u);  // no one to hear it: nothing called
 }
 
 }  // namespace
