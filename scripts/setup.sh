@@ -26,6 +26,8 @@ TESTING=(
   # real services and peers the tests and benches start: JACK with the dummy driver, OSC tools, the
   # beat trackers we measure against, and the scorer
   jackd2 liblo-tools aubio-tools libqm-dsp-dev python3-mir-eval
+  # a real MIDI clock sender over JACK MIDI, for the MIDI clock beat source's test
+  jack-midi-clock
   # ffmpeg makes the M4A files the audio tests read
   ffmpeg
   # the web page's test: a real browser driven by WebDriver; three.js's BVHLoader as a real importer

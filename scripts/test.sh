@@ -41,12 +41,12 @@ build/test/d2m demo-song -o build/fuzz/song.wav >/dev/null
 for ext in wav flac ogg mp3 m4a; do ffmpeg -loglevel error -y -t 0.25 -i build/fuzz/song.wav -ar 8000 "$acorpus/seed.$ext"; done
 LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build/fuzz/tests/fuzz_audio_reader -runs=3000 -max_len=16384 -rss_limit_mb=1024 "$acorpus" 2>&1 | tail -3
 
-stage "ThreadSanitizer: the engine's threads, the pose bus, the disk writer, the outputs, JACK's reconnect, the analysis's decoder thread"
+stage "ThreadSanitizer: the engine's threads, the pose bus, the disk writer, the outputs, the beat sources (Link, MIDI clock, OSC in), JACK's reconnect, the analysis's decoder thread"
 # -O1 without debug information keeps this build short; ThreadSanitizer's reports still name the functions.
 cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DD2M_WERROR=ON -DD2M_TSAN=ON -DD2M_BENCH=OFF >/dev/null
 cmake --build build/tsan --target d2m d2m_unit_tests d2m_service_tests -j "$jobs"
 # A report makes the process exit 66 at once, so a race in a d2m that a service test starts fails that test.
-concurrency='^(LiveEngine\..*|PoseBus\..*|DiskWriter\..*|Jack\.BeatEventsArriveWithTheRightJackFrames|Jack\.ServerStopsMidRunAndComesBack|Osc\.BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates|Analyze\.JsonHasEveryFieldAndSilenceIsSaid|Cli\.M4aGivesTheBeatsOfItsWavAndACutOneIsRefused)$'
+concurrency='^(LiveEngine\..*|PoseBus\..*|DiskWriter\..*|Jack\.BeatEventsArriveWithTheRightJackFrames|Jack\.ServerStopsMidRunAndComesBack|Osc\.BeatsTempoAndVmcBonesArriveWithTheRightTypesAndRates|BeatSources\..*|Analyze\.JsonHasEveryFieldAndSilenceIsSaid|Cli\.M4aGivesTheBeatsOfItsWavAndACutOneIsRefused)$'
 TSAN_OPTIONS="halt_on_error=1 exitcode=66" ctest --test-dir build/tsan --output-on-failure -j "$jobs" -R "$concurrency"
 
 stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"

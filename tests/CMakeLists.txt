@@ -51,7 +51,10 @@ d2m_test(d2m_service_tests
   integration/test_viewer.cpp
   integration/test_osc.cpp
   integration/test_serve.cpp
+  integration/test_beat_sources.cpp
 )
+# Compiled apart: the beat sources' tests start their own services, and share no helpers' names with the others.
+set_source_files_properties(integration/test_beat_sources.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 pkg_check_modules(JACK_T REQUIRED IMPORTED_TARGET jack)
 pkg_check_modules(LIBLO_T REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(STB_T REQUIRED IMPORTED_TARGET stb)
@@ -62,6 +65,11 @@ add_executable(link_peer support/link_peer.cpp)
 target_link_libraries(link_peer PRIVATE Ableton::Link PkgConfig::JACK_T)
 add_dependencies(d2m_service_tests link_peer)
 target_compile_definitions(d2m_service_tests PRIVATE D2M_LINK_PEER="$<TARGET_FILE:link_peer>")
+# A Link peer that leads the session at the tempi it is given, then leaves: d2m follows it.
+add_executable(link_lead_peer support/link_lead_peer.cpp)
+target_link_libraries(link_lead_peer PRIVATE Ableton::Link PkgConfig::JACK_T)
+add_dependencies(d2m_service_tests link_lead_peer)
+target_compile_definitions(d2m_service_tests PRIVATE D2M_LINK_LEAD_PEER="$<TARGET_FILE:link_lead_peer>")
 
 # The web page in a real browser (headless Chromium through WebDriver), against its own d2m serve.
 add_test(NAME WebApp.PageUploadsPlaysSeeksAndDownloads

@@ -20,6 +20,8 @@
 //
 // No allocation after construction; it never blocks (the tap source's lock is only taken on a choice).
 #include <atomic>
+#include <cmath>
+#include <vector>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -48,6 +50,7 @@ class AudioClockMap {
   void callback(std::int64_t frames, std::int64_t raw_us, double rate);
   bool valid() const { return valid_; }
   double audio_s(std::int64_t raw_us) const { return static_cast<double>(raw_us) / 1e6 - offset_s_; }
+  std::int64_t raw_us(double audio_s) const { return static_cast<std::int64_t>(std::llround((audio_s + offset_s_) * 1e6)); }
 
  private:
   std::vector<std::pair<double, double>> recent_;

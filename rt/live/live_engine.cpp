@@ -122,7 +122,8 @@ void LiveEngine::on_beat_event(const MusicEvent& e) {
                    ",\"beat_in_bar\":" + std::to_string(e.beat_in_bar) + ",\"bar\":" + std::to_string(e.bar) +
                    ",\"meter\":" + std::to_string(e.meter) + ",\"frame\":" +
                    std::to_string(origin + static_cast<std::int64_t>(std::llround((e.time_s - holdover_s_) * rate))) +
-                   ",\"emitted_frame\":" + std::to_string(origin + e.frame) + ",\"source\":\"" + source + "\"}");
+                   ",\"emitted_frame\":" + std::to_string(origin + e.frame) + ",\"source\":\"" + source + "\"" +
+                   (clock_map_.valid() ? ",\"clock_us\":" + std::to_string(clock_map_.raw_us(e.time_s - holdover_s_)) : std::string()) + "}");
       break;
     case MusicEvent::Kind::Downbeat:
       if (log_)
