@@ -7,7 +7,7 @@
 # and memory over a long run. Writes Markdown (each bench's own table, verbatim) and exits non-zero if any
 # bench failed (the report says which: a failed bench is never a score of 0).
 # Usage: bench/report.sh [-o REPORT.md] [--only LIST] [BUILD_DIR]
-#   LIST: comma-separated sections of machine,speed,clipspeed,callback,latency,crafted,beats,heldout,live,structure,dance,soak
+#   LIST: comma-separated sections of machine,speed,clipspeed,callback,latency,crafted,beats,heldout,live,livejack,structure,dance,soak
 #   (the default, all, takes hours on 2 cores: beats trains four cross-validation models).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -95,6 +95,7 @@ section crafted "Hostile files (bench/crafted_files.sh)" bench/crafted_files.sh 
 section beats "Beats, offline and live, with aubio, Queen Mary, madmom and BTrack (bench/beat_accuracy.sh)" bench/beat_accuracy.sh "$build"
 section heldout "Beats, downbeats and meters on generated songs no model has heard, with aubio and Queen Mary (bench/heldout_music.sh)" bench/heldout_music.sh "$build"
 section live "Live alignment: beat-locked keyframes against the true beats, with aubio (bench/live_alignment.sh)" bench/live_alignment.sh "$build"
+section livejack "The audio beat source over a real, loaded JACK server: beats within 70 ms, off-beat runs (bench/live_jack.sh)" bench/live_jack.sh "$build"
 section structure "Structure against repeated bars, beside two baselines (bench/structure_accuracy.sh)" bench/structure_accuracy.sh "$build"
 section dance "Dance quality, matched against random selection (bench/dance_quality.sh)" bench/dance_quality.sh "$build"
 section soak "Memory and deliveries over a long run (bench/soak.sh 600 120)" bench/soak.sh 600 120 "$build"

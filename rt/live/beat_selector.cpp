@@ -122,6 +122,7 @@ void BeatSelector::choose(double now) {
     anchor_t_ = last_t_, off_ = 0, holding_ = false;
   } else {
     fell_from_ = -1;
+    bpm_ = g.bpm;
   }
   active_ = next;
   MusicEvent e;
@@ -190,7 +191,8 @@ void BeatSelector::on_audio_beat(const MusicEvent& e, double now) {
   }
   agrees_ = -1;
   bpm_ = e.bpm;
-  const bool first = last_t_ < -1e200 || anchor_t_ < -1e200;
+  // No schedule to keep: nothing emitted yet, or not for a while (a pause, a new song).
+  const bool first = last_t_ < -1e200 || anchor_t_ < -1e200 || tb - last_t_ > std::max(2.0, 4.0 * period_);
   const double phase = first ? 0.0 : (tb - anchor_t_) / period_;
   const double frac = phase - std::round(phase);
   const bool on_schedule = std::abs(frac) <= 0.25;
