@@ -26,6 +26,7 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+trap "exit 1" INT TERM
 nice -n 19 /usr/bin/python3 -c "while True: pass" &
 load_pid=$!
 printf "%-44s %5s %7s %6s %8s %7s %6s %9s\n" song beats within70 F lockin_s offrun xruns missed_ms

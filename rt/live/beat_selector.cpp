@@ -116,7 +116,8 @@ void BeatSelector::choose(double now) {
   if (next == was) return;
   if (next == static_cast<int>(BeatSourceKind::Audio)) {
     const BeatGrid last = src_[was] ? src_[was]->grid() : BeatGrid{};
-    fell_from_ = was, fell_present_ = last.present;
+    // The audio stands in for the source that stopped or went (not for one the user left).
+    fell_from_ = mode_ == BeatSourceKind::Audio ? -1 : was, fell_present_ = last.present;
     // The audio's schedule starts from the beat last emitted: the tracker's next beat is taken if it
     // keeps the phase, else it has to hold its new phase first.
     anchor_t_ = last_t_, off_ = 0, holding_ = false;
@@ -155,14 +156,17 @@ void BeatSelector::emit_beat(double t, double bpm, int bib_raw, int meter, float
   }
 }
 
-void BeatSelector::emit_external(const BeatGrid& g, double now, const AudioClockMap& map, double holdover, std::int64_t frame) {
+void BeatSelector::emit_external(const BeatGrid& g, double now, const AudioClockMap& map, double holdover, std::int64_t frame, std::int64_t jack_origin) {
   const double period = 60.0 / g.bpm;
-  const double t_ref = map.audio_s(g.ref_us) + holdover;
+  // On JACK's frame clock when both the grid and the audio input keep it: exact, however the wall clock goes.
+  const double t_ref = g.has_frame && jack_origin != 0
+                           ? static_cast<std::int32_t>(g.ref_frame - static_cast<std::uint32_t>(jack_origin)) / g.frame_rate + holdover
+                           : map.audio_s(g.ref_us) + holdover;
   ext_t_ref_ = t_ref, ext_beat_ = g.beat, ext_bpm_ = g.bpm, have_ext_ = true;
   bpm_ = g.bpm;
   // The first beat of the grid that keeps half a period (of either tempo) after the last one emitted,
-  // and is not already past.
-  const double earliest = std::max(last_t_ + 0.5 * std::max(period, period_), now - 0.03);
+  // and is not long past (a Start's downbeat is known only with its first clock).
+  const double earliest = std::max(last_t_ + 0.5 * std::max(period, period_), now - 0.08);
   const double n = std::ceil(g.beat + (earliest - nudge_s_ - t_ref) / period - 1e-9);
   const double t = t_ref + (n - g.beat) * period + nudge_s_;
   if (t > now + cfg_.lead_s) return;
@@ -204,18 +208,21 @@ void BeatSelector::on_audio_beat(const MusicEvent& e, double now) {
     else period_ = p;  // the schedule carried on to this beat already: it re-anchors the grid, no second beat
     return;
   }
-  // Off the schedule: sustained evidence moves it, a few beats do not.
-  if (++off_ >= cfg_.phase_change_beats && spaced) {
+  // Off the schedule: sustained evidence moves it, a few beats do not. The schedule then takes the
+  // tracker's phase; this beat is emitted only if it keeps half a period from the last one (else the
+  // next, a period on, is the first of the new phase).
+  if (++off_ >= cfg_.phase_change_beats) {
     off_ = 0, holding_ = false;
     anchor_t_ = tb;
+    period_ = p;
     if (cfg_.verbose) std::fprintf(stderr, "d2m live: the audio beat's phase moved by %.2f of a beat; following it\n", frac);
-    emit_beat(tb, e.bpm, e.beat_in_bar, e.meter, e.confidence, e.frame);
+    if (spaced) emit_beat(tb, e.bpm, e.beat_in_bar, e.meter, e.confidence, e.frame);
     return;
   }
   holding_ = true;
 }
 
-void BeatSelector::update(double now, const AudioClockMap& map, double holdover, std::int64_t frame) {
+void BeatSelector::update(double now, const AudioClockMap& map, double holdover, std::int64_t frame, std::int64_t jack_origin) {
   last_now_ = now;
   if (control_) {
     if (const std::int64_t n = control_->take_nudge_us()) nudge_s_ += static_cast<double>(n) / 1e6;
@@ -235,7 +242,7 @@ void BeatSelector::update(double now, const AudioClockMap& map, double holdover,
     if (!map.valid()) return;
     BeatGrid g = src_[k]->grid();
     if (refused_[k] || g.bpm <= 0) g = good_[k];
-    if (g.bpm > 0) emit_external(g, now, map, holdover, frame);
+    if (g.bpm > 0) emit_external(g, now, map, holdover, frame, jack_origin);
     return;
   }
   have_ext_ = false;

@@ -81,7 +81,8 @@ class BeatSelector {
   void on_audio_beat(const MusicEvent& e, double now);
   // Every pass of the engine's thread: engine time `now`, the clock map, and the engine's holdover
   // (engine seconds = audio seconds + holdover).
-  void update(double now, const AudioClockMap& map, double holdover, std::int64_t frame);
+  // `jack_origin`: the JACK frame of the engine's audio frame 0 when its input is JACK (else 0).
+  void update(double now, const AudioClockMap& map, double holdover, std::int64_t frame, std::int64_t jack_origin = 0);
   BeatStatus status() const;
   BeatSourceKind active() const { return static_cast<BeatSourceKind>(active_.load(std::memory_order_relaxed)); }
 
@@ -89,7 +90,7 @@ class BeatSelector {
   bool usable(int k, BeatGrid& g, bool auto_mode);
   void choose(double now);
   void emit_beat(double t, double bpm, int beat_in_bar_raw, int meter, float confidence, std::int64_t frame);
-  void emit_external(const BeatGrid& g, double now, const AudioClockMap& map, double holdover, std::int64_t frame);
+  void emit_external(const BeatGrid& g, double now, const AudioClockMap& map, double holdover, std::int64_t frame, std::int64_t jack_origin);
 
   BeatSelectorConfig cfg_;
   BeatSource* src_[kBeatSourceKinds] = {};

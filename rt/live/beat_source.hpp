@@ -20,6 +20,12 @@ struct BeatGrid {
   double bpm = 0;
   int meter = 4;
   std::uint32_t version = 0;  // moves on with every grid written (a new tap, a Start)
+  // A JACK source's grid also says where it stands in JACK frames (`ref_frame`, JACK's 32-bit frame
+  // clock, at the same beat position): with a JACK audio input the engine's audio clock is JACK's frame
+  // clock, and the frames map exactly, where a loaded server's frame clock can part from the wall clock.
+  bool has_frame = false;
+  std::uint32_t ref_frame = 0;
+  double frame_rate = 48000;
   // The beat's time on the engine's clock for beat position `b`.
   double time_us_of(double b) const { return static_cast<double>(ref_us) + (b - beat) * 60e6 / bpm; }
   double beat_at_us(double us) const { return beat + (us - static_cast<double>(ref_us)) * bpm / 60e6; }
@@ -37,6 +43,8 @@ class GridCell {
     ref_us_.store(g.ref_us, std::memory_order_relaxed), beat_.store(g.beat, std::memory_order_relaxed);
     bpm_.store(g.bpm, std::memory_order_relaxed), meter_.store(g.meter, std::memory_order_relaxed);
     version_.store(g.version, std::memory_order_relaxed);
+    has_frame_.store(g.has_frame, std::memory_order_relaxed), ref_frame_.store(g.ref_frame, std::memory_order_relaxed);
+    frame_rate_.store(g.frame_rate, std::memory_order_relaxed);
     seq_.store(s + 2, std::memory_order_release);
   }
   BeatGrid read() const {
@@ -49,6 +57,8 @@ class GridCell {
       g.ref_us = ref_us_.load(std::memory_order_relaxed), g.beat = beat_.load(std::memory_order_relaxed);
       g.bpm = bpm_.load(std::memory_order_relaxed), g.meter = meter_.load(std::memory_order_relaxed);
       g.version = version_.load(std::memory_order_relaxed);
+      g.has_frame = has_frame_.load(std::memory_order_relaxed), g.ref_frame = ref_frame_.load(std::memory_order_relaxed);
+      g.frame_rate = frame_rate_.load(std::memory_order_relaxed);
       std::atomic_thread_fence(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == a) return g;
     }
@@ -61,6 +71,9 @@ class GridCell {
   std::atomic<double> beat_{0}, bpm_{0};
   std::atomic<int> meter_{4};
   std::atomic<std::uint32_t> version_{0};
+  std::atomic<bool> has_frame_{false};
+  std::atomic<std::uint32_t> ref_frame_{0};
+  std::atomic<double> frame_rate_{48000};
 };
 
 enum class BeatSourceKind : int { Audio = 0, Link = 1, MidiClock = 2, Tap = 3, Auto = 4 };

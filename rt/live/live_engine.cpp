@@ -271,7 +271,7 @@ void LiveEngine::run() {
     handle_events(holdover_s_, t);
     std::int64_t cb_frames = 0, cb_us = 0;
     if (!cfg_.freewheel && last_callback(cb_frames, cb_us)) clock_map_.callback(cb_frames, cb_us, rate);
-    selector_.update(t, clock_map_, holdover_s_, f);
+    selector_.update(t, clock_map_, holdover_s_, f, frame_origin_.load(std::memory_order_relaxed));
     const auto p0 = Clock::now();
     planner_.update(t + lat);
     const double us = seconds_between(p0, Clock::now()) * 1e6;

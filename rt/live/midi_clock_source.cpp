@@ -10,34 +10,37 @@
 
 namespace d2m {
 
-void MidiClockFollower::publish(std::int64_t tick, std::int64_t us) {
-  // The line through the clocks of the fit window: us = a + b * (tick - newest tick).
-  tick_[static_cast<size_t>(at_)] = tick, us_[static_cast<size_t>(at_)] = us;
+void MidiClockFollower::publish(std::int64_t tick, std::int64_t us, std::uint32_t frame) {
+  // The lines through the clocks of the fit window: us = a + b * (tick - newest tick), and in frames.
+  tick_[static_cast<size_t>(at_)] = tick, us_[static_cast<size_t>(at_)] = us, frame_[static_cast<size_t>(at_)] = frame;
   at_ = (at_ + 1) % kFit;
   if (n_ < kFit) ++n_;
-  double st = 0, su = 0, stt = 0, stu = 0;
-  for (int i = 0; i < n_; ++i) {
-    const double x = static_cast<double>(tick_[static_cast<size_t>(i)] - tick), y = static_cast<double>(us_[static_cast<size_t>(i)] - us);
-    st += x, su += y, stt += x * x, stu += x * y;
-  }
-  if (n_ >= 3) {
+  // Too few clocks for a tempo of their own: on the tempo before (a Start, a tempo change), if any.
+  const int need = fit_b_ > 0 ? 6 : 2;
+  if (n_ >= need) {
+    double st = 0, su = 0, sf = 0, stt = 0, stu = 0, stf = 0;
+    for (int i = 0; i < n_; ++i) {
+      const double x = static_cast<double>(tick_[static_cast<size_t>(i)] - tick), y = static_cast<double>(us_[static_cast<size_t>(i)] - us);
+      const double z = static_cast<double>(static_cast<std::int32_t>(frame_[static_cast<size_t>(i)] - frame));
+      st += x, su += y, sf += z, stt += x * x, stu += x * y, stf += x * z;
+    }
     const double d = n_ * stt - st * st;
-    fit_b_ = d > 0 ? (n_ * stu - st * su) / d : fit_b_;
-    fit_a_ = (su - fit_b_ * st) / n_;
-  } else if (n_ == 2) {
-    fit_b_ = -su / st;  // the two clocks' spacing
-    fit_a_ = 0;
+    if (d > 0) {
+      fit_b_ = (n_ * stu - st * su) / d, fit_a_ = (su - fit_b_ * st) / n_;
+      fr_b_ = (n_ * stf - st * sf) / d, fr_a_ = (sf - fr_b_ * st) / n_;
+    }
   } else {
-    fit_a_ = 0;  // one clock: on the tempo before (a Start), else none yet
+    fit_a_ = fr_a_ = 0;
   }
-  if (fit_b_ <= 0) return;
+  if (fit_b_ <= 0 || fr_b_ <= 0) return;
   grid_.ref_us = us + static_cast<std::int64_t>(std::llround(fit_a_));
+  grid_.ref_frame = frame + static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(fr_a_)));
   grid_.beat = static_cast<double>(tick) / 24.0;
-  grid_.bpm = 60e6 / (24.0 * fit_b_);
+  grid_.bpm = 60.0 * rate_ / (24.0 * fr_b_);
   grid_.meter = meter_;
 }
 
-bool MidiClockFollower::message(const unsigned char* b, std::size_t size, std::int64_t us) {
+bool MidiClockFollower::message(const unsigned char* b, std::size_t size, std::int64_t us, std::uint32_t frame) {
   if (size < 1) return false;
   switch (b[0]) {
     case 0xF8: {  // clock
@@ -50,21 +53,22 @@ bool MidiClockFollower::message(const unsigned char* b, std::size_t size, std::i
         return false;  // stopped: the song position stays
       }
       // A clock well off the line (three running) is a new tempo: the fit starts afresh from it.
-      if (n_ >= 3 && fit_b_ > 0) {
-        const double expect = fit_a_ + fit_b_ * static_cast<double>(next_tick_ - tick_[static_cast<size_t>((at_ + kFit - 1) % kFit)]);
-        const double last = static_cast<double>(us_[static_cast<size_t>((at_ + kFit - 1) % kFit)]);
-        if (std::abs(static_cast<double>(us) - (last + expect)) > 0.25 * fit_b_) {
+      if (n_ >= 3 && fr_b_ > 0) {
+        const size_t newest = static_cast<size_t>((at_ + kFit - 1) % kFit);
+        const double expect = fr_a_ + fr_b_ * static_cast<double>(next_tick_ - tick_[newest]);
+        if (std::abs(static_cast<double>(static_cast<std::int32_t>(frame - frame_[newest])) - expect) > 0.25 * fr_b_) {
           if (++off_line_ >= 3) {
-            const std::int64_t t0 = tick_[static_cast<size_t>((at_ + kFit - 1) % kFit)], u0 = us_[static_cast<size_t>((at_ + kFit - 1) % kFit)];
+            const std::int64_t t0 = tick_[newest], u0 = us_[newest];
+            const std::uint32_t f0 = frame_[newest];
             restart_fit();
-            tick_[0] = t0, us_[0] = u0, n_ = 1, at_ = 1;
+            tick_[0] = t0, us_[0] = u0, frame_[0] = f0, n_ = 1, at_ = 1;
           }
         } else {
           off_line_ = 0;
         }
       }
       grid_.playing = true;
-      publish(next_tick_++, us);
+      publish(next_tick_++, us, frame);
       ++grid_.version;
       return true;
     }
@@ -101,8 +105,9 @@ bool MidiClockFollower::idle(std::int64_t now_us) {
 }
 
 MidiClockSource::MidiClockSource(const std::string& name, const std::string& connect, int beats_per_bar)
-    : connect_(connect), follower_(beats_per_bar) {
+    : connect_(connect) {
   client_ = open_jack_client(name);
+  follower_ = MidiClockFollower(beats_per_bar, jack_get_sample_rate(client_));
   jack_set_process_callback(client_, &MidiClockSource::on_process, this);
   cell_.write(follower_.grid());
 }
@@ -157,10 +162,11 @@ void MidiClockSource::process(unsigned nframes) {
   for (std::uint32_t i = 0; i < n; ++i) {
     jack_midi_event_t ev;
     if (jack_midi_event_get(&ev, buf, i) != 0) continue;
-    // An event at offset x came in with the audio input's sample x of this cycle, captured a period before.
-    const jack_nframes_t frame = cycle + ev.time - nframes;
-    const std::int64_t us = jack_time_on_raw_clock(jack_frames_to_time(client_, frame));
-    changed |= follower_.message(ev.buffer, ev.size, us);
+    // An event at offset x came in with the audio input's sample x of this cycle: the engine counts that
+    // sample as frame cycle + x (from its first cycle's frame), and it was captured a period before.
+    const jack_nframes_t frame = cycle + ev.time;
+    const std::int64_t us = jack_time_on_raw_clock(jack_frames_to_time(client_, frame - nframes));
+    changed |= follower_.message(ev.buffer, ev.size, us, frame);
   }
   changed |= follower_.idle(jack_time_on_raw_clock(jack_frames_to_time(client_, cycle)));
   if (changed) cell_.write(follower_.grid()), clocks_.store(follower_.clocks(), std::memory_order_relaxed);

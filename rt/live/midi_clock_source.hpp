@@ -8,7 +8,8 @@
 // Phase exact, tempo smoothed: a least-squares line through the last two beats' clocks (tick index
 // against time) gives both, so that a sender's jitter averages out while every 24th clock stays the
 // beat; a clock that leaves the line by more than a quarter tick three times running (a tempo change)
-// starts the line afresh.
+// starts the line afresh (on the tempo before until six clocks give it a new one). The line is drawn in
+// JACK frames too, which the engine maps exactly when its audio input is JACK.
 //
 // The process callback allocates nothing, locks nothing, makes no system call.
 #include <array>
@@ -27,9 +28,12 @@ namespace d2m {
 // The clock's arithmetic, without JACK: fed one message at a time, publishes grids.
 class MidiClockFollower {
  public:
-  explicit MidiClockFollower(int beats_per_bar = 4) : meter_(beats_per_bar < 1 ? 4 : beats_per_bar) {}
-  // One MIDI message (status byte and data) at `us` on the engine's clock; true when the grid changed.
-  bool message(const unsigned char* bytes, std::size_t size, std::int64_t us);
+  explicit MidiClockFollower(int beats_per_bar = 4, double rate = 48000) : meter_(beats_per_bar < 1 ? 4 : beats_per_bar), rate_(rate) {
+    grid_.has_frame = true, grid_.frame_rate = rate;
+  }
+  // One MIDI message (status byte and data) at `us` on the engine's clock and JACK frame `frame`; true
+  // when the grid changed.
+  bool message(const unsigned char* bytes, std::size_t size, std::int64_t us, std::uint32_t frame);
   // Called every cycle: true when the clock has just gone quiet (no clock for 0.5 s).
   bool idle(std::int64_t now_us);
   const BeatGrid& grid() const { return grid_; }
@@ -37,8 +41,9 @@ class MidiClockFollower {
 
  private:
   void restart_fit() { n_ = 0, at_ = 0, off_line_ = 0; }
-  void publish(std::int64_t tick, std::int64_t us);
+  void publish(std::int64_t tick, std::int64_t us, std::uint32_t frame);
   int meter_;
+  double rate_;
   BeatGrid grid_;
   std::int64_t next_tick_ = 0;  // the song position of the next clock, in clocks
   bool stopped_ = false;
@@ -46,8 +51,10 @@ class MidiClockFollower {
   std::uint64_t clocks_ = 0;
   static constexpr int kFit = 48;
   std::array<std::int64_t, kFit> tick_{}, us_{};
+  std::array<std::uint32_t, kFit> frame_{};
   int n_ = 0, at_ = 0, off_line_ = 0;
   double fit_a_ = 0, fit_b_ = 0;  // us = a + b * (tick - tick of the newest)
+  double fr_a_ = 0, fr_b_ = 0;    // the same in JACK frames
 };
 
 class MidiClockSource : public BeatSource {

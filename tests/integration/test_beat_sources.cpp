@@ -21,6 +21,7 @@
 #include "jack_server.hpp"
 #include "process.hpp"
 #include "rt/audio/audio_file.hpp"
+#include "rt/core/raw_clock.hpp"
 #include "synth_audio.hpp"
 #include "test_support.hpp"
 
@@ -221,7 +222,7 @@ class MidiRecorder {
     if (c_) jack_deactivate(c_), jack_client_close(c_);
   }
   void roll(bool on, bool from_start) {
-    if (from_start) jack_transport_locate(c_, 0);
+    if (from_start) jack_transport_locate(c_, 0), std::this_thread::sleep_for(std::chrono::milliseconds(300));
     if (on) jack_transport_start(c_);
     else jack_transport_stop(c_);
   }
@@ -397,17 +398,15 @@ TEST(BeatSources, TapsOverOscSetTheBeatAndBadMessagesChangeNothing) {
                      (dir / "live.log").string());
   ASSERT_TRUE(wait_for_port("d2m-live:in", kStartTimeout)) << test::read_text(dir / "live.log");
   test::Process play(d2m_bin + " play --jack " + (dir / "clicks.wav").string() + " --connect d2m-live:in", (dir / "play.log").string());
-  jack_status_t st{};
-  jack_client_t* clock = jack_client_open("tap-judge", JackNoStartServer, &st);
-  ASSERT_NE(clock, nullptr);
-  ASSERT_EQ(jack_activate(clock), 0);
   lo_address to = lo_address_new("127.0.0.1", std::to_string(port).c_str());
   std::this_thread::sleep_for(std::chrono::seconds(4));
-  std::vector<double> taps;  // JACK frames
+  // The taps' times on the engine's clock (CLOCK_MONOTONIC_RAW, which d2m logs its beats on as clock_us):
+  // through JACK's frame clock a loaded machine's dummy server would be the judge's error, not d2m's.
+  std::vector<double> taps;
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < 4; ++i) {
     std::this_thread::sleep_until(next);
-    taps.push_back(jack_frame_time(clock));
+    taps.push_back(static_cast<double>(raw_clock_us()));
     lo_send(to, "/d2m/tap", "");
     next += std::chrono::milliseconds(600);
   }
@@ -426,26 +425,26 @@ TEST(BeatSources, TapsOverOscSetTheBeatAndBadMessagesChangeNothing) {
   lo_send(to, "/d2m/source", "s", "vinyl");
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   ::close(raw);
-  const double handed_back = jack_frame_time(clock);
+  const double handed_back = static_cast<double>(raw_clock_us());
   lo_send(to, "/d2m/source", "s", "audio");
   ASSERT_EQ(live.wait(60), 0) << test::read_text(dir / "live.log");
   play.signal(SIGTERM);
   lo_address_free(to);
-  jack_client_close(clock);
   const std::string log = test::read_text(dir / "live.log");
 
-  const double period = 0.6 * kRate;
+  const double period = 0.6e6;
   std::vector<double> err_ms;
   int tap_beats = 0, off_tempo = 0, audio_after = 0, tap_after = 0;
   for (const auto& b : beats_of(dir / "ev.jsonl")) {
+    if (!std::isfinite(b.clock_us)) continue;
     if (b.source == "tap") {
       ++tap_beats;
-      if (b.frame - 256 < taps[3]) continue;  // from the fourth tap on
-      if (b.frame - 256 > handed_back) ++tap_after;
-      const double k = std::round((b.frame - 256 - taps[0]) / period);
-      err_ms.push_back(std::abs(b.frame - 256 - (taps[0] + k * period)) / kRate * 1000.0);
+      if (b.clock_us < taps[3]) continue;  // from the fourth tap on
+      if (b.clock_us > handed_back) ++tap_after;
+      const double k = std::round((b.clock_us - taps[0]) / period);
+      err_ms.push_back(std::abs(b.clock_us - (taps[0] + k * period)) / 1000.0);
       off_tempo += std::abs(b.bpm - 100) > 0.5;
-    } else if (b.frame - 256 > handed_back + 0.5 * kRate) {
+    } else if (b.clock_us > handed_back + 0.5e6) {
       ++audio_after;
     }
   }
@@ -457,7 +456,7 @@ TEST(BeatSources, TapsOverOscSetTheBeatAndBadMessagesChangeNothing) {
   EXPECT_EQ(off_tempo, 0);
   EXPECT_EQ(count_of(log, "OSC in: ignored"), 3) << log;
   EXPECT_NE(log.find("5 messages taken, 3 ignored"), std::string::npos) << log;
-  EXPECT_EQ(count_of(log, "beat source: tap"), 1) << "the bad messages changed nothing\n" << log;
+  EXPECT_EQ(count_of(log, "beat source: tap "), 1) << "the bad messages changed nothing\n" << log;
   EXPECT_GE(audio_after, 3) << log;
   EXPECT_LE(tap_after, 1);
   fs::remove_all(dir);
