@@ -16,7 +16,7 @@ void MidiClockFollower::publish(std::int64_t tick, std::int64_t us, std::uint32_
   at_ = (at_ + 1) % kFit;
   if (n_ < kFit) ++n_;
   // Too few clocks for a tempo of their own: on the tempo before (a Start, a tempo change), if any.
-  const int need = fit_b_ > 0 ? 12 : 2;
+  const int need = fit_b_ > 0 ? 6 : 2;
   if (n_ >= need) {
     double st = 0, su = 0, sf = 0, stt = 0, stu = 0, stf = 0;
     for (int i = 0; i < n_; ++i) {
@@ -52,13 +52,12 @@ bool MidiClockFollower::message(const unsigned char* b, std::size_t size, std::i
         if (!was_present) return true;
         return false;  // stopped: the song position stays
       }
-      // A clock well off the line (four running, each nearly half a clock off: more than a sender's jitter) is
-      // a new tempo: the fit starts afresh from it.
+      // A clock well off the line (three running) is a new tempo: the fit starts afresh from it.
       if (n_ >= 3 && fr_b_ > 0) {
         const size_t newest = static_cast<size_t>((at_ + kFit - 1) % kFit);
         const double expect = fr_a_ + fr_b_ * static_cast<double>(next_tick_ - tick_[newest]);
-        if (std::abs(static_cast<double>(static_cast<std::int32_t>(frame - frame_[newest])) - expect) > 0.45 * fr_b_) {
-          if (++off_line_ >= 4) {
+        if (std::abs(static_cast<double>(static_cast<std::int32_t>(frame - frame_[newest])) - expect) > 0.25 * fr_b_) {
+          if (++off_line_ >= 3) {
             const std::int64_t t0 = tick_[newest], u0 = us_[newest];
             const std::uint32_t f0 = frame_[newest];
             restart_fit();

@@ -7,8 +7,8 @@
 //
 // Phase exact, tempo smoothed: a least-squares line through the last two beats' clocks (tick index
 // against time) gives both, so that a sender's jitter averages out while every 24th clock stays the
-// beat; a clock that leaves the line by nearly half a clock four times running (a tempo change) starts
-// the line afresh (on the tempo before until half a beat of clocks gives it a new one). The line is drawn in
+// beat; a clock that leaves the line by more than a quarter tick three times running (a tempo change)
+// starts the line afresh (on the tempo before until six clocks give it a new one). The line is drawn in
 // JACK frames too, which the engine maps exactly when its audio input is JACK.
 //
 // The process callback allocates nothing, locks nothing, makes no system call.
