@@ -58,12 +58,13 @@ stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 # quiet machine), and CI has 30 minutes.
 scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1" -DD2M_WERROR=ON -DD2M_SANITIZE=ON -DD2M_BENCH=OFF \
   -DCMAKE_UNITY_BUILD_BATCH_SIZE=16
-# Left out here, run above in the release build: the tests that judge real-time timing over a minute
+# Left out here, run above in the release build: the beat sources' timing floors against real peers (under
+# ThreadSanitizer above), the tests that judge real-time timing over a minute
 # or more of music (their code paths are also in shorter tests below), the browser test (the server it
 # drives is in the Serve tests below), and tests that mostly wait: on a server's time limit, a full
 # queue or a crash loop, on a JACK server stopped and restarted (also under ThreadSanitizer above), and
 # the callback's allocation count at the two longer periods (the 64-frame one stays). Under the
 # sanitizers the first six took about four of CI's 30 minutes, the others 110 s of test time.
-realtime='^(Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LatencyThroughAPortAudioDevice|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*|Serve\.AJobThatTakesTheServerDownTwiceFailsInsteadOfLooping|Serve\.AFullQueueSays429WithRetryAfter|Serve\.AJobOverItsTimeLimitIsStoppedAndAKilledServerLeavesNoJobBehind|Jack\.ServerStopsMidRunAndComesBack|Periods/EngineCallback\.AllocatesNothing/(128|256))$'
+realtime='^(BeatSources\..*|Jack\.LongPeriodsAndABufferSizeChangeKeepTheBeatsOnTheClicks|Jack\.LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks|Jack\.LatencyThroughAPortAudioDevice|Jack\.LinkPeersFollowTheTempoAndBeatsD2mHears|Osc\.VjPhaseRisesWrapsOnTheBeatAndTheLeadShiftsIt|WebApp\..*|Serve\.AJobThatTakesTheServerDownTwiceFailsInsteadOfLooping|Serve\.AFullQueueSays429WithRetryAfter|Serve\.AJobOverItsTimeLimitIsStoppedAndAKilledServerLeavesNoJobBehind|Jack\.ServerStopsMidRunAndComesBack|Periods/EngineCallback\.AllocatesNothing/(128|256))$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j "$jobs" -E "$realtime"
 echo "== done in $((SECONDS - start)) s"

@@ -253,10 +253,12 @@ TEST(Jack, LatencyAgreesWithJackIodelayAndWithTheEngineOnTheSameClicks) {
   ASSERT_GT(iodelay, 0) << test::read_text(dir / "iodelay.log");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = test::run_d2m("latency --jack --software-loop --duration 20 --report " + (dir / "r.json").string() + " --plot " +
+  // 30 s: the click track changes tempo twice (120, 100, 136 bpm), and the live tracker takes about 3 s to
+  // lock to each; in thirds of 20 s it matched about half the clicks, too close to the check below.
+  const auto r = test::run_d2m("latency --jack --software-loop --duration 30 --report " + (dir / "r.json").string() + " --plot " +
                                (dir / "r.png").string() + " --write-clicks " + (dir / "clicks.wav").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20 + kStartTimeout);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30 + kStartTimeout);
   const json rep = json::parse(test::read_text(dir / "r.json"));
   EXPECT_EQ(rep["period_frames"], 256);
   EXPECT_LE(std::abs(rep["round_trip_ms"]["frames"].get<double>() - static_cast<double>(iodelay)), 256.0)
