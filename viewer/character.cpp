@@ -13,6 +13,7 @@
 #include "rt/core/error.hpp"
 #include "rt/core/executable_path.hpp"
 #include "rt/motion/humanoid_map.hpp"
+#include "rt/motion/humanoid_retarget.hpp"
 
 namespace d2m::viewer {
 namespace {
@@ -98,16 +99,6 @@ int bone_from_vrm_name(std::string n) {
   return human_bone_from_name(n.c_str());
 }
 
-Eigen::Quaterniond align_frame(const Eigen::Vector3d& left, const Eigen::Vector3d& up) {
-  if (up.norm() < 1e-9) return Eigen::Quaterniond::Identity();
-  const Eigen::Vector3d y = up.normalized();
-  Eigen::Vector3d x = left - left.dot(y) * y;
-  if (x.norm() < 1e-9) return Eigen::Quaterniond::FromTwoVectors(y, Eigen::Vector3d::UnitY());
-  x.normalize();
-  Eigen::Matrix3d f;
-  f.col(0) = x, f.col(1) = y, f.col(2) = x.cross(y);
-  return Eigen::Quaterniond(Eigen::Matrix3d(f.transpose())).normalized();
-}
 
 Eigen::Matrix4d trs(const Eigen::Vector3d& t, const Eigen::Quaterniond& r, const Eigen::Vector3d& s) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();

@@ -10,7 +10,14 @@ namespace {
 
 constexpr int kHips = index_of(HumanBone::Hips);
 
-// The world rotation turning the frame (left, up) onto (+X, +Y); identity when they are degenerate.
+
+Eigen::Quaterniond swing(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  if (from.norm() < 1e-12 || to.norm() < 1e-12) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond::FromTwoVectors(from, to);
+}
+
+}  // namespace
+
 Eigen::Quaterniond align_frame(const Eigen::Vector3d& left, const Eigen::Vector3d& up) {
   if (up.norm() < 1e-9) return Eigen::Quaterniond::Identity();
   const Eigen::Vector3d y = up.normalized();
@@ -21,13 +28,6 @@ Eigen::Quaterniond align_frame(const Eigen::Vector3d& left, const Eigen::Vector3
   f.col(0) = x, f.col(1) = y, f.col(2) = x.cross(y);
   return Eigen::Quaterniond(Eigen::Matrix3d(f.transpose())).normalized();
 }
-
-Eigen::Quaterniond swing(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-  if (from.norm() < 1e-12 || to.norm() < 1e-12) return Eigen::Quaterniond::Identity();
-  return Eigen::Quaterniond::FromTwoVectors(from, to);
-}
-
-}  // namespace
 
 int HumanoidRetarget::chain_target(int bone) const {
   for (int b = human_bone_chain_next(bone); b >= 0; b = human_bone_chain_next(b))

@@ -21,6 +21,11 @@
 
 namespace d2m {
 
+// The world rotation turning the frame (left, up) onto (+X, +Y); identity when they are degenerate. A rest
+// pose is faced forward by it, from its hips' or shoulders' left and its spine's up (the viewer's avatars
+// too).
+Eigen::Quaterniond align_frame(const Eigen::Vector3d& left, const Eigen::Vector3d& up);
+
 struct HumanoidPose {
   std::array<Eigen::Quaterniond, kHumanBones> local;  // identity for a missing bone
   Eigen::Vector3d hips = Eigen::Vector3d::Zero();   // metres, scaled to the humanoid's hip height, floor at y = 0
