@@ -40,7 +40,8 @@ void add_serve(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--three", opt.three_dir, "three.js folder (Debian's libjs-three)")->capture_default_str();
   opt.character = viewer::CharacterModel::default_path();
-  cmd->add_option("--character", opt.character, "The page's character: a .glb skinned to the canonical humanoid")->capture_default_str();
+  // The default is named, not printed: its path depends on where d2m is installed or built.
+  cmd->add_option("--character", opt.character, "The page's character: a .glb skinned to the canonical humanoid (default: the built-in mannequin)");
   cmd->callback([] {
     // Signals go to one watcher thread, which stops the server; every other thread keeps them blocked.
     sigset_t set;
