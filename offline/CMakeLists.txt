@@ -4,6 +4,7 @@ add_library(d2m_offline STATIC
   bar_beat_tracker.cpp
   bar_repetition_meter.cpp
   chord_change_phase.cpp
+  downbeat_phase.cpp
   onset_curve.cpp
   rhythm_training.cpp
   bvh_reader.cpp

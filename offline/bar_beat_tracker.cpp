@@ -8,6 +8,7 @@
 
 #include "offline/bar_repetition_meter.hpp"
 #include "offline/chord_change_phase.hpp"
+#include "offline/downbeat_phase.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/beat/beat_activation_model.hpp"
 #include "rt/core/error.hpp"
@@ -15,6 +16,8 @@
 namespace d2m {
 
 namespace {
+using Bars = BeatObservations::Bars;
+
 // Digital silence or near it, or too short: no beats to find.
 bool nothing_to_track(const FluxFeatures& f) { return f.rms < kSilentRms || f.frames.size() < 8; }
 
@@ -25,6 +28,8 @@ FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const B
   out.bands = flux.bands();
   // Frame k ends with sample (k + 1) hop; it describes the instant latency_samples() before that.
   out.time_offset = (cfg.hop - flux.latency_samples()) / cfg.sample_rate;
+  out.sample_rate = cfg.sample_rate;
+  DownbeatDecimator decimator;
   std::vector<float> hop(static_cast<size_t>(cfg.hop));
   double sq = 0;
   size_t total = 0;
@@ -35,10 +40,12 @@ FluxFeatures run_flux(const std::function<size_t(float*, size_t)>& read, const B
     for (size_t i = 0; i < n; ++i) sq += static_cast<double>(hop[i]) * hop[i];
     total += n;
     out.frames.push_back(flux.process(hop.data()));
+    decimator.push(hop.data(), hop.size());
     out.chroma.push_back(flux.chroma());
     out.spectrogram.insert(out.spectrogram.end(), flux.band_magnitudes(), flux.band_magnitudes() + flux.bands());
   }
   out.rms = total ? std::sqrt(sq / static_cast<double>(total)) : 0.0;
+  out.decimated = decimator.decimated();
   return out;
 }
 }  // namespace
@@ -90,7 +97,7 @@ BarBeats track_bar_beats(const FluxFeatures& f, const RhythmModel& model, const 
 BeatObservations BeatObservations::defaults() {
   BeatObservations o;
   o.network = BeatNetwork::has_builtin() ? &BeatNetwork::builtin_offline() : nullptr;
-  o.song_bars = o.network == nullptr;
+  o.bars = o.network ? Bars::downbeat : Bars::song;
   return o;
 }
 
@@ -111,7 +118,8 @@ BarBeats track_bar_beats(const FluxFeatures& f, const BeatObservations& obs, con
     if (nothing_to_track(f)) return bar_beats_of_path(f, {}, model);
     const BarPointerSpace space(bar_pointer_config_for(f.frame_rate, config), model);
     BarBeats decoded = bar_beats_of_path(f, bar_pointer_decode(space, model, f.frames, &f.chroma), model);
-    return obs.song_bars ? with_song_bars(f, std::move(decoded), model) : decoded;
+    // The spectral-change phase needs the network's downbeats beside it: without them, the song's.
+    return obs.bars != Bars::path ? with_song_bars(f, std::move(decoded), model) : decoded;
   }
   const RhythmModel& structure = obs.structure();
   if (nothing_to_track(f)) return bar_beats_of_path(f, {}, structure);
@@ -129,7 +137,16 @@ BarBeats track_bar_beats(const FluxFeatures& f, const BeatObservations& obs, con
   BarBeats decoded = bar_beats_of_path(f, viterbi.finish(), structure);
   for (double& t : decoded.beats) t += obs.network->offset_s();
   for (double& t : decoded.downbeats) t += obs.network->offset_s();
-  return obs.song_bars ? with_song_bars(f, std::move(decoded), structure) : decoded;
+  switch (obs.bars) {
+    case Bars::song: return with_song_bars(f, std::move(decoded), structure);
+    case Bars::downbeat: {
+      const std::vector<double> network_downbeat = network_downbeat_at(f, act, decoded.beats, obs.network->offset_s());
+      const std::vector<double> change = spectral_change_at(f, decoded.beats);
+      return with_downbeat_phase(std::move(decoded), network_downbeat, change);
+    }
+    case Bars::path: break;
+  }
+  return decoded;
 }
 
 BarBeats with_song_bars(const FluxFeatures& f, BarBeats decoded, const RhythmModel& model) {
@@ -143,13 +160,17 @@ BarBeats with_song_bars(const FluxFeatures& f, BarBeats decoded, const RhythmMod
   const int meter = repeating > 0 ? repeating : decoded.meter;
   const int phase = chord_change_phase(f, decoded.beats, meter);
   if (phase < 0) return decoded;
-  decoded.meter = meter;
-  decoded.downbeats.clear();
-  for (size_t i = 0; i < decoded.beats.size(); ++i) {
-    decoded.beat_in_bar[i] = static_cast<int>((i + static_cast<size_t>(meter - phase)) % static_cast<size_t>(meter)) + 1;
-    if (decoded.beat_in_bar[i] == 1) decoded.downbeats.push_back(decoded.beats[i]);
-  }
+  set_bar_phase(decoded, meter, phase);
   return decoded;
+}
+
+void set_bar_phase(BarBeats& b, int meter, int phase) {
+  b.meter = meter;
+  b.downbeats.clear();
+  for (size_t i = 0; i < b.beats.size(); ++i) {
+    b.beat_in_bar[i] = static_cast<int>((i + static_cast<size_t>(meter - phase)) % static_cast<size_t>(meter)) + 1;
+    if (b.beat_in_bar[i] == 1) b.downbeats.push_back(b.beats[i]);
+  }
 }
 
 BarBeats bar_beats_of_path(const FluxFeatures& f, const std::vector<DecodedBeat>& d, const RhythmModel& model) {

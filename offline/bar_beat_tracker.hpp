@@ -20,6 +20,9 @@ struct FluxFeatures {
   int bands = 0;               // BandFlux::bands(): the log-magnitude spectrogram, frame after frame
   std::vector<float> spectrogram;
   double rms = 0;           // of the whole signal, to tell silence from music
+  // The audio decimated as Queen Mary's DownBeat reads it (offline/downbeat_phase), and its source rate.
+  std::vector<float> decimated;
+  double sample_rate = 0;
   double frame_time(size_t k) const { return time_offset + static_cast<double>(k) / frame_rate; }
 };
 
@@ -55,12 +58,14 @@ BarBeats track_bar_beats(const FluxFeatures& features, const RhythmModel& model 
 struct BeatObservations {
   const BeatNetwork* network = nullptr;  // when set, its activations
   const RhythmModel* model = nullptr;    // else this model (the built-in one when null)
-  // The activations' observation weight (the model's is the config's), and whether the bars come from
-  // song-level evidence (with_song_bars) rather than from the decoded path: with the network, its
-  // downbeat activations place the bars better than the song's chord changes do. Both chosen on the
-  // clips outside gtzan (bench/beat_network_experiments.md).
+  // The activations' observation weight (the model's is the config's), chosen on the clips outside
+  // gtzan (bench/beat_network_experiments.md).
   double network_weight = 0.3;
-  bool song_bars = true;
+  // Where the bars come from: the decoded path's own bar positions; song-level repetitions and chord
+  // changes (with_song_bars, the rhythm model's default); or, with the network (its default), the
+  // network's downbeat probability and the spectral change at the decoded beats (with_downbeat_phase).
+  enum class Bars { path, song, downbeat };
+  Bars bars = Bars::song;
   static BeatObservations defaults();
   // The structure the state space is built on: the model, or the activations' two kinds of beat.
   const RhythmModel& structure() const;
@@ -79,5 +84,7 @@ BarBeats bar_beats_of_path(const FluxFeatures& features, const std::vector<Decod
 // (offline/chord_change_phase). The bar
 // pointer's own bars are kept when there is no chroma to go by. `features` needs its chroma.
 BarBeats with_song_bars(const FluxFeatures& features, BarBeats decoded, const RhythmModel& model = RhythmModel::builtin());
+// Relabels every beat's place in its bar: beats phase, phase + meter, ... are downbeats.
+void set_bar_phase(BarBeats& beats, int meter, int phase);
 
 }  // namespace d2m

@@ -11,6 +11,7 @@
 #include <optional>
 #include <thread>
 
+#include "offline/downbeat_phase.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
 #include "rt/dsp/halfband.hpp"
@@ -248,9 +249,12 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     worker.post([&analysis_frames, hops = std::move(halved)] { analysis_frames(hops); });
     halved.clear();
   };
+  flux_features.sample_rate = fc.sample_rate;
+  DownbeatDecimator decimator;  // for the bar lines (offline/downbeat_phase), with the network
   auto flux_frame = [&](const float* hop) {
     flux_features.frames.push_back(flux.process(hop));
     if (network) flux_features.spectrogram.insert(flux_features.spectrogram.end(), flux.band_magnitudes(), flux.band_magnitudes() + flux.bands());
+    if (network) decimator.push(hop, static_cast<size_t>(fc.hop));
     if (reader_scores) {
       batch.resize(batch.size() + classes);
       model.log_likelihoods(flux_features.frames.back(), batch.data() + batch.size() - classes);
@@ -307,6 +311,7 @@ MusicAnalysis analyze_music(const std::string& path, const std::function<void(do
     flux_features.rms = done ? std::sqrt(sq / static_cast<double>(done)) : 0.0;
   }
   worker.finish();
+  flux_features.decimated = decimator.decimated();
   const BarBeats beats = network ? track_bar_beats(flux_features, observations, tracker)
                                  : with_song_bars(flux_features, bar_beats_of_path(flux_features, viterbi->finish(), model), model);
   report(0.95);

@@ -23,6 +23,7 @@ d2m_test(d2m_unit_tests
   unit/test_music_analysis.cpp
   unit/test_dance.cpp
   unit/test_bar_tracker.cpp
+  unit/test_downbeat_phase.cpp
   unit/test_beat_network.cpp
   unit/test_prefaulted_allocator.cpp
   unit/test_memory_lock.cpp

@@ -16,7 +16,8 @@ namespace d2m::cli {
 void add_beats(CLI::App& app) {
   auto* cmd = app.add_subcommand("beats", "Print the beat times of a song, one per line, in seconds");
   static std::string song, model_path, network_path;
-  static bool online = false, bars = false, flux_model = false, song_bars = false;
+  static bool online = false, bars = false, flux_model = false;
+  static std::string bars_from;
   static double network_weight = 0;
   static BarPointerConfig bar_cfg;
   cmd->add_option("song", song, "Audio file (WAV, FLAC, OGG, AIFF, MP3)")->required();
@@ -27,7 +28,10 @@ void add_beats(CLI::App& app) {
   cmd->add_option("--network", network_path, "A beat network from scripts/beat_network/train.py instead of the built-in one (causal for --online)");
   cmd->add_option("--network-weight", network_weight, "Scale of the network's log-likelihoods in the bar pointer (default 0.3 offline, 0.5 online)")
       ->check(CLI::Range(0.01, 10.0));
-  cmd->add_flag("--song-bars", song_bars, "Offline, with the network: the bars of the song's repetitions and chord changes, not those of the decoded path");
+  cmd->add_option("--bars-from", bars_from,
+                  "Offline, where the bars come from: downbeat (the network's downbeats and the spectral change at the beats; the default with the "
+                  "network), song (the song's repetitions and chord changes; the default without) or path (the decoded path's own)")
+      ->check(CLI::IsMember({"downbeat", "song", "path"}));
   cmd->add_option("--tempo-prior", bar_cfg.prior_weight, "Weight of the preferred-tempo prior at every beat (0: at the start only)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--lambda", bar_cfg.transition_lambda, "Tempo transition lambda: higher keeps the tempo steadier")->check(CLI::Range(1.0, 10000.0));
@@ -84,7 +88,11 @@ void add_beats(CLI::App& app) {
     obs.network = network;
     obs.model = &model;
     if (network_weight > 0) obs.network_weight = network_weight;
-    obs.song_bars = !network || song_bars;
+    obs.bars = bars_from == "path"       ? BeatObservations::Bars::path
+               : bars_from == "song"     ? BeatObservations::Bars::song
+               : bars_from == "downbeat" ? BeatObservations::Bars::downbeat
+               : network                 ? BeatObservations::Bars::downbeat
+                                         : BeatObservations::Bars::song;
     const BarBeats r = track_bar_beats(features, obs, bar_cfg);
     if (r.silent) {
       // Say which, and the level, so that a recording that is only very quiet is told apart from silence.
