@@ -270,10 +270,26 @@ def full_input(spec):
     return torch.from_numpy(network_input(b).T[None])
 
 
+def bar_phase_f(act, clip):
+    """Downbeat F of the bar phase the downbeat probability picks on the clip's own beats and meter (one
+    phase per clip: the largest mean over the beats, within 3 frames of each) -- what the downbeat output
+    is worth to offline/downbeat_phase, apart from the beats. None for a clip without bars."""
+    import mir_eval
+    if not clip.has_downbeats:
+        return None
+    meter = int(clip.pos.max())
+    frames = np.rint((clip.beats - clip.offset) * FRAME_RATE).astype(int)
+    at = np.array([act[max(0, k - 3):k + 4, 2].max() if 0 <= k < len(act) else 0.0 for k in frames])
+    phase = int(np.argmax([at[p::meter].mean() for p in range(meter)]))
+    return mir_eval.beat.f_measure(mir_eval.beat.trim_beats(clip.beats[clip.pos == 1]),
+                                   mir_eval.beat.trim_beats(clip.beats[phase::meter]))
+
+
 def validate(net, clips):
+    """Peak-picked beat F, loss, and the bar phase's downbeat F (bar_phase_f), means over the clips."""
     import mir_eval
     net.eval()
-    fs, losses = [], []
+    fs, losses, dfs = [], [], []
     with torch.no_grad():
         for c in clips:
             logits = net(full_input(c.spec))
@@ -283,8 +299,11 @@ def validate(net, clips):
             est = mir_eval.beat.trim_beats(peak_beats(act, c.offset))
             ref = mir_eval.beat.trim_beats(c.beats)
             fs.append(mir_eval.beat.f_measure(ref, est))
+            d = bar_phase_f(act, c)
+            if d is not None:
+                dfs.append(d)
     net.train()
-    return float(np.mean(fs)), float(np.mean(losses))
+    return float(np.mean(fs)), float(np.mean(losses)), float(np.mean(dfs)) if dfs else None
 
 
 # ---------------------------------------------------------------- training
@@ -368,10 +387,13 @@ def train(args):
             for k, n in nets.items():
                 row[k + "_train_loss"] = float(np.mean(last_losses[k])) if last_losses[k] else None
                 if val_clips:
-                    f, vl = validate(n, val_clips)
-                    row[k + "_val_f"], row[k + "_val_loss"] = f, vl
-                    if f > best[k][0]:
-                        best[k] = (f, {kk: v.clone() for kk, v in n.state_dict().items()})
+                    f, vl, df = validate(n, val_clips)
+                    row[k + "_val_f"], row[k + "_val_loss"], row[k + "_val_downbeat_f"] = f, vl, df
+                    # The checkpoint: beats and bars alike (the mean of the two F), where the
+                    # validation clips have bars.
+                    score = f if df is None else 0.5 * (f + df)
+                    if score > best[k][0]:
+                        best[k] = (score, {kk: v.clone() for kk, v in n.state_dict().items()})
                         n.export(os.path.join(args.out, k + ".txt"))
                 else:
                     n.export(os.path.join(args.out, k + ".txt"))
