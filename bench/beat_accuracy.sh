@@ -7,7 +7,8 @@
 #     these clips (data/beat-network/README.md), so every folder is out of sample;
 #   - d2m's previous observation model, the band flux through the built-in rhythm model (`--flux-model`;
 #     in-sample on every folder but gtzan, since that model was trained on them);
-#   - aubio (Debian aubio-tools) and Queen Mary (Debian libqm-dsp, bench/qm_beats), run here;
+#   - aubio (Debian aubio-tools) and Queen Mary (Debian libqm-dsp, bench/qm_beats: its beats and its bar
+#     tracker's downbeats at 4 beats a bar), run here;
 #   - madmom offline, online and downbeats, BTrack and the 2019 multi-task TCN (gtzan only), whose beats
 #     are in ../shared/data/audio/peers (not installable here; yardsticks, never dependencies).
 # Usage: bench/beat_accuracy.sh [BUILD_DIR]
@@ -37,7 +38,7 @@ run d2m_flux_offline "$build/d2m" beats --bars --flux-model
 run d2m_flux_live "$build/d2m" beats --bars --online --flux-model
 run aubio aubio beat
 start=$(date +%s.%N)
-run qm "$build/bench/qm_beats"
+run qm "$build/bench/qm_beats" --bars
 t_qm=$(echo "$(date +%s.%N) - $start" | bc)
 peer madmom_offline madmom-offline
 peer madmom_online madmom-online

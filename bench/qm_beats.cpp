@@ -1,8 +1,11 @@
 // The Queen Mary beat tracker (Debian libqm-dsp, as in Sonic Visualiser's and Mixxx's bar and beat
 // tracker) run the way its Vamp plugin runs it: complex spectral difference detection function at 512-
-// sample steps of 44.1 kHz audio, TempoTrackV2 beat period and beats. A peer for bench/beat_accuracy.sh.
-// Usage: qm_beats SONG  -> one beat time in seconds per line.
+// sample steps of 44.1 kHz audio, TempoTrackV2 beat period and beats; with --bars, the plugin's bar
+// tracker's downbeats too (DownBeat at 4 beats a bar, its default, on the audio decimated by 16). A peer
+// for bench/beat_accuracy.sh.
+// Usage: qm_beats [--bars] SONG  -> one beat time in seconds per line (with --bars: time, place in bar).
 #include <dsp/onsets/DetectionFunction.h>
+#include <dsp/tempotracking/DownBeat.h>
 #include <dsp/tempotracking/TempoTrackV2.h>
 
 #include <cstdio>
@@ -14,11 +17,12 @@
 
 int main(int argc, char** argv) {
   const bool df_only = argc == 3 && std::string(argv[1]) == "--df";
-  if (argc != 2 && !df_only) {
-    std::fprintf(stderr, "usage: qm_beats [--df] SONG\n");
+  const bool bars = argc == 3 && std::string(argv[1]) == "--bars";
+  if (argc != 2 && !df_only && !bars) {
+    std::fprintf(stderr, "usage: qm_beats [--df|--bars] SONG\n");
     return 2;
   }
-  if (df_only) argv[1] = argv[2];
+  if (argc == 3) argv[1] = argv[2];
   try {
     const double rate = 44100.0;
     const std::vector<float> audio = d2m::read_audio_mono(argv[1], rate);
@@ -46,7 +50,21 @@ int main(int argc, char** argv) {
     TempoTrackV2 tt(static_cast<float>(rate), cfg.stepSize);
     tt.calculateBeatPeriod(d, period, tempi);
     tt.calculateBeats(d, period, beats);
-    for (double b : beats) std::printf("%.3f\n", b * cfg.stepSize / rate);
+    if (!bars) {
+      for (double b : beats) std::printf("%.3f\n", b * cfg.stepSize / rate);
+      return 0;
+    }
+    constexpr int kBeatsPerBar = 4;
+    DownBeat db(static_cast<float>(rate), 16, cfg.stepSize);
+    db.setBeatsPerBar(kBeatsPerBar);
+    for (size_t start = 0; start + cfg.stepSize <= audio.size(); start += cfg.stepSize) db.pushAudioBlock(&audio[start]);
+    size_t length = 0;
+    const float* low = db.getBufferedAudio(length);
+    std::vector<int> downbeats;
+    db.findDownBeats(low, length, beats, downbeats);
+    const int first = downbeats.empty() ? 0 : downbeats.front();
+    for (size_t i = 0; i < beats.size(); ++i)
+      std::printf("%.3f\t%d\n", beats[i] * cfg.stepSize / rate, static_cast<int>((i + kBeatsPerBar - first % kBeatsPerBar) % kBeatsPerBar) + 1);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qm_beats: %s\n", e.what());
     return 2;
