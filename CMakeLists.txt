@@ -4,7 +4,7 @@ project(d2m VERSION 0.1.0 LANGUAGES CXX
   DESCRIPTION "Makes a 3D character dance to music, live and offline")
 
 # d2m: a real-time dance engine. rt/ is the runtime library, offline/ builds on it,
-# viewer/ only consumes poses; one `d2m` executable carries every subcommand.
+# viewer/ only consumes poses; cli/ is the command line: one `d2m` executable carries every subcommand.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -65,6 +65,7 @@ include(GNUInstallDirs)
 add_subdirectory(rt)
 add_subdirectory(offline)
 add_subdirectory(viewer)
+add_subdirectory(cli)
 if(D2M_TESTS)
   add_subdirectory(tests)
 endif()

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "offline/analysis_json.hpp"
-#include "offline/music_analysis.hpp"
+#include "offline/formats/analysis_json.hpp"
+#include "offline/music/music_analysis.hpp"
 #include "rt/core/error.hpp"
 
 int main(int argc, char** argv) {

@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/motion/motion_db.hpp"
 
 namespace fs = std::filesystem;

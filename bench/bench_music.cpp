@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <random>
 
-#include "offline/bar_beat_tracker.hpp"
-#include "offline/onset_curve.hpp"
-#include "offline/demo_song.hpp"
-#include "offline/music_analysis.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
+#include "offline/music/onset_curve.hpp"
+#include "offline/music/demo_song.hpp"
+#include "offline/music/music_analysis.hpp"
 #include "rt/live/live_analyzer.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 #include "rt/dsp/onset.hpp"

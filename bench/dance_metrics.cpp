@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/motion_analysis.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/dsp/smoothing.hpp"
 
 using namespace d2m;

@@ -30,9 +30,9 @@
 #include <thread>
 #include <vector>
 
-#include "offline/bar_beat_tracker.hpp"
-#include "offline/demo_song.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
+#include "offline/music/demo_song.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/core/memory_lock.hpp"
 #include "rt/live/live_engine.hpp"
 

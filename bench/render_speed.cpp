@@ -9,7 +9,7 @@
 #include <fstream>
 #include <string>
 
-#include "offline/bvh_reader.hpp"
+#include "offline/formats/bvh_reader.hpp"
 #include "viewer/gl.hpp"
 #include "viewer/troupe.hpp"
 #include "viewer/viewer_window.hpp"

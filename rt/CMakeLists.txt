@@ -81,7 +81,7 @@ target_link_libraries(d2m_rt PUBLIC Eigen3::Eigen Threads::Threads PkgConfig::KI
 
 # The files that call JACK, PortAudio, ALSA and liblo stay out of the unity batches: batched with the
 # others, any offline command that needs one file of a batch would link the whole batch, and with it
-# libraries it never uses (d2m links --as-needed: offline/cli/stage_commands.hpp).
+# libraries it never uses (d2m links --as-needed: cli/stage_commands.hpp).
 set_source_files_properties(audio/jack_client.cpp audio/jack_duplex.cpp audio/jack_source.cpp audio/portaudio_devices.cpp
   audio/portaudio_duplex.cpp audio/portaudio_source.cpp audio/audio_player.cpp audio/library_messages.cpp output/osc_output.cpp
   live/midi_clock_source.cpp live/osc_input.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -105,10 +105,10 @@ if(D2M_FUZZ)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${name} PRIVATE Eigen3::Eigen ZLIB::ZLIB nlohmann_json::nlohmann_json)
   endfunction()
-  d2m_fuzz(fuzz_bvh_reader fuzz/fuzz_bvh_reader.cpp ${PROJECT_SOURCE_DIR}/offline/bvh_reader.cpp ${fuzz_motion})
+  d2m_fuzz(fuzz_bvh_reader fuzz/fuzz_bvh_reader.cpp ${PROJECT_SOURCE_DIR}/offline/formats/bvh_reader.cpp ${fuzz_motion})
   d2m_fuzz(fuzz_motion_db fuzz/fuzz_motion_db.cpp ${PROJECT_SOURCE_DIR}/rt/motion/motion_db.cpp
            ${PROJECT_SOURCE_DIR}/rt/core/atomic_file.cpp ${fuzz_motion})
-  d2m_fuzz(fuzz_manifest fuzz/fuzz_manifest.cpp ${PROJECT_SOURCE_DIR}/offline/manifest.cpp)
+  d2m_fuzz(fuzz_manifest fuzz/fuzz_manifest.cpp ${PROJECT_SOURCE_DIR}/offline/motion/manifest.cpp)
   pkg_check_modules(FUZZ_AUDIO REQUIRED IMPORTED_TARGET sndfile samplerate libavformat libavcodec libavutil libswresample)
   d2m_fuzz(fuzz_audio_reader fuzz/fuzz_audio_reader.cpp ${PROJECT_SOURCE_DIR}/rt/audio/audio_file.cpp
            ${PROJECT_SOURCE_DIR}/rt/audio/ffmpeg_decoder.cpp ${PROJECT_SOURCE_DIR}/rt/audio/ffmpeg_direct.cpp

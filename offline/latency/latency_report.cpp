@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "offline/png_canvas.hpp"
+#include "offline/plots/png_canvas.hpp"
 
 namespace d2m {
 

@@ -2,12 +2,12 @@
 
 #include <ostream>
 
-#include "offline/analysis_json.hpp"
-#include "offline/dance_synthesis.hpp"
-#include "offline/motion_analysis.hpp"
-#include "offline/motion_plot.hpp"
-#include "offline/music_analysis.hpp"
-#include "offline/music_plot.hpp"
+#include "offline/formats/analysis_json.hpp"
+#include "offline/dance/dance_synthesis.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/plots/motion_plot.hpp"
+#include "offline/music/music_analysis.hpp"
+#include "offline/plots/music_plot.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/motion/bvh_export.hpp"
 #include "rt/motion/humanoid_clip.hpp"

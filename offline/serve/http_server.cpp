@@ -13,7 +13,7 @@
 #include "job_runner.hpp"
 #include "job_store.hpp"
 #include "motion_catalogue.hpp"
-#include "offline/bar_beat_tracker.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
 #include "rt/core/executable_path.hpp"

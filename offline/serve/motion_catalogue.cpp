@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "offline/motion_library.hpp"
+#include "offline/motion/motion_library.hpp"
 
 namespace d2m::serve {
 

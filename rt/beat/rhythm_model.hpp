@@ -3,7 +3,7 @@
 // modeling for beat and downbeat tracking in musical audio", ISMIR 2013): how the band-flux
 // features (rt/beat/band_flux.hpp) are distributed at each position within a beat, for each beat of
 // the bar. A beat is cut into `cells` equal parts; each (beat kind, cell) has a Gaussian mixture over
-// the features, learned from annotated music (offline/rhythm_training). Each meter the model knows
+// the features, learned from annotated music (offline/music/rhythm_training). Each meter the model knows
 // maps its beats to kinds, one per beat (4/4's backbeat differs from its downbeat); the tracker
 // considers exactly the meters its model has.
 //

@@ -47,7 +47,7 @@ struct PlannerConfig {
   double extra_beat_penalty = 2.0;
   double fallback_penalty = 2.0;
   double repeat_penalty = 1.5;
-  // As offline (offline/dance_synthesis.hpp): a beat-locked join whose stop is shallow (W rises less than
+  // As offline (offline/dance/dance_synthesis.hpp): a beat-locked join whose stop is shallow (W rises less than
   // stop_depth median Ws out of the keyframe the next piece leaves, or into the keyframe it ends on)
   // costs up to stop_weight per side: the dancer would glide through the beat (bench/parameters.md;
   // the built-in library's stops are all deep, so it matters for captured libraries).

@@ -1,5 +1,5 @@
 #pragma once
-// Feet that do not slide, live: the counterpart of offline/foot_lock for the pose stream. Seams hidden
+// Feet that do not slide, live: the counterpart of offline/dance/foot_lock for the pose stream. Seams hidden
 // by fading offsets and the root path carried across pieces move the whole body while a foot is planted
 // in the source, so the foot skates (measured on the salsa library: 1.6x the source clips' own skating,
 // live and offline alike before any lock). Offline pins each planted interval at its mean position,
@@ -18,7 +18,7 @@
 
 namespace d2m {
 
-// Looser than offline's (offline/foot_lock): with offline's thresholds the live dancer's feet still
+// Looser than offline's (offline/dance/foot_lock): with offline's thresholds the live dancer's feet still
 // skated on several songs, and these pin more contacts without stiffening the joints (bench/parameters.md).
 struct FootPlanterOptions {
   double max_height = 0.05;     // above the ankle's lowest point in the clip, in skeleton sizes

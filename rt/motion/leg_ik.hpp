@@ -1,5 +1,5 @@
 #pragma once
-// Legs, planted feet and two-bone IK, shared by the offline foot lock (offline/foot_lock) and the live one
+// Legs, planted feet and two-bone IK, shared by the offline foot lock (offline/dance/foot_lock) and the live one
 // (rt/motion/foot_planter): legs are found by their Unity humanoid names (rt/motion/humanoid_map), a foot is planted
 // where its ankle stays near its lowest point without stepping, and an ankle is moved by rotating the hip
 // and the knee only.

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/procedural_dancer.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/procedural_dancer.hpp"
 #include "rt/core/error.hpp"
 #include "rt/motion/bvh_export.hpp"
 #include "rt/motion/bvh_writer.hpp"

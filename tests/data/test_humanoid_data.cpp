@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "humanoid_expect.hpp"
-#include "offline/bvh_reader.hpp"
+#include "offline/formats/bvh_reader.hpp"
 #include "test_support.hpp"
 
 namespace d2m {

@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/motion_analysis.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/motion/pose.hpp"
 #include "test_support.hpp"

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "offline/manifest.hpp"
+#include "offline/motion/manifest.hpp"
 #include "rt/core/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

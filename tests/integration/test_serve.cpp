@@ -9,7 +9,7 @@
 #include <regex>
 #include <thread>
 
-#include "offline/demo_song.hpp"
+#include "offline/music/demo_song.hpp"
 #include "process.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "synth_audio.hpp"

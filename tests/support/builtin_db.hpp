@@ -1,6 +1,6 @@
 #pragma once
 // The built-in dancer's motion database, built once per test program (it takes a second or two).
-#include "offline/motion_library.hpp"
+#include "offline/motion/motion_library.hpp"
 
 namespace d2m::test {
 

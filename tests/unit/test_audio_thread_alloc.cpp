@@ -13,9 +13,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "offline/bar_beat_tracker.hpp"
-#include "offline/demo_song.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
+#include "offline/music/demo_song.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/live/live_engine.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 

@@ -9,10 +9,10 @@
 #include <numbers>
 #include <set>
 
-#include "offline/bar_beat_tracker.hpp"
-#include "offline/bar_repetition_meter.hpp"
-#include "offline/chord_change_phase.hpp"
-#include "offline/rhythm_training.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
+#include "offline/music/bar_repetition_meter.hpp"
+#include "offline/music/chord_change_phase.hpp"
+#include "offline/music/rhythm_training.hpp"
 #include "rt/beat/beat_change.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 #include "rt/core/error.hpp"

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <random>
 
-#include "offline/onset_curve.hpp"
+#include "offline/music/onset_curve.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/core/error.hpp"
 #include "synth_audio.hpp"

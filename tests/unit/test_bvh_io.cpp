@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/procedural_dancer.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/procedural_dancer.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/core/error.hpp"
 #include "test_support.hpp"

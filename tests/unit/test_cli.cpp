@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "offline/procedural_dancer.hpp"
+#include "offline/motion/procedural_dancer.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "synth_audio.hpp"
@@ -389,7 +389,7 @@ TEST(Cli, FfmpegIsLoadedOnlyForTheFilesThatNeedIt) {
   std::filesystem::remove_all(dir);
 }
 
-// The stage commands live in d2m-stage (offline/cli/stage_commands.hpp): an offline command loads none of
+// The stage commands live in d2m-stage (cli/stage_commands.hpp): an offline command loads none of
 // their libraries, a stage command gets them and its own help and exit codes through d2m, and a d2m
 // without d2m-stage beside it says so.
 TEST(Cli, StageLibrariesAreLoadedOnlyByTheStageCommands) {

@@ -6,11 +6,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/dance_synthesis.hpp"
-#include "offline/demo_song.hpp"
-#include "offline/motion_analysis.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/dance/dance_synthesis.hpp"
+#include "offline/music/demo_song.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/core/error.hpp"
 #include "test_support.hpp"
 

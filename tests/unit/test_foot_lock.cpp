@@ -2,8 +2,8 @@
 // two-bone IK, without turning the feet or stretching the legs; a skeleton without legs is left alone.
 #include <gtest/gtest.h>
 
-#include "offline/foot_lock.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/dance/foot_lock.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/motion/pose.hpp"
 
 namespace d2m {

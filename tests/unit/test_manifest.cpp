@@ -1,9 +1,9 @@
 // Manifests: per-clip fps, style and exclusion by glob, with clear errors.
 #include <gtest/gtest.h>
 
-#include "offline/manifest.hpp"
-#include "offline/motion_library.hpp"
-#include "offline/procedural_dancer.hpp"
+#include "offline/motion/manifest.hpp"
+#include "offline/motion/motion_library.hpp"
+#include "offline/motion/procedural_dancer.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/core/error.hpp"
 #include "test_support.hpp"

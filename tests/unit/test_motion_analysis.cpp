@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "offline/joint_weights.hpp"
-#include "offline/motion_analysis.hpp"
-#include "offline/procedural_dancer.hpp"
+#include "offline/motion/joint_weights.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/motion/procedural_dancer.hpp"
 
 namespace d2m {
 namespace {

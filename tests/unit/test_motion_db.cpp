@@ -5,10 +5,10 @@
 #include <chrono>
 #include <zlib.h>
 
-#include "offline/bvh_reader.hpp"
-#include "offline/motion_db_builder.hpp"
-#include "offline/motion_library.hpp"
-#include "offline/procedural_dancer.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/motion_db_builder.hpp"
+#include "offline/motion/motion_library.hpp"
+#include "offline/motion/procedural_dancer.hpp"
 #include "rt/core/error.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "test_support.hpp"

@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "offline/bar_structure.hpp"
-#include "offline/demo_song.hpp"
-#include "offline/music_analysis.hpp"
-#include "offline/select_ranks.hpp"
-#include "offline/structure.hpp"
+#include "offline/music/bar_structure.hpp"
+#include "offline/music/demo_song.hpp"
+#include "offline/music/music_analysis.hpp"
+#include "offline/music/select_ranks.hpp"
+#include "offline/music/structure.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "test_support.hpp"
 

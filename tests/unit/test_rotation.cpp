@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "offline/motion_analysis.hpp"
+#include "offline/motion/motion_analysis.hpp"
 #include "rt/motion/rotation.hpp"
 
 namespace d2m {

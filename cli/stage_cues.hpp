@@ -6,7 +6,7 @@
 #include <functional>
 #include <memory>
 
-#include "offline/music_analysis.hpp"
+#include "offline/music/music_analysis.hpp"
 #include "viewer/stage_director.hpp"
 
 namespace d2m::cli {

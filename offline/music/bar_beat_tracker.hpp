@@ -74,9 +74,9 @@ BarPointerConfig bar_pointer_config_for(double frame_rate, const BarPointerConfi
 // beats, bars and tempo from the decoded path and the features it came from.
 BarBeats bar_beats_of_path(const FluxFeatures& features, const std::vector<DecodedBeat>& path, const RhythmModel& model = RhythmModel::builtin());
 // The last step of track_bar_beats: the bars from song-level evidence, on the decoded beats. The meter
-// is the one of the model's meters the song repeats in (offline/bar_repetition_meter; the decoded one
+// is the one of the model's meters the song repeats in (offline/music/bar_repetition_meter; the decoded one
 // when the song is too short to say), the bar lines where its chords change most
-// (offline/chord_change_phase). The bar
+// (offline/music/chord_change_phase). The bar
 // pointer's own bars are kept when there is no chroma to go by. `features` needs its chroma.
 BarBeats with_song_bars(const FluxFeatures& features, BarBeats decoded, const RhythmModel& model = RhythmModel::builtin());
 

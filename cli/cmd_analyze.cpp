@@ -8,10 +8,10 @@
 
 #include "commands.hpp"
 #include "tempo_range.hpp"
-#include "offline/analysis_json.hpp"
-#include "offline/music_analysis.hpp"
-#include "offline/music_plot.hpp"
-#include "offline/onset_curve.hpp"
+#include "offline/formats/analysis_json.hpp"
+#include "offline/music/music_analysis.hpp"
+#include "offline/plots/music_plot.hpp"
+#include "offline/music/onset_curve.hpp"
 #include "rt/core/atomic_file.hpp"
 
 namespace d2m::cli {

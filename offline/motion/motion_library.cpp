@@ -8,7 +8,7 @@
 
 #include <zlib.h>
 
-#include "bvh_reader.hpp"
+#include "offline/formats/bvh_reader.hpp"
 #include "manifest.hpp"
 #include "procedural_dancer.hpp"
 #include "rt/motion/bvh_writer.hpp"

@@ -18,7 +18,7 @@
 #include "offline/latency/click_track.hpp"
 #include "offline/latency/latency_analysis.hpp"
 #include "offline/latency/latency_report.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/audio/jack_duplex.hpp"
 #include "rt/audio/portaudio_duplex.hpp"
 #include "rt/core/atomic_file.hpp"

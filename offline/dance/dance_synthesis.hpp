@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "foot_lock.hpp"
-#include "music_analysis.hpp"
+#include "offline/music/music_analysis.hpp"
 #include "rt/motion/motion_clip.hpp"
 #include "rt/motion/motion_db.hpp"
 
@@ -33,7 +33,7 @@ struct DanceOptions {
   double jitter = 0.05;           // seeded noise on scores: near-equal choices differ between seeds
   double blend_s = 0.15;          // half-width of a seam's cross-fade
   bool contrast = true;           // hold before a sharp rise of intensity, burst after it
-  bool foot_lock = true;          // pin planted feet (offline/foot_lock)
+  bool foot_lock = true;          // pin planted feet (offline/dance/foot_lock)
   double contrast_rise = 0.35;    // rise of the music's intensity rank (2 beats after vs 2 before) that counts
 };
 

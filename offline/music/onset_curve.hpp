@@ -1,6 +1,6 @@
 #pragma once
 // The paper's onset component D(t) (eq. 7) of a whole song, for its figures (Fig. 2) beside the beats.
-// The beats themselves come from offline/bar_beat_tracker.
+// The beats themselves come from offline/music/bar_beat_tracker.
 #include <functional>
 #include <string>
 #include <vector>

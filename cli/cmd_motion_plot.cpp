@@ -3,9 +3,9 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "offline/bvh_reader.hpp"
-#include "offline/motion_analysis.hpp"
-#include "offline/motion_plot.hpp"
+#include "offline/formats/bvh_reader.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/plots/motion_plot.hpp"
 
 namespace d2m::cli {
 

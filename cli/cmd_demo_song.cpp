@@ -2,7 +2,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "offline/demo_song.hpp"
+#include "offline/music/demo_song.hpp"
 
 namespace d2m::cli {
 

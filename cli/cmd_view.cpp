@@ -11,7 +11,7 @@
 #include "commands.hpp"
 #include "stage_cues.hpp"
 #include "stage_commands.hpp"
-#include "offline/bvh_reader.hpp"
+#include "offline/formats/bvh_reader.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/audio/audio_player.hpp"
 #include "rt/core/atomic_file.hpp"

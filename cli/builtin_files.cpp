@@ -3,10 +3,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "offline/motion_analysis.hpp"
-#include "offline/motion_db_builder.hpp"
-#include "offline/motion_plot.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/motion/motion_analysis.hpp"
+#include "offline/motion/motion_db_builder.hpp"
+#include "offline/plots/motion_plot.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/core/error.hpp"
 #include "rt/motion/bvh_writer.hpp"
 #include "rt/motion/motion_db.hpp"

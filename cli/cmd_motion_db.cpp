@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/motion/motion_db.hpp"
 
 namespace d2m::cli {

@@ -6,7 +6,7 @@
 
 #include "commands.hpp"
 #include "tempo_range.hpp"
-#include "offline/bar_beat_tracker.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/beat/online_bar_tracker.hpp"
 #include "rt/live/live_analyzer.hpp"

@@ -2,7 +2,7 @@
 // The music analysis as JSON, the one format `d2m analyze --json` writes and the web page reads.
 #include <nlohmann/json.hpp>
 
-#include "music_analysis.hpp"
+#include "offline/music/music_analysis.hpp"
 
 namespace d2m {
 

@@ -12,7 +12,7 @@
 #include "commands.hpp"
 #include "stage_commands.hpp"
 #include "tempo_range.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/core/error.hpp"
 #include "rt/core/memory_lock.hpp"
 #include "rt/audio/file_source.hpp"

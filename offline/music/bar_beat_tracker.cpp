@@ -6,8 +6,8 @@
 #include <functional>
 #include <map>
 
-#include "offline/bar_repetition_meter.hpp"
-#include "offline/chord_change_phase.hpp"
+#include "offline/music/bar_repetition_meter.hpp"
+#include "offline/music/chord_change_phase.hpp"
 #include "rt/audio/audio_file.hpp"
 #include "rt/beat/beat_activation_model.hpp"
 #include "rt/core/error.hpp"

@@ -3,7 +3,7 @@
 // (c) after erosion and dilation, (d) extracted repetitions; and the onset component with the beats.
 #include <string>
 
-#include "music_analysis.hpp"
+#include "offline/music/music_analysis.hpp"
 
 namespace d2m {
 

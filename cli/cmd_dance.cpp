@@ -7,8 +7,8 @@
 
 #include "commands.hpp"
 #include "tempo_range.hpp"
-#include "offline/dance_synthesis.hpp"
-#include "offline/motion_library.hpp"
+#include "offline/dance/dance_synthesis.hpp"
+#include "offline/motion/motion_library.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/motion/bvh_export.hpp"
 #include "rt/motion/humanoid_clip.hpp"

@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "offline/bar_beat_tracker.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
 
 namespace d2m::cli {
 

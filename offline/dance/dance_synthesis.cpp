@@ -9,7 +9,7 @@
 
 #include "foot_lock.hpp"
 #include "rt/motion/stop_depth.hpp"
-#include "motion_db_builder.hpp"
+#include "offline/motion/motion_db_builder.hpp"
 #include "rt/motion/rotation.hpp"
 #include "rt/motion/rotation.hpp"
 #include "rt/core/error.hpp"

@@ -10,7 +10,7 @@
 // No threshold: the candidate with the highest score wins.
 #include <vector>
 
-#include "offline/bar_beat_tracker.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
 
 namespace d2m {
 

@@ -3,7 +3,7 @@
 // motion intensity between keyframes, as a PNG.
 #include <string>
 
-#include "motion_analysis.hpp"
+#include "offline/motion/motion_analysis.hpp"
 
 namespace d2m {
 

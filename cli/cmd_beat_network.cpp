@@ -6,8 +6,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "offline/bar_beat_tracker.hpp"
-#include "offline/beat_network/npy.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
+#include "offline/formats/npy.hpp"
 #include "rt/beat/beat_network.hpp"
 
 namespace d2m::cli {

@@ -8,7 +8,7 @@
 // for one on 1 and 3 (bench/rhythm_model_experiments.md).
 #include <vector>
 
-#include "offline/bar_beat_tracker.hpp"
+#include "offline/music/bar_beat_tracker.hpp"
 
 namespace d2m {
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "offline/rhythm_training.hpp"
+#include "offline/music/rhythm_training.hpp"
 #include "rt/core/atomic_file.hpp"
 #include "rt/core/error.hpp"
 
