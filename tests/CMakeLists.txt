@@ -116,9 +116,11 @@ if(D2M_FUZZ)
   target_link_libraries(fuzz_audio_reader PRIVATE PkgConfig::FUZZ_AUDIO)
 endif()
 
-# The licence and documents held to the program, and the install (tests/docs, tests/install): about the
-# files, not memory or threads, so the sanitizer builds leave them to the release build.
+# The licence and documents held to the program, the install, and the source tree's layout (tests/docs,
+# tests/install, tests/layout): about the files, not memory or threads, so the sanitizer builds leave them
+# to the release build.
 if(NOT D2M_SANITIZE AND NOT D2M_TSAN)
   add_subdirectory(docs)
   add_subdirectory(install)
+  add_subdirectory(layout)
 endif()
