@@ -94,7 +94,7 @@ def chroma_repeats(j, quantile):
     return {"beats": j["beats"], "bars": [{"start_s": beat_time(j, b), "label": find(b)} for b in bar_starts(j)]}
 
 
-SHIPPED = "0.4"  # kBarRepeatMaxCut in offline/bar_structure.hpp
+SHIPPED = "0.4"  # kBarRepeatMaxCut in offline/music/bar_structure.hpp
 
 
 def d2m_bars(j, max_cut):
