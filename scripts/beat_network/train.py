@@ -273,7 +273,7 @@ def full_input(spec):
 def bar_phase_f(act, clip):
     """Downbeat F of the bar phase the downbeat probability picks on the clip's own beats and meter (one
     phase per clip: the largest mean over the beats, within 3 frames of each) -- what the downbeat output
-    is worth to offline/downbeat_phase, apart from the beats. None for a clip without bars."""
+    is worth to offline/music/downbeat_phase, apart from the beats. None for a clip without bars."""
     import mir_eval
     if not clip.has_downbeats:
         return None

@@ -1,4 +1,4 @@
-// The bar lines from beat-synchronous evidence (offline/downbeat_phase): the bass spectrum's change
+// The bar lines from beat-synchronous evidence (offline/music/downbeat_phase): the bass spectrum's change
 // across each beat, and the network's downbeat probability, each on its own and together.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <numbers>
 #include <vector>
 
-#include "offline/downbeat_phase.hpp"
+#include "offline/music/downbeat_phase.hpp"
 
 namespace d2m {
 namespace {
