@@ -58,11 +58,27 @@ for p in "${PACKAGES[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages present"
-  exit 0
+else
+  echo "setup: installing ${missing[*]}"
+  # jackd2 asks whether to enable realtime priority; answer for it.
+  echo "jackd2 jackd/tweak_rt_limits boolean false" | $SUDO debconf-set-selections
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -o DPkg::Lock::Timeout=900 -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-echo "setup: installing ${missing[*]}"
-# jackd2 asks whether to enable realtime priority; answer for it.
-echo "jackd2 jackd/tweak_rt_limits boolean false" | $SUDO debconf-set-selections
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -o DPkg::Lock::Timeout=900 -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+
+# The web page's VRM avatars: @pixiv/three-vrm from the npm registry, where `d2m serve --three-vrm` looks
+# by default (never into the repository). 0.2.0 is built for three.js r108, the newest three-vrm whose
+# three.js API Debian's libjs-three (r111) still has; 0.3 wants r113, 1.0 on a newer GLTFLoader.
+THREE_VRM=0.2.0
+THREE_VRM_PREFIX=/usr/local/share/d2m/npm
+if grep -qs "\"version\": \"$THREE_VRM\"" "$THREE_VRM_PREFIX/node_modules/@pixiv/three-vrm/package.json"; then
+  echo "setup: three-vrm $THREE_VRM present"
+elif command -v npm >/dev/null; then
+  $SUDO mkdir -p "$THREE_VRM_PREFIX"
+  # Its peer three.js is Debian's: not installed from npm.
+  $SUDO npm install --prefix "$THREE_VRM_PREFIX" --no-save --legacy-peer-deps --no-audit --no-fund --loglevel=error "@pixiv/three-vrm@$THREE_VRM" >/dev/null
+  echo "setup: three-vrm $THREE_VRM installed in $THREE_VRM_PREFIX"
+else
+  echo "setup: no npm (the nodejs package): the web page will offer no avatar of your own" >&2
+fi
 echo "setup: done"

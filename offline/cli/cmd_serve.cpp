@@ -39,6 +39,7 @@ void add_serve(CLI::App& app) {
       ->check(finite_range(1, 86400))
       ->capture_default_str();
   cmd->add_option("--three", opt.three_dir, "three.js folder (Debian's libjs-three)")->capture_default_str();
+  cmd->add_option("--three-vrm", opt.three_vrm_dir, "@pixiv/three-vrm 0.x package folder, for avatars on the page (scripts/setup.sh installs it)")->capture_default_str();
   opt.character = viewer::CharacterModel::default_path();
   // The default is named, not printed: its path depends on where d2m is installed or built.
   cmd->add_option("--character", opt.character, "The page's character: a .glb skinned to the canonical humanoid (default: the built-in mannequin)");

@@ -3,7 +3,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # The page's files become string literals in web_assets.inc; editing one re-runs this at the next build.
 set(D2M_WEB_DIR ${PROJECT_SOURCE_DIR}/viewer/web)
-set(D2M_WEB_FILES index.html app.js style.css)
+set(D2M_WEB_FILES index.html app.js stage.js avatar.js troupe.js style.css)
 set(web_inc "")
 foreach(f IN LISTS D2M_WEB_FILES)
   file(READ ${D2M_WEB_DIR}/${f} body)

@@ -203,6 +203,17 @@ void run_server(const ServeOptions& opt, const std::function<void(const std::str
   if (have_three) svr.set_mount_point("/vendor/three", opt.three_dir);
   else std::fprintf(stderr, "d2m serve: no three.js in %s (install libjs-three): the page will show no viewer\n", opt.three_dir.c_str());
 
+  // three-vrm, for the avatars a user picks on the page (read in their browser): served from where npm
+  // put it, never copied into the project.
+  std::string three_vrm_url;
+  if (std::error_code ec; fs::is_regular_file(fs::path(opt.three_vrm_dir) / "lib" / "three-vrm.module.js", ec)) {
+    svr.set_mount_point("/vendor/three-vrm", opt.three_vrm_dir);
+    three_vrm_url = "/vendor/three-vrm/lib/three-vrm.module.js";
+  } else {
+    std::fprintf(stderr, "d2m serve: no three-vrm in %s (scripts/setup.sh installs @pixiv/three-vrm): the page will offer no avatar of your own\n",
+                 opt.three_vrm_dir.c_str());
+  }
+
   // The character the page dresses the dance in: the native viewer's default, from disk.
   std::string character_url;
   if (std::error_code ec; !opt.character.empty() && fs::is_regular_file(opt.character, ec)) {
@@ -210,8 +221,8 @@ void run_server(const ServeOptions& opt, const std::function<void(const std::str
     svr.set_mount_point("/characters", c.parent_path().string());
     character_url = "/characters/" + c.filename().string();
   }
-  svr.Get("/api/health", [&, character_url](const httplib::Request&, httplib::Response& res) {
-    reply(res, 200, {{"status", "ok"}, {"character", character_url}, {"workers", runner.workers()}, {"running", runner.running()}, {"queued", runner.queued()},
+  svr.Get("/api/health", [&, character_url, three_vrm_url](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, {{"status", "ok"}, {"character", character_url}, {"three_vrm", three_vrm_url}, {"workers", runner.workers()}, {"running", runner.running()}, {"queued", runner.queued()},
                      {"max_queue", opt.max_queue}, {"max_upload_mb", opt.max_upload_mb}, {"max_song_s", opt.max_song_s},
                      {"max_variations", opt.max_variations}, {"formats", readable_audio_formats()}, {"viewer", have_three}});
   });

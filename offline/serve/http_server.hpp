@@ -25,6 +25,8 @@ struct ServeOptions {
   double job_timeout_s = 900;     // a job still running then is stopped and failed
   std::string job_exe;            // the d2m binary that runs jobs (`serve-job`); empty: this one
   std::string three_dir = "/usr/share/javascript/three";  // Debian's libjs-three
+  // @pixiv/three-vrm 0.x (npm; scripts/setup.sh installs it here), for the page's VRM avatars
+  std::string three_vrm_dir = "/usr/local/share/d2m/npm/node_modules/@pixiv/three-vrm";
   std::string character;          // the page's character (.glb), served as /characters/NAME; empty: none
 };
 

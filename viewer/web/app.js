@@ -1,13 +1,10 @@
 // d2m's web page: upload a song, follow the job, then play the dance in sync with the song. The audio
 // element is the clock: every frame the dancer is posed at audio.currentTime, so pause, seek and rate
 // changes move it with the music.
-import * as THREE from '/vendor/three/build/three.module.js';
-import { BVHLoader } from '/vendor/three/examples/jsm/loaders/BVHLoader.js';
-import { OrbitControls } from '/vendor/three/examples/jsm/controls/OrbitControls.js';
-import { GLTFLoader } from '/vendor/three/examples/jsm/loaders/GLTFLoader.js';
+import { initStage, initStageControls, setJob, showVariation } from './stage.js';
 
 const $ = (id) => document.getElementById(id);
-const state = { job: null, analysis: null, variation: 1, mixer: null, figure: null, pollTimer: null, character: null, bvhBones: null, scale: 1 };
+const state = { job: null, analysis: null, variation: 1, pollTimer: null };
 const setPageState = (s) => { document.body.dataset.state = s; };
 
 function showError(message) {
@@ -30,6 +27,7 @@ async function initForm() {
   const [health, motions] = await Promise.all([fetchJson('/api/health'), fetchJson('/api/motions')]);
   $('formats').textContent = `Formats: ${health.formats.join(', ')}. Up to ${health.max_upload_mb} MB and ${Math.round(health.max_song_s / 60)} minutes.`;
   $('variations').max = health.max_variations;
+  if (viewerOk) initStageControls(health);
   for (const m of motions) {
     const o = document.createElement('option');
     o.value = m.name;
@@ -142,6 +140,7 @@ async function showResult(job) {
     buttons.appendChild(b);
   }
   drawTimeline();
+  setJob(job, state.analysis);
   await loadVariation(1);
   setPageState('ready');
 }
@@ -165,170 +164,21 @@ function updateDownloads() {
   for (const f of job.files.figures) link(f.url, `${f.name}.png`, `${stem}-${f.name}.png`);
 }
 
-// ---- the 3D viewer ---------------------------------------------------------------------------------
+// ---- the dance on the stage (stage.js) ---------------------------------------------------------------
 
-let renderer = null, scene, camera, controls;
+let viewerOk = false;
 
-function initViewer() {
-  const canvas = $('viewer');
-  renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(window.devicePixelRatio || 1);
-  scene = new THREE.Scene();
-  scene.background = new THREE.Color(0x0d0f14);
-  // The native viewer's stage lights: a warm key from the front, a cool rim from behind.
-  scene.add(new THREE.HemisphereLight(0xdfe6ff, 0x202028, 0.6));
-  const key = new THREE.DirectionalLight(0xfff0dc, 0.9);
-  key.position.set(-1, 2, 1.8);
-  scene.add(key);
-  const rim = new THREE.DirectionalLight(0x8cb4ff, 0.8);
-  rim.position.set(0.5, 1.5, -2);
-  scene.add(rim);
-  camera = new THREE.PerspectiveCamera(40, 16 / 9, 0.01, 1e5);
-  controls = new OrbitControls(camera, canvas);
-  const resize = () => {
-    const w = canvas.clientWidth, h = canvas.clientHeight;
-    if (w && h && (canvas.width !== Math.floor(w * renderer.getPixelRatio()))) {
-      renderer.setSize(w, h, false);
-      camera.aspect = w / h;
-      camera.updateProjectionMatrix();
-    }
-  };
-  const frame = () => {
-    resize();
-    if (state.mixer) state.mixer.setTime($('audio').currentTime);
-    poseCharacter();
-    controls.update();
-    renderer.render(scene, camera);
-    drawPlayhead();
-    requestAnimationFrame(frame);
-  };
-  requestAnimationFrame(frame);
-}
-
-// A bone is a capsule from its joint to each child joint, parented to the bone so it moves with it.
-function dress(skeleton, radius) {
-  const skin = new THREE.MeshStandardMaterial({ color: 0xff8c3a, roughness: 0.6 });
-  const joint = new THREE.MeshStandardMaterial({ color: 0xffc890, roughness: 0.5 });
-  const up = new THREE.Vector3(0, 1, 0);
-  const limb = new THREE.CylinderBufferGeometry(1, 1, 1, 10);
-  const ball = new THREE.SphereBufferGeometry(1, 12, 8);
-  for (const bone of skeleton.bones) {
-    const j = new THREE.Mesh(ball, joint);
-    j.scale.setScalar(radius * 1.25);
-    bone.add(j);
-    for (const child of bone.children) {
-      if (!child.isBone) continue;
-      const v = child.position.clone();
-      const len = v.length();
-      if (len < 1e-6) continue;
-      const m = new THREE.Mesh(limb, skin);
-      m.scale.set(radius, len, radius);
-      m.position.copy(v).multiplyScalar(0.5);
-      m.quaternion.setFromUnitVectors(up, v.normalize());
-      bone.add(m);
-    }
-  }
-}
-
-// ---- the character ---------------------------------------------------------------------------------
-// d2m's default character (data/characters/mannequin.glb, the file the native viewer draws), a glTF
-// skinned to the canonical humanoid: its bones have the humanoid's names and rest in the T-pose, as
-// the dance BVH the server writes does, so each bone takes the BVH bone's rotation as it is; the hips
-// take its position scaled from the dance's legs to the character's.
-
-const legLength = (byName) => ['LeftUpperLeg', 'LeftLowerLeg', 'LeftFoot']
-  .reduce((sum, n) => sum + (byName[n] ? byName[n].position.length() : 0), 0);
-
-function loadCharacter(url) {
-  return new Promise((resolve) => {
-    new GLTFLoader().load(url, (gltf) => {
-      const bones = {};
-      gltf.scene.traverse((o) => {
-        if (o.isBone) bones[o.name] = o;
-        if (o.isSkinnedMesh) o.frustumCulled = false;  // its bounds are the rest pose's
-      });
-      if (!bones.Hips) { resolve(null); return; }
-      resolve({ root: gltf.scene, bones, legs: legLength(bones) });
-    }, undefined, () => resolve(null));
-  });
-}
-
-function poseCharacter() {
-  const c = state.character, src = state.bvhBones;
-  if (!c || !src || !c.root.parent) return;
-  for (const [name, bone] of Object.entries(c.bones)) {
-    const s = src[name];
-    if (s) bone.quaternion.copy(s.quaternion);
-  }
-  if (src.Hips) c.bones.Hips.position.copy(src.Hips.position).multiplyScalar(state.scale);
-}
-
-function loadVariation(k) {
+async function loadVariation(k) {
   state.variation = k;
   for (const b of $('variation-buttons').children) b.classList.toggle('active', b.dataset.variation === String(k));
   updateDownloads();
-  if (!renderer) return Promise.resolve();
-  const url = state.job.files.dances[k - 1];
-  return new Promise((resolve, reject) => {
-    new BVHLoader().load(url, async (result) => {
-      if (state.characterUrl === undefined) state.characterUrl = (await fetchJson('/api/health').catch(() => ({}))).character || '';
-      if (state.character === null && state.characterUrl) state.character = await loadCharacter(state.characterUrl);
-      if (state.figure) scene.remove(state.figure);
-      const root = result.skeleton.bones[0];
-      const group = new THREE.Group();
-      group.add(root);
-      scene.add(group);
-      // The skeleton helper carries the skeleton the clip's ".bones[NAME]" tracks bind to, as in
-      // three.js's own BVH example.
-      const helper = new THREE.SkeletonHelper(root);
-      helper.skeleton = result.skeleton;
-      group.add(helper);
-      const firstFigure = !state.figure;
-      state.figure = group;
-      state.mixer = new THREE.AnimationMixer(helper);
-      const action = state.mixer.clipAction(result.clip);
-      action.setLoop(THREE.LoopOnce);
-      action.clampWhenFinished = true;
-      action.play();
-      // Framed on the first frame's pose (the rest pose may stand anywhere).
-      state.mixer.setTime(0);
-      group.updateMatrixWorld(true);
-      const box = new THREE.Box3();
-      const p = new THREE.Vector3();
-      for (const b of result.skeleton.bones) box.expandByPoint(b.getWorldPosition(p));
-      const size = box.getSize(new THREE.Vector3());
-      const height = Math.max(size.y, 1e-3);
-      const byName = {};
-      for (const b of result.skeleton.bones) byName[b.name] = b;
-      const c = state.character;
-      if (c && byName.Hips && legLength(byName) > 0) {
-        // The character dances; the BVH skeleton only drives it.
-        state.bvhBones = byName;
-        state.scale = c.legs / legLength(byName);
-        group.add(c.root);
-        helper.visible = false;  // its lines would show through the body
-        poseCharacter();
-        $('viewer').dataset.character = state.characterUrl;
-      } else {
-        state.bvhBones = null;
-        dress(result.skeleton, height * 0.03);
-        $('viewer').dataset.character = '';
-      }
-      const floor = new THREE.GridHelper(height * 10, 20, 0x555a66, 0x2c303a);
-      floor.position.y = box.min.y;
-      group.add(floor);
-      const center = box.getCenter(new THREE.Vector3());
-      if (firstFigure) {
-        camera.position.set(center.x, center.y + height * 0.1, center.z + height * 2.1);
-        controls.target.copy(center);
-        camera.near = height * 0.01;
-        camera.far = height * 100;
-        camera.updateProjectionMatrix();
-      }
-      $('viewer').dataset.dance = url;
-      resolve();
-    }, undefined, (err) => { showError(`cannot load the dance: ${err}`); reject(err); });
-  });
+  if (!viewerOk) return;
+  try {
+    await showVariation(k);
+  } catch (e) {
+    showError(e.message);
+    throw e;
+  }
 }
 
 // ---- the timeline ----------------------------------------------------------------------------------
@@ -435,9 +285,9 @@ function route() {
 
 setPageState('idle');
 try {
-  initViewer();
+  initStage(drawPlayhead);
+  viewerOk = true;
 } catch (e) {
-  renderer = null;
   $('viewer-missing').hidden = false;
   $('viewer-missing').textContent = `No 3D viewer: ${e.message}`;
 }
