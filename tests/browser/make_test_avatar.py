@@ -91,7 +91,7 @@ def main():
             p = rotate(wrot[parent], trans[b])
             wpos.append(tuple(wpos[parent][k] + p[k] for k in range(3)))
 
-    pos, joints, weights, idx = [], [], [], []
+    pos, nrm, joints, weights, idx = [], [], [], [], []
     for b, (name, _, d, length) in enumerate(BONES):
         to = offsets[NEXT[b]] if NEXT[b] >= 0 else tuple(x * length * h for x in norm(d))
         n = math.sqrt(sum(x * x for x in to))
@@ -100,19 +100,23 @@ def main():
         side = (1, 0, 0) if abs(dd[1]) > 0.9 else (0, 1, 0)
         u = norm((dd[1] * side[2] - dd[2] * side[1], dd[2] * side[0] - dd[0] * side[2], dd[0] * side[1] - dd[1] * side[0]))
         v = (dd[1] * u[2] - dd[2] * u[1], dd[2] * u[0] - dd[0] * u[2], dd[0] * u[1] - dd[1] * u[0])
-        base = len(pos)
+        corners = []
         for k in range(8):
             along = tuple(to[i] + dd[i] * half * 0.5 for i in range(3)) if k & 1 else tuple(-dd[i] * half * 0.5 for i in range(3))
             su = half if k & 2 else -half
             sv = half if k & 4 else -half
-            p = tuple(along[i] + su * u[i] + sv * v[i] for i in range(3))
-            r = rotate(wrot[b], p)
-            pos.append(tuple(wpos[b][i] + r[i] for i in range(3)))
-            joints.append((b, 0, 0, 0))
-            weights.append((1.0, 0.0, 0.0, 0.0))
-        for f in ((0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)):
-            for k in (0, 1, 2, 0, 2, 3):
-                idx.append(base + f[k])
+            corners.append(tuple(along[i] + su * u[i] + sv * v[i] for i in range(3)))
+        # Four vertices a face, with its normal (VRM materials shade by normals).
+        for f, n in (((0, 1, 3, 2), tuple(-x for x in v)), ((4, 6, 7, 5), v), ((0, 4, 5, 1), tuple(-x for x in u)),
+                     ((2, 3, 7, 6), u), ((0, 2, 6, 4), tuple(-x for x in dd)), ((1, 5, 7, 3), dd)):
+            base = len(pos)
+            for k in f:
+                r = rotate(wrot[b], corners[k])
+                pos.append(tuple(wpos[b][i] + r[i] for i in range(3)))
+                nrm.append(rotate(wrot[b], n))
+                joints.append((b, 0, 0, 0))
+                weights.append((1.0, 0.0, 0.0, 0.0))
+            idx += [base, base + 1, base + 2, base, base + 2, base + 3]
 
     ibm = []
     for b in range(len(BONES)):
@@ -143,6 +147,7 @@ def main():
     lo = [min(p[i] for p in pos) for i in range(3)]
     hi = [max(p[i] for p in pos) for i in range(3)]
     a_pos = accessor(add(struct.pack(f"<{len(flat)}f", *flat), 34962), 5126, len(pos), "VEC3", min=lo, max=hi)
+    a_n = accessor(add(struct.pack(f"<{3 * len(nrm)}f", *[c for n in nrm for c in n]), 34962), 5126, len(nrm), "VEC3")
     a_j = accessor(add(bytes(c for j in joints for c in j), 34962), 5121, len(joints), "VEC4")
     a_w = accessor(add(struct.pack(f"<{4 * len(weights)}f", *[c for w in weights for c in w]), 34962), 5126, len(weights), "VEC4")
     a_i = accessor(add(struct.pack(f"<{len(idx)}H", *idx), 34963), 5123, len(idx), "SCALAR")
@@ -171,7 +176,7 @@ def main():
         "scene": 0,
         "scenes": [{"nodes": [0, len(BONES) + 1]}],
         "nodes": nodes,
-        "meshes": [{"primitives": [{"attributes": {"POSITION": a_pos, "JOINTS_0": a_j, "WEIGHTS_0": a_w}, "indices": a_i, "material": 0}]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": a_pos, "NORMAL": a_n, "JOINTS_0": a_j, "WEIGHTS_0": a_w}, "indices": a_i, "material": 0}]}],
         "materials": [{"name": "green", "pbrMetallicRoughness": {"baseColorFactor": GREEN, "metallicFactor": 0.0, "roughnessFactor": 0.7}}],
         "skins": [{"joints": list(range(1, len(BONES) + 1)), "inverseBindMatrices": a_ibm}],
         "accessors": accessors,
@@ -193,9 +198,19 @@ def main():
                             "meshAnnotations": [], "lookAtTypeName": "Bone"},
             "blendShapeMaster": {"blendShapeGroups": []},
             "secondaryAnimation": {"boneGroups": [], "colliderGroups": []},
-            "materialProperties": [{"name": "green", "shader": "VRM_USE_GLTFSHADER", "renderQueue": 2000,
-                                    "floatProperties": {}, "vectorProperties": {}, "textureProperties": {}, "keywordMap": {},
-                                    "tagMap": {}}],
+            # MToon, as VRM 0.x avatars are drawn (three-vrm makes its shader of this).
+            "materialProperties": [{"name": "green", "shader": "VRM/MToon", "renderQueue": 2000,
+                                    "floatProperties": {"_Cutoff": 0.5, "_BumpScale": 1, "_ReceiveShadowRate": 1, "_ShadingGradeRate": 1,
+                                                        "_ShadeShift": 0, "_ShadeToony": 0.9, "_LightColorAttenuation": 0,
+                                                        "_IndirectLightIntensity": 0.1, "_RimLightingMix": 0, "_RimFresnelPower": 1,
+                                                        "_RimLift": 0, "_OutlineWidth": 0, "_OutlineScaledMaxDistance": 1,
+                                                        "_OutlineLightingMix": 1, "_DebugMode": 0, "_BlendMode": 0, "_OutlineWidthMode": 0,
+                                                        "_OutlineColorMode": 0, "_CullMode": 2, "_OutlineCullMode": 1, "_SrcBlend": 1,
+                                                        "_DstBlend": 0, "_ZWrite": 1},
+                                    "vectorProperties": {"_Color": GREEN, "_ShadeColor": [0.08, 0.45, 0.12, 1], "_MainTex": [0, 0, 1, 1],
+                                                         "_EmissionColor": [0, 0, 0, 1], "_RimColor": [0, 0, 0, 1],
+                                                         "_OutlineColor": [0, 0, 0, 1]},
+                                    "textureProperties": {}, "keywordMap": {}, "tagMap": {"RenderType": "Opaque"}}],
         }}
     elif kind == "vrm1":
         gltf["extensionsUsed"] = ["VRMC_vrm"]

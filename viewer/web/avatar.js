@@ -130,6 +130,21 @@ export function loadThreeVrm(url) {
   return threeVrm;
 }
 
+// three-vrm 0.x's MToon shader declares its variables inside its light loops, and three.js r111 unrolls
+// those loops without braces: with more than one light (the stage has a key and a rim) the shader
+// would not compile. Declared once, before the loops, it does, and draws the same.
+function fixMToonLightLoops(material) {
+  const f = material.fragmentShader;
+  if (typeof f !== 'string' || !f.includes('vec3 lightingSum = vec3( 0.0 );')) return;
+  material.fragmentShader = f
+    .replace('vec3 lightingSum = vec3( 0.0 );', 'vec3 lightingSum = vec3( 0.0 );\n  float atten, shadow, lightIntensity;\n  vec3 lighting;')
+    .split('float atten = 1.0;').join('atten = 1.0;')
+    .split('float shadow = 1.0 - receiveShadow').join('shadow = 1.0 - receiveShadow')
+    .split('float lightIntensity = getLightIntensity(').join('lightIntensity = getLightIntensity(')
+    .split('vec3 lighting = getLighting( directLight.color );').join('lighting = getLighting( directLight.color );');
+  material.needsUpdate = true;
+}
+
 function parseGltf(data) {
   return new Promise((resolve, reject) => {
     try {
@@ -174,6 +189,7 @@ export async function loadAvatar(data, name, vrmUrl) {
     } catch (e) {
       throw new AvatarError(`${name}: three-vrm cannot read it: ${String(e.message || e).slice(0, 300)}`);
     }
+    for (const m of vrm.materials || []) fixMToonLightLoops(m);
     for (let b = 0; b < BONE_COUNT; ++b) {
       const node = vrm.humanoid ? vrm.humanoid.getBoneNode(vrmName(b)) : null;
       if (node && !bones[b]) bones[b] = node;
