@@ -135,12 +135,13 @@ async function addAvatarFile(file) {
   o.textContent = file.name;
   $('avatar-pick').appendChild(o);
   $('avatar-pick').value = key;
-  setStatus(`${file.name}: ${rig.boneCount} humanoid bones from its ${rig.source}.`, false);
   await choose(key);
 }
 
 async function choose(key) {
   stage.chosen = key;
+  const c = stage.characters.find((x) => x.key === key);
+  setStatus(c && c.rig && key !== 'default' ? `${c.label}: ${c.rig.boneCount} humanoid bones from its ${c.rig.source}.` : '', false);
   await rebuild();
 }
 
@@ -246,8 +247,9 @@ async function rebuild() {
 function frame(height, count, start) {
   const rows = (count >> 1);
   const halfWidth = (0.75 * rows + 0.45) * height, depth = 0.7 * rows * height;
-  const target = new THREE.Vector3(start.x, 0.52 * height, start.z - depth / 2);
-  const dist = Math.max(2.1 * height, 1.75 * halfWidth) + depth / 2;
+  const target = new THREE.Vector3(start.x, 0.5 * height, start.z - depth / 2);
+  // (1.85 heights away: the figure as large as when the page framed the dance's joints, 2.1 of their height)
+  const dist = Math.max(1.85 * height, 1.75 * halfWidth) + depth / 2;
   stage.camera.position.set(0, target.y + height * 0.1, target.z + dist);
   stage.controls.target.copy(target);
   stage.camera.near = height * 0.01;
