@@ -341,7 +341,8 @@ def check_troupe(driver, work, job):
     if meshes3 != 3 * meshes1:
         fail(f"3 dancers draw {meshes3} skinned meshes, one draws {meshes1}")
     groups = figure_groups(mask3)
-    if groups < 3 or three < 1.5 * one:
+    # (the camera pulls back to fit the formation, so three cover less than three times one)
+    if groups < 3 or three < 1.25 * one:
         fail(f"3 dancers: {groups} figures side by side on the canvas, {three} pixels against one dancer's {one}")
     # Each on its own variation in turn (the chosen one leads), as the native viewer's --dancers.
     other = 2 if lead == 1 else 1

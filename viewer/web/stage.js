@@ -7,7 +7,7 @@ import * as THREE from '/vendor/three/build/three.module.js';
 import { BVHLoader } from '/vendor/three/examples/jsm/loaders/BVHLoader.js';
 import { OrbitControls } from '/vendor/three/examples/jsm/controls/OrbitControls.js';
 import { loadAvatar, cloneRig, makeStickRig, newPose, mirrorPose, poseRig, AvatarError, BONE_NAMES } from './avatar.js';
-import { place, assign, danceOf, readerOf } from './troupe.js';
+import { place, assign, danceOf, readerOf, floorTrack } from './troupe.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -17,7 +17,7 @@ const stage = {
   characters: [],   // [{key, label, rig (the lead's body), clones: []}]; key 'default' is the server's
   chosen: 'default',
   dancers: [],      // [{rig, read, dance, offset, mirror, scale}]
-  count: 1, unison: false, framedFor: 0, build: 0, vrmUrl: '',
+  count: 1, unison: false, framedFor: '', build: 0, vrmUrl: '',
 };
 const pose = newPose();
 
@@ -70,7 +70,21 @@ function poseDancers(t, dt) {
   // The lead's VRM keeps its spring bones (hair, clothes) and material animation.
   const lead = stage.dancers[0];
   if (lead && lead.rig.vrm) lead.rig.vrm.update(dt);
+  // The camera follows the lead across the floor (orbit and zoom stay the user's).
+  if (lead && stage.aim && stage.aim.track) {
+    const c = stage.aim.track(t, aimAt).multiplyScalar(lead.scale);
+    c.y = stage.aim.y;
+    c.z += stage.aim.dz;
+    const delta = c.sub(stage.controls.target);
+    stage.controls.target.add(delta);
+    stage.camera.position.add(delta);
+    // The floor under it, moved in whole grid cells so that its lines stay where they are.
+    const cell = stage.floor.userData.height / 2;
+    const at = stage.controls.target;
+    stage.floor.position.set(Math.round(at.x / cell) * cell, 0, Math.round(at.z / cell) * cell);
+  }
 }
+const aimAt = new THREE.Vector3();
 
 // For the page's tests (and the curious, from the console): where dancer i's humanoid bones are now.
 window.d2mStage = {
@@ -223,14 +237,16 @@ async function rebuild() {
     stage.floor.userData.height = height;
     stage.scene.add(stage.floor);
   }
-  if (stage.framedFor !== stage.count) {
-    lead.read(0, pose);  // framed where the dance starts (it may start anywhere)
-    frame(height, stage.count, pose.hips.clone().multiplyScalar(lead.scale));
+  if (stage.framedFor !== `${stage.count} ${character.key}`) {  // a new troupe, or a body of another size
+    frame(height, stage.count);
+    stage.framedFor = `${stage.count} ${character.key}`;
   }
+  stage.aim.track = floorTrack(lead.dance);
   const v = $('viewer').dataset;
   v.character = character.rig ? (character.key === 'default' ? stage.defaultUrl : character.label) : '';
   v.avatarBones = character.rig ? String(character.rig.boneCount) : '0';
   v.avatarSource = character.rig ? character.rig.source : '';
+  v.avatarHeight = character.rig ? character.rig.height.toFixed(3) : '';
   v.figures = String(stage.dancers.length);
   let skinned = 0;
   stage.scene.traverse((o) => { if (o.isSkinnedMesh) ++skinned; });
@@ -244,16 +260,17 @@ async function rebuild() {
 }
 
 // The camera on the troupe: the lead's height in view, and everyone's places.
-function frame(height, count, start) {
+// (The frame follows the lead from then on: poseDancers.)
+function frame(height, count) {
   const rows = (count >> 1);
   const halfWidth = (0.75 * rows + 0.45) * height, depth = 0.7 * rows * height;
-  const target = new THREE.Vector3(start.x, 0.5 * height, start.z - depth / 2);
+  stage.aim = { y: 0.5 * height, dz: -depth / 2, track: null };
   // (1.85 heights away: the figure as large as when the page framed the dance's joints, 2.1 of their height)
   const dist = Math.max(1.85 * height, 1.75 * halfWidth) + depth / 2;
+  const target = new THREE.Vector3(0, stage.aim.y, stage.aim.dz);
   stage.camera.position.set(0, target.y + height * 0.1, target.z + dist);
   stage.controls.target.copy(target);
   stage.camera.near = height * 0.01;
   stage.camera.far = height * 100;
   stage.camera.updateProjectionMatrix();
-  stage.framedFor = count;
 }

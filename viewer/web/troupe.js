@@ -54,3 +54,18 @@ export function readerOf(dance) {
     else pose.hips.copy(rest);
   };
 }
+
+// Where the dance's hips are on the floor, smoothed over two seconds round `t` (a function of the time
+// only: paused, it holds still), for a camera that follows the dancers without their sway.
+export function floorTrack(dance) {
+  const track = dance.tracks.Hips && dance.tracks.Hips.position ? dance.tracks.Hips.position.createInterpolant() : null;
+  return (t, out) => {
+    out.set(0, 0, 0);
+    if (!track) return out;
+    for (const dt of [-1, -0.5, 0, 0.5, 1]) {
+      const v = track.evaluate(Math.min(Math.max(t + dt, 0), dance.duration));
+      out.x += v[0] / 5, out.z += v[2] / 5;
+    }
+    return out;
+  };
+}
