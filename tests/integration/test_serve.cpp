@@ -282,6 +282,33 @@ TEST(Serve, BadRequestsGetTheirStatusAndReason) {
   fs::remove_all(dir);
 }
 
+// The page's VRM avatars need three-vrm from npm: served from the folder --three-vrm names (never from
+// the repository), its bundle's address in /api/health; without it, a note at start and an empty address.
+TEST(Serve, ThreeVrmIsServedFromWhereItIsInstalledOrSaidToBeMissing) {
+  const auto dir = test::temp_dir("serve-three-vrm");
+  fs::create_directories(dir / "vrm" / "lib");
+  const std::string bundle = "/* a stand-in for three-vrm's UMD bundle */\n";
+  test::write_text(dir / "vrm" / "lib" / "three-vrm.module.js", bundle);
+  {
+    Server server(dir, "--workers 1 --three-vrm " + (dir / "vrm").string(), "with");
+    ASSERT_GT(server.port(), 0) << server.log();
+    auto c = server.client();
+    const json health = json::parse(c.Get("/api/health")->body);
+    ASSERT_EQ(health["three_vrm"], "/vendor/three-vrm/lib/three-vrm.module.js") << health.dump();
+    auto js = c.Get(health["three_vrm"].get<std::string>());
+    ASSERT_TRUE(js && js->status == 200);
+    EXPECT_EQ(js->body, bundle);
+    EXPECT_EQ(server.log().find("no three-vrm"), std::string::npos) << server.log();
+  }
+  Server server(dir, "--workers 1 --three-vrm " + (dir / "nowhere").string(), "without");
+  ASSERT_GT(server.port(), 0) << server.log();
+  auto c = server.client();
+  EXPECT_EQ(json::parse(c.Get("/api/health")->body)["three_vrm"], "");
+  EXPECT_EQ(c.Get("/vendor/three-vrm/lib/three-vrm.module.js")->status, 404);
+  EXPECT_NE(server.log().find("no three-vrm in " + (dir / "nowhere").string()), std::string::npos) << server.log();
+  fs::remove_all(dir);
+}
+
 TEST(Serve, AFullQueueSays429WithRetryAfter) {
   const auto dir = test::temp_dir("serve-queue");
   Server server(dir, "--workers 1 --max-queue 1");
