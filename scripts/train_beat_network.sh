@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
-minutes=${2:-60}
+minutes=${2:-70}
 corpus=${D2M_CORPUS:-$HOME/d2m-corpus}
 mkdir -p "$corpus"
 py=/usr/bin/python3
